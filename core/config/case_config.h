@@ -1,0 +1,73 @@
+#pragma once
+// One case file (JSON) describes a run (issue 2, "Case file"). Every value
+// has a documented default (assets/cases/default.json); a file with only
+// "input" works.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace urbanvoro {
+
+/// Per-patch parameters, keyed by patch name in the case file.
+struct PatchParams {
+  /// An edge is sharp (and protected) when the angle between its two face
+  /// normals exceeds this many degrees (thesis §4.1.1, N(f_r)·N(f_l) < cos θ).
+  double sharp_angle_deg = 30.0;
+  /// Sizing: largest triangle area on this patch after refinement (thesis
+  /// §4.1.2). 0 means automatic (derived from the domain size).
+  double max_triangle_area = 0.0;
+  /// OpenFOAM boundary type ("wall", "patch", "symmetry", ...); empty means
+  /// the default by City4CFD name (Terrain/Buildings*/Water/Vegetation: wall).
+  std::string boundary_type;
+  /// Name in constant/polyMesh/boundary; empty keeps the input group name.
+  std::string boundary_name;
+};
+
+enum class InteriorMethod { random, graded, lattice };
+
+struct InteriorParams {
+  InteriorMethod method = InteriorMethod::lattice;
+  /// Lattice spacing / target interior cell size; 0 = automatic.
+  double spacing = 0.0;
+  /// random: points per unit volume; 0 = automatic.
+  double density = 0.0;
+  /// graded: number of shrinking distance bands.
+  int graded_iterations = 6;
+  /// graded/lattice transition: ratio between successive band sizes.
+  double growth = 1.5;
+};
+
+struct RefineLimits {
+  int max_iterations = 200;          // refinement iterations (thesis §4.1.2)
+  int max_shrink_iterations = 100;   // sphere-shrinking fixed point (§4.2.2)
+  int smoothing_iterations = 2;      // smoothing passes per iteration (§4.2.4)
+  int stagnation_iterations = 10;    // stop when nothing improves this long
+  /// Radius floor relative to the bounding-box diagonal; a sphere that would
+  /// need a smaller radius marks its region as non-converging.
+  double min_radius_relative = 1e-6;
+};
+
+struct CaseConfig {
+  std::vector<std::filesystem::path> inputs;  // files or folders, resolved against the case dir
+  double merge_tolerance = 0.0;               // vertex merging across files (0 = exact)
+  PatchParams patch_defaults;
+  std::map<std::string, PatchParams> patches;  // overrides by patch name
+  double lipschitz = 0.5;             // L in [0,1) (thesis §3.2.3 C3)
+  double deep_coverage_alpha = 0.1;   // α in (0,1) (thesis §3.2.3 C4)
+  RefineLimits limits;
+  InteriorParams interior;
+  std::uint64_t random_seed = 1;
+  int threads = 0;  // 0 = all cores
+  std::filesystem::path case_dir;  // folder the case file was read from
+
+  /// Parameters for a patch: the override when present, else the defaults.
+  const PatchParams& params_for(const std::string& patch) const {
+    auto it = patches.find(patch);
+    return it == patches.end() ? patch_defaults : it->second;
+  }
+};
+
+}  // namespace urbanvoro
