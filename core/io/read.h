@@ -1,0 +1,39 @@
+#pragma once
+// Readers for the surface formats UrbanVoro accepts (issue 2, "Reading a PLC").
+// All throw InputError (core/util/errors.h) naming file:line or byte offset.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/io/triangle_soup.h"
+
+namespace urbanvoro {
+
+/// Axis order for STL files written with y up (some tools do).
+enum class StlAxes { z_up, y_up };
+
+struct ReadOptions {
+  /// Vertices of different files (City4CFD's output_separately) are merged
+  /// when their coordinates are equal; with a tolerance > 0, when they lie
+  /// within this distance (in input units).
+  double merge_tolerance = 0.0;
+  StlAxes stl_axes = StlAxes::z_up;
+  /// Translate to a local origin on load (kept in TriangleSoup::origin).
+  bool local_origin = true;
+};
+
+/// Reads one or several inputs (files of any supported format, or folders,
+/// whose *.obj / *.stl / *.off files are read in name order) into one soup.
+/// With several files, each OBJ group / STL solid / file becomes a patch.
+TriangleSoup read_surface(const std::vector<std::filesystem::path>& inputs,
+                          const ReadOptions& options = {});
+
+/// Format-specific parsers over text in memory (also what the fuzzers call).
+/// `filename` is only used in messages and TriangleSoup::source_files.
+TriangleSoup parse_obj(std::string_view text, const std::string& filename);
+TriangleSoup parse_stl(std::string_view bytes, const std::string& filename,
+                       StlAxes axes = StlAxes::z_up);
+TriangleSoup parse_off(std::string_view text, const std::string& filename);
+
+}  // namespace urbanvoro
