@@ -6,3 +6,6 @@ target_link_libraries(urbanvoro_core
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE CGAL::CGAL TBB::tbb OpenMeshCore)
 target_compile_definitions(urbanvoro_core PRIVATE CGAL_LINKED_WITH_TBB)
+# .obj.gz / .stl.gz inputs (core/io/read.cpp).
+find_package(ZLIB REQUIRED)
+target_link_libraries(urbanvoro_core PRIVATE ZLIB::ZLIB)

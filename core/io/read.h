@@ -36,4 +36,19 @@ TriangleSoup parse_stl(std::string_view bytes, const std::string& filename,
                        StlAxes axes = StlAxes::z_up);
 TriangleSoup parse_off(std::string_view text, const std::string& filename);
 
+/// Merges vertices with equal coordinates (tolerance 0) or, with a tolerance
+/// > 0, each vertex into the first earlier vertex within that distance (a hash
+/// grid with cells of the tolerance's size; the result depends on vertex
+/// order when clusters are larger than the tolerance). Vertices keep their
+/// order of first occurrence; triangles are renumbered, none is removed.
+/// Every parse_* already merges equal coordinates within its file.
+void merge_vertices(TriangleSoup& soup, double tolerance = 0.0);
+
+/// Moves the soup to a local origin (added to TriangleSoup::origin). Per
+/// axis the origin is an integer near the bounding-box centre, chosen in
+/// [0, 2·min] (or its mirror for negative boxes) so that subtracting it, and
+/// adding it back, is exact in double arithmetic: user_point() returns the
+/// coordinates exactly as read. An axis whose box contains 0 is not moved.
+void translate_to_local_origin(TriangleSoup& soup);
+
 }  // namespace urbanvoro

@@ -30,7 +30,7 @@ using Triangle = std::array<std::uint32_t, 3>;
 struct TriangleSoup {
   std::vector<Vec3> points;
   std::vector<Triangle> triangles;
-  std::vector<std::uint32_t> triangle_patch;   // per triangle, index into patch_names
+  std::vector<std::uint32_t> triangle_patch;    // per triangle, index into patch_names
   std::vector<SourceLocation> triangle_source;  // per triangle
   std::vector<std::string> patch_names;
   std::vector<std::string> source_files;
