@@ -1,0 +1,12 @@
+# urbanvoro_gui_state: application state + controller + script runner. No GL,
+# no ImGui, so tests/unit/gui_*_test.cpp run without a window.
+find_package(glfw3 3.3 REQUIRED)
+add_library(urbanvoro_gui_state STATIC
+  camera.cpp controller.cpp load.cpp script.cpp)
+target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
+
+# urbanvoro-gui: ImGui panels (they only call the controller), the 3D view and the main loop.
+add_executable(urbanvoro-gui main.cpp panels.cpp scene_view.cpp)
+target_include_directories(urbanvoro-gui PRIVATE /usr/include/imgui /usr/include/imgui/backends)
+target_link_libraries(urbanvoro-gui PRIVATE urbanvoro_gui_state urbanvoro_render imgui stb glfw ${CMAKE_DL_LIBS})

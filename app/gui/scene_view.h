@@ -1,0 +1,27 @@
+#pragma once
+// The 3D view: keeps GPU layers in sync with AppState (by version numbers,
+// so buffers are re-uploaded only when data changes) and draws them.
+#include <string>
+
+#include "app/gui/controller.h"
+#include "render/renderer.h"
+
+namespace urbanvoro::gui {
+
+class SceneView {
+ public:
+  /// Needs a current GL context; throws render::GlError otherwise.
+  SceneView() = default;
+  /// Re-uploads what changed since the last call.
+  void sync(const Controller& controller);
+  /// Draws the scene into the bound framebuffer of width × height pixels.
+  void draw(const AppState& state, int width, int height) const;
+  render::View make_view(const AppState& state, int width, int height) const;
+
+ private:
+  render::Renderer renderer_;
+  render::SurfaceLayer surface_;
+  std::uint64_t scene_version_ = ~0ull, style_version_ = ~0ull;
+};
+
+}  // namespace urbanvoro::gui

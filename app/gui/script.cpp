@@ -1,0 +1,171 @@
+#include "app/gui/script.h"
+
+#include <map>
+#include <sstream>
+
+namespace urbanvoro::gui {
+namespace {
+
+struct VerbSpec {
+  std::size_t min_args, max_args;
+  const char* usage;
+};
+
+const std::map<std::string, VerbSpec>& verbs() {
+  static const std::map<std::string, VerbSpec> v = {
+      {"open", {1, 1, "open PATH"}},
+      {"layer", {2, 2, "layer NAME on|off"}},
+      {"colour", {1, 1, "colour patch|area"}},
+      {"patch", {2, 2, "patch NAME on|off"}},
+      {"alpha", {1, 1, "alpha A"}},
+      {"camera", {1, 3, "camera fit | camera orbit YAW PITCH | camera zoom FACTOR"}},
+      {"size", {1, 1, "size WxH"}},
+      {"screenshot", {1, 2, "screenshot PNG [ui]"}},
+      {"quit", {0, 0, "quit"}},
+  };
+  return v;
+}
+
+bool parse_on_off(const std::string& s, bool& on) {
+  if (s == "on" || s == "true" || s == "1") return on = true, true;
+  if (s == "off" || s == "false" || s == "0") return on = false, true;
+  return false;
+}
+
+float parse_float(const std::string& s, bool& ok) {
+  try {
+    std::size_t used = 0;
+    const float v = std::stof(s, &used);
+    ok = used == s.size();
+    return v;
+  } catch (const std::exception&) {
+    ok = false;
+    return 0;
+  }
+}
+
+}  // namespace
+
+void parse_size(const std::string& text, int& width, int& height) {
+  const auto x = text.find('x');
+  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
+  if (ok) {
+    try {
+      std::size_t uw = 0, uh = 0;
+      width = std::stoi(text.substr(0, x), &uw);
+      height = std::stoi(text.substr(x + 1), &uh);
+      ok = uw == x && uh == text.size() - x - 1 && width > 0 && height > 0 && width <= 16384 &&
+           height <= 16384;
+    } catch (const std::exception&) {
+      ok = false;
+    }
+  }
+  if (!ok)
+    throw std::invalid_argument("size '" + text +
+                                "' is not WIDTHxHEIGHT in pixels (1..16384), e.g. 640x480");
+}
+
+std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& filename) {
+  std::vector<ScriptCommand> out;
+  std::istringstream in(text);
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    ScriptCommand c;
+    c.line = number;
+    if (!(words >> c.verb)) continue;
+    for (std::string w; words >> w;) c.args.push_back(w);
+    const auto it = verbs().find(c.verb);
+    const std::string where = filename + ":" + std::to_string(number) + ": ";
+    if (it == verbs().end()) {
+      std::string known;
+      for (const auto& [name, spec] : verbs()) known += (known.empty() ? "" : ", ") + name;
+      throw ScriptError(where + "unknown command '" + c.verb + "'; known commands: " + known);
+    }
+    if (c.args.size() < it->second.min_args || c.args.size() > it->second.max_args)
+      throw ScriptError(where + "'" + c.verb + "' takes: " + it->second.usage);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+ScriptRunner::ScriptRunner(std::vector<ScriptCommand> commands, std::filesystem::path base_dir,
+                           Controller& controller, ScriptHost& host)
+    : commands_(std::move(commands)),
+      base_dir_(std::move(base_dir)),
+      controller_(controller),
+      host_(host) {}
+
+std::string ScriptRunner::resolve(const std::string& path) const {
+  const std::filesystem::path p(path);
+  return p.is_absolute() || base_dir_.empty() ? path : (base_dir_ / p).string();
+}
+
+void ScriptRunner::fail(const ScriptCommand& c, const std::string& what) const {
+  throw ScriptError("script line " + std::to_string(c.line) + ": " + c.verb + ": " + what);
+}
+
+bool ScriptRunner::step() {
+  if (done()) return false;
+  const ScriptCommand& c = commands_[next_++];
+  const auto& a = c.args;
+  bool on = false, ok = true;
+  if (c.verb == "open") {
+    if (!controller_.open(resolve(a[0]))) ++failed_opens_;
+  } else if (c.verb == "layer") {
+    if (!parse_on_off(a[1], on)) fail(c, "expected on or off, got '" + a[1] + "'");
+    if (!controller_.set_layer(a[0], on)) {
+      std::string known;
+      for (const auto& n : Controller::layer_names()) known += " " + n;
+      fail(c, "unknown layer '" + a[0] + "'; layers:" + known);
+    }
+  } else if (c.verb == "colour") {
+    if (a[0] == "patch")
+      controller_.set_colouring(SurfaceColouring::patch);
+    else if (a[0] == "area")
+      controller_.set_colouring(SurfaceColouring::triangle_area);
+    else
+      fail(c, "expected patch or area, got '" + a[0] + "'");
+  } else if (c.verb == "patch") {
+    if (!parse_on_off(a[1], on)) fail(c, "expected on or off, got '" + a[1] + "'");
+    if (!controller_.set_patch_visible(a[0], on)) fail(c, "no patch named '" + a[0] + "'");
+  } else if (c.verb == "alpha") {
+    const float v = parse_float(a[0], ok);
+    if (!ok || !(v > 0 && v <= 1)) fail(c, "expected an opacity in (0, 1], got '" + a[0] + "'");
+    controller_.set_surface_alpha(v);
+  } else if (c.verb == "camera") {
+    if (a[0] == "fit" && a.size() == 1) {
+      controller_.fit();
+    } else if (a[0] == "orbit" && a.size() == 3) {
+      bool ok2 = true;
+      const float yaw = parse_float(a[1], ok), pitch = parse_float(a[2], ok2);
+      if (!ok || !ok2) fail(c, "expected camera orbit YAW PITCH in degrees");
+      controller_.set_view_angles(yaw, pitch);
+    } else if (a[0] == "zoom" && a.size() == 2) {
+      const float f = parse_float(a[1], ok);
+      if (!ok || !(f > 0)) fail(c, "expected camera zoom FACTOR > 0 (< 1 moves closer)");
+      controller_.zoom(f);
+    } else {
+      fail(c, "expected camera fit | camera orbit YAW PITCH | camera zoom FACTOR");
+    }
+  } else if (c.verb == "size") {
+    try {
+      parse_size(a[0], width_, height_);
+    } catch (const std::invalid_argument& e) {
+      fail(c, e.what());
+    }
+  } else if (c.verb == "screenshot") {
+    if (a.size() == 2 && a[1] != "ui") fail(c, "expected screenshot PNG [ui]");
+    host_.screenshot(resolve(a[0]), width_, height_, a.size() == 2);
+  } else if (c.verb == "quit") {
+    next_ = commands_.size();
+    controller_.request_quit();
+    return false;
+  }
+  return !done();
+}
+
+}  // namespace urbanvoro::gui

@@ -1,0 +1,76 @@
+#pragma once
+// `urbanvoro-gui --script FILE`: replays commands without a person (issue 6).
+// One command per line, words separated by blanks, '#' starts a comment;
+// paths are resolved against the script's folder when relative.
+//
+//   open PATH                      read + validate an input (failure keeps the previous scene)
+//   layer NAME on|off              surface, wireframe, cut_away
+//   colour patch|area              surface colouring
+//   patch NAME on|off              show / hide one patch
+//   alpha A                        surface opacity in [0.05, 1]
+//   camera fit | camera orbit YAW PITCH | camera zoom FACTOR
+//   size WxH                       size of later screenshots (default 1280x800)
+//   screenshot PNG [ui]            render one frame into PNG (with the panels when "ui")
+//   quit                           stop (also implied at the end of the script)
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/gui/controller.h"
+
+namespace urbanvoro::gui {
+
+/// A malformed script; the message names file:line and the expected form.
+class ScriptError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ScriptCommand {
+  std::size_t line = 0;
+  std::string verb;
+  std::vector<std::string> args;
+};
+
+/// Parses and checks every line (verbs and argument counts) before anything
+/// runs, so a typo on line 40 does not waste the 39 lines before it.
+std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& filename);
+
+/// Parses "WxH" (e.g. "640x480"); throws std::invalid_argument with the accepted form.
+void parse_size(const std::string& text, int& width, int& height);
+
+/// What a script needs from the window side (rendering), so the runner itself
+/// stays free of GL and can be tested.
+class ScriptHost {
+ public:
+  virtual ~ScriptHost() = default;
+  virtual void screenshot(const std::string& png, int width, int height, bool with_ui) = 0;
+};
+
+/// Executes parsed commands one at a time (the main loop calls step() once per
+/// frame so the window stays live while a script runs).
+class ScriptRunner {
+ public:
+  ScriptRunner(std::vector<ScriptCommand> commands, std::filesystem::path base_dir,
+               Controller& controller, ScriptHost& host);
+  /// Runs the next command; false when the script has finished (or quit).
+  /// Throws ScriptError for an argument that is only wrong at run time.
+  bool step();
+  bool done() const { return next_ >= commands_.size(); }
+  /// Number of `open` commands that failed (the exit status reports them).
+  std::size_t failed_opens() const { return failed_opens_; }
+
+ private:
+  std::string resolve(const std::string& path) const;
+  [[noreturn]] void fail(const ScriptCommand& c, const std::string& what) const;
+  std::vector<ScriptCommand> commands_;
+  std::filesystem::path base_dir_;
+  Controller& controller_;
+  ScriptHost& host_;
+  std::size_t next_ = 0;
+  std::size_t failed_opens_ = 0;
+  int width_ = 1280, height_ = 800;
+};
+
+}  // namespace urbanvoro::gui

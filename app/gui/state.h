@@ -1,0 +1,70 @@
+#pragma once
+// Everything the GUI shows, as plain data. The ImGui panels read it and call
+// the Controller; the view syncs GPU buffers from it by version numbers. No GL.
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/gui/camera.h"
+#include "core/domain/diagnostics.h"
+#include "core/domain/domain.h"
+#include "core/io/triangle_soup.h"
+
+namespace urbanvoro::gui {
+
+/// A loaded input, immutable once made (shared with the render thread's
+/// upload code and, later, with the refinement worker).
+struct Scene {
+  std::string source;                 // what the user opened
+  TriangleSoup surface;               // the validated, outward-oriented surface when `validated`
+  bool validated = false;             // validate() accepted it (normals point out of the fluid)
+  std::vector<PatchSummary> patches;  // indexed like surface.patch_names
+  BoundingBox bbox;                   // local coordinates
+  Vec3 shift;               // subtracted before upload (scene centre), for float precision
+  Diagnostics diagnostics;  // warnings and information of the load
+};
+
+enum class SurfaceColouring { patch, triangle_area };
+
+/// Layer toggles of the 3D view (issue 6, "See").
+struct Layers {
+  bool surface = true;
+  bool wireframe = true;
+  /// Cut away faces whose outward normal faces the eye, to look into the domain.
+  bool cut_away = true;
+  float surface_alpha = 1.0f;
+};
+
+/// What the last open attempt said, for the status line and diagnostics panel.
+struct LoadFeedback {
+  bool ok = true;
+  std::string path;
+  std::string error;        // one line; empty when ok
+  Diagnostics diagnostics;  // validation findings (errors make ok false)
+};
+
+struct AppState {
+  std::shared_ptr<const Scene> scene;  // null until something loaded
+  /// Bumped when `scene` changes: the view re-uploads geometry.
+  std::uint64_t scene_version = 0;
+  /// Bumped when colours or per-patch visibility change: the view re-uploads colours.
+  std::uint64_t style_version = 0;
+
+  Layers layers;
+  SurfaceColouring colouring = SurfaceColouring::patch;
+  std::vector<std::uint8_t> patch_visible;  // per patch of the scene
+  OrbitCamera camera;
+
+  std::string path_field;                // the "Open" text field
+  std::deque<std::string> recent_files;  // most recent first
+  static constexpr std::size_t kMaxRecent = 10;
+
+  LoadFeedback last_load;
+  bool show_diagnostics = false;
+  std::string status;  // one line at the bottom of the window
+  bool quit_requested = false;
+};
+
+}  // namespace urbanvoro::gui

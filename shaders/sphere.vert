@@ -1,0 +1,33 @@
+#version 330 core
+// One instanced quad per sphere (ray-cast impostor): the quad faces the eye
+// and is large enough to cover the sphere's silhouette under perspective.
+layout(location = 0) in vec2 a_corner;          // (-1,-1) .. (1,1)
+layout(location = 1) in vec4 a_center_radius;   // instance
+layout(location = 2) in vec4 a_colour;          // instance
+
+uniform mat4 u_view;
+uniform mat4 u_proj;
+uniform float u_radius_scale;
+
+out vec3 v_view_pos;
+flat out vec3 v_center;
+flat out float v_radius;
+flat out vec4 v_colour;
+
+void main() {
+  float r = a_center_radius.w * u_radius_scale;
+  vec3 c = (u_view * vec4(a_center_radius.xyz, 1.0)).xyz;
+  // Move the quad to the sphere's front so that the silhouette cone fits:
+  // a quad of half-size r*k at distance d-r covers it when k = d/sqrt(d^2-r^2).
+  float d = length(c);
+  float k = d > r * 1.01 ? d / sqrt(d * d - r * r) : 100.0;
+  vec3 to_eye = d > 0.0 ? -c / d : vec3(0, 0, 1);
+  vec3 right = normalize(cross(abs(to_eye.y) < 0.99 ? vec3(0, 1, 0) : vec3(1, 0, 0), to_eye));
+  vec3 up = cross(to_eye, right);
+  vec3 p = c + to_eye * r + (right * a_corner.x + up * a_corner.y) * r * k;
+  v_view_pos = p;
+  v_center = c;
+  v_radius = r;
+  v_colour = a_colour;
+  gl_Position = u_proj * vec4(p, 1.0);
+}

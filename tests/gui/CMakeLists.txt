@@ -1,0 +1,66 @@
+# GUI tests. The unit tests (tests/unit/gui_*_test.cpp) are made by
+# tests/CMakeLists.txt; they also need the GUI's GL-free state library.
+file(GLOB URBANVORO_GUI_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/unit/gui_*_test.cpp)
+if(NOT TARGET urbanvoro_gui_state)
+  # GUI build switched off: the state library is plain C++, build it for the tests anyway.
+  add_library(urbanvoro_gui_state STATIC
+    ${CMAKE_SOURCE_DIR}/app/gui/camera.cpp ${CMAKE_SOURCE_DIR}/app/gui/controller.cpp
+    ${CMAKE_SOURCE_DIR}/app/gui/load.cpp ${CMAKE_SOURCE_DIR}/app/gui/script.cpp)
+  target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
+endif()
+foreach(src ${URBANVORO_GUI_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE urbanvoro_gui_state)
+  endif()
+endforeach()
+
+# Render tests: the real program under Xvfb + Mesa llvmpipe (label gui).
+if(NOT TARGET urbanvoro-gui OR NOT URBANVORO_BUILD_TESTS)
+  return()
+endif()
+find_program(XVFB_RUN xvfb-run)
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT XVFB_RUN OR NOT Python3_FOUND)
+  message(WARNING "xvfb-run or python3 missing: GUI render tests are not registered "
+                  "(scripts/install_deps.sh installs them)")
+  return()
+endif()
+
+set(GUI_TEST_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
+set(GUI_SAMPLE ${URBANVORO_DATA_DIR}/city4cfd/single_building.obj)
+set(GUI_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/run_gui_test.sh)
+set(GUI_CHECK ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_png.py
+    --palette ${CMAKE_SOURCE_DIR}/render/palette.h)
+set(GUI_ENV "GUI=$<TARGET_FILE:urbanvoro-gui>;XVFB_RUN=${XVFB_RUN};OUT=${GUI_TEST_OUT}")
+
+# single_building.obj's patches in file order: 0 Terrain, 1 Buildings, 2 Top,
+# 3 Side_1, 4 Back, 5 Side_2, 6 Front.
+add_test(NAME gui_screenshot_single_building
+  COMMAND ${GUI_DRIVER} expect 0 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/single.png
+          --size 640x480
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/single.png --size 640x480
+          --patch 0:5000 --patch 1:300 --no-patch 2 --no-patch 3 --background-fraction 0.3:0.9)
+
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/session.uvs.in ${GUI_TEST_OUT}/session.uvs @ONLY)
+add_test(NAME gui_script_session
+  COMMAND ${GUI_DRIVER} expect 0 -- --script ${GUI_TEST_OUT}/session.uvs
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/session_closed.png --size 480x360
+          --patch 2:2000 --background-fraction 0.2:0.9
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/session_ui.png --size 800x600
+          --patch 0:3000 --background-fraction 0.05:0.9 --ui)
+
+add_test(NAME gui_missing_input_exits_3
+  COMMAND ${GUI_DRIVER} expect 3 -- /nonexistent/city.obj --screenshot ${GUI_TEST_OUT}/none.png
+          --size 64x64 -- test ! -e ${GUI_TEST_OUT}/none.png)
+add_test(NAME gui_bad_size_exits_2
+  COMMAND ${GUI_DRIVER} expect 2 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/x.png --size 0x480)
+add_test(NAME gui_without_display_exits_4
+  COMMAND ${GUI_DRIVER} nodisplay 4 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/nd.png
+          --size 64x64)
+set_tests_properties(gui_screenshot_single_building gui_script_session gui_missing_input_exits_3
+  gui_bad_size_exits_2 gui_without_display_exits_4
+  PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120)
+set_tests_properties(gui_without_display_exits_4 PROPERTIES
+  PASS_REGULAR_EXPRESSION "xvfb-run")
