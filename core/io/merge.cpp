@@ -117,12 +117,15 @@ void merge_vertices(TriangleSoup& soup, double tolerance) {
 
 namespace {
 double axis_origin(double lo, double hi) {
-  // x - o is exact when 0 <= o <= 2x (same sign, |x - o| <= |x|) and o is an
-  // integer while ulp(x) <= 1 (|x| < 2^52).
+  // Only boxes far from 0 compared with their size need moving (national
+  // grids). x - o is exact when 0 <= o <= 2x (same sign, |x - o| <= |x|) and
+  // o is an integer while ulp(x) <= 1 (|x| < 2^52); centre > extent implies
+  // 2·lo > centre, so the clamp only matters for rounding at the edge.
   constexpr double kMax = 4503599627370496.0;  // 2^52
   if (!(lo <= hi) || std::fabs(lo) >= kMax || std::fabs(hi) >= kMax) return 0.0;
-  if (lo > 0) return std::min(std::round(0.5 * (lo + hi)), std::floor(2 * lo));
-  if (hi < 0) return std::max(std::round(0.5 * (lo + hi)), std::ceil(2 * hi));
+  const double centre = 0.5 * (lo + hi), extent = hi - lo;
+  if (lo > 0 && centre > extent) return std::min(std::round(centre), std::floor(2 * lo));
+  if (hi < 0 && -centre > extent) return std::max(std::round(centre), std::ceil(2 * hi));
   return 0.0;
 }
 }  // namespace

@@ -44,11 +44,12 @@ TriangleSoup parse_off(std::string_view text, const std::string& filename);
 /// Every parse_* already merges equal coordinates within its file.
 void merge_vertices(TriangleSoup& soup, double tolerance = 0.0);
 
-/// Moves the soup to a local origin (added to TriangleSoup::origin). Per
-/// axis the origin is an integer near the bounding-box centre, chosen in
-/// [0, 2·min] (or its mirror for negative boxes) so that subtracting it, and
-/// adding it back, is exact in double arithmetic: user_point() returns the
-/// coordinates exactly as read. An axis whose box contains 0 is not moved.
+/// Moves the soup to a local origin (added to TriangleSoup::origin). Only
+/// axes whose bounding box lies far from 0 compared with its size move (a
+/// Dutch RD grid x ≈ 85 000 over a 300 m domain); there the origin is the
+/// box centre rounded to an integer, kept within [0, 2·min] (or its mirror
+/// for negative boxes) so that subtracting it, and adding it back, is exact
+/// in double arithmetic: user_point() returns the coordinates as read.
 void translate_to_local_origin(TriangleSoup& soup);
 
 }  // namespace urbanvoro

@@ -28,9 +28,9 @@ bool starts_with_solid(std::string_view bytes) {
          (i + 5 == bytes.size() || is_blank(bytes[i + 5]) || bytes[i + 5] == '\n');
 }
 
-/// An ASCII STL: text only, and the first keyword after the solid line is
-/// "facet" or "endsolid". A binary header that merely starts with "solid"
-/// fails this (its count and float bytes follow within 84 bytes).
+/// An ASCII STL starts with "solid" and is text. A binary header may start
+/// with "solid" too, but its triangle count and float bytes follow within 84
+/// bytes and almost always contain NUL or control bytes.
 bool looks_ascii(std::string_view bytes) {
   if (!starts_with_solid(bytes)) return false;
   const std::size_t probe = std::min<std::size_t>(bytes.size(), 1024);
@@ -39,16 +39,7 @@ bool looks_ascii(std::string_view bytes) {
     if (c == 0 || (c < 32 && c != '\n' && c != '\r' && c != '\t' && c != '\f' && c != '\v'))
       return false;
   }
-  LineReader lines(bytes);
-  std::string_view line;
-  lines.next(line);  // the solid line
-  while (lines.next(line)) {
-    std::string_view rest = line;
-    std::string_view kw = next_token(rest);
-    if (kw.empty()) continue;
-    return kw == "facet" || kw == "endsolid";
-  }
-  return true;  // "solid name" and nothing else: ASCII, and empty
+  return true;
 }
 
 TriangleSoup parse_binary(std::string_view bytes, const std::string& filename, StlAxes axes) {
@@ -182,8 +173,7 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
 }  // namespace
 
 TriangleSoup parse_stl(std::string_view bytes, const std::string& filename, StlAxes axes) {
-  if (bytes.empty() || (looks_ascii(bytes) && only_blank(bytes)))
-    throw InputError(filename, 1, "empty file");
+  if (only_blank(bytes)) throw InputError(filename, 1, "empty file");
   bool binary = !looks_ascii(bytes);
   // An ASCII-looking file whose size fits the binary formula exactly and that
   // does not parse as text is binary ("solid" headers exist in the wild).
