@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/io/read.h"  // StlAxes, shared with ReadOptions
+
 namespace urbanvoro {
 
 /// Per-patch parameters, keyed by patch name in the case file.
@@ -41,10 +43,10 @@ struct InteriorParams {
 };
 
 struct RefineLimits {
-  int max_iterations = 200;          // refinement iterations (thesis §4.1.2)
-  int max_shrink_iterations = 100;   // sphere-shrinking fixed point (§4.2.2)
-  int smoothing_iterations = 2;      // smoothing passes per iteration (§4.2.4)
-  int stagnation_iterations = 10;    // stop when nothing improves this long
+  int max_iterations = 200;         // refinement iterations (thesis §4.1.2)
+  int max_shrink_iterations = 100;  // sphere-shrinking fixed point (§4.2.2)
+  int smoothing_iterations = 2;     // smoothing passes per iteration (§4.2.4)
+  int stagnation_iterations = 10;   // stop when nothing improves this long
   /// Radius floor relative to the bounding-box diagonal; a sphere that would
   /// need a smaller radius marks its region as non-converging.
   double min_radius_relative = 1e-6;
@@ -53,21 +55,32 @@ struct RefineLimits {
 struct CaseConfig {
   std::vector<std::filesystem::path> inputs;  // files or folders, resolved against the case dir
   double merge_tolerance = 0.0;               // vertex merging across files (0 = exact)
+  StlAxes stl_axes = StlAxes::z_up;           // STL up axis (City4CFD's STL is y up)
   PatchParams patch_defaults;
-  std::map<std::string, PatchParams> patches;  // overrides by patch name
-  double lipschitz = 0.5;             // L in [0,1) (thesis §3.2.3 C3)
-  double deep_coverage_alpha = 0.1;   // α in (0,1) (thesis §3.2.3 C4)
+  /// Overrides by patch name or glob pattern ('*' any run, '?' one character,
+  /// e.g. "Buildings*"). Each entry is complete: keys it does not set were
+  /// filled from patch_defaults when the case file was read.
+  std::map<std::string, PatchParams> patches;
+  double lipschitz = 0.5;            // L in [0,1) (thesis §3.2.3 C3)
+  double deep_coverage_alpha = 0.1;  // α in (0,1) (thesis §3.2.3 C4)
   RefineLimits limits;
   InteriorParams interior;
   std::uint64_t random_seed = 1;
-  int threads = 0;  // 0 = all cores
-  std::filesystem::path case_dir;  // folder the case file was read from
+  int threads = 0;                  // 0 = all cores
+  std::filesystem::path case_dir;   // folder the case file was read from
+  std::filesystem::path case_file;  // the case file itself; empty when built in code
 
-  /// Parameters for a patch: the override when present, else the defaults.
-  const PatchParams& params_for(const std::string& patch) const {
-    auto it = patches.find(patch);
-    return it == patches.end() ? patch_defaults : it->second;
-  }
+  /// Parameters for a patch: an exact-name entry wins; else the matching glob
+  /// pattern with the most literal (non-wildcard) characters, ties broken by
+  /// the lexicographically first pattern; else patch_defaults.
+  const PatchParams& params_for(const std::string& patch) const;
 };
+
+/// Glob match of a whole name: '*' matches any run (also empty), '?' exactly
+/// one character; everything else literally (case-sensitive, like OpenFOAM).
+bool glob_match(const std::string& pattern, const std::string& name);
+
+/// True when the key contains a wildcard and so is a pattern, not a name.
+bool is_glob_pattern(const std::string& key);
 
 }  // namespace urbanvoro
