@@ -29,7 +29,7 @@ std::string Renderer::describe_context() {
 }
 
 void Renderer::begin_frame(const View& view, Rgba8 bg) const {
-  glViewport(0, 0, view.width, view.height);
+  glViewport(view.x, view.y, view.width, view.height);
   glClearColor(bg[0] / 255.0f, bg[1] / 255.0f, bg[2] / 255.0f, 1.0f);
   glClearDepth(1.0);
   glDepthMask(GL_TRUE);

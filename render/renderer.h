@@ -15,7 +15,8 @@ namespace urbanvoro::render {
 struct View {
   glm::mat4 view{1.0f};
   glm::mat4 proj{1.0f};
-  int width = 1, height = 1;  // framebuffer pixels
+  int x = 0, y = 0;           // viewport origin in the framebuffer (pixels)
+  int width = 1, height = 1;  // viewport size (pixels)
 };
 
 struct SurfaceStyle {
@@ -37,7 +38,7 @@ class Renderer {
  public:
   /// Needs a current OpenGL >= 3.3 core context; throws GlError otherwise.
   Renderer();
-  /// Clears the bound framebuffer to the background colour and sets the viewport.
+  /// Clears the whole bound framebuffer to the background colour and sets the viewport.
   void begin_frame(const View& view, Rgba8 background = kBackground) const;
   void draw(const SurfaceLayer& layer, const View& view, const SurfaceStyle& style) const;
   void draw(const SphereLayer& layer, const View& view, const SphereStyle& style) const;

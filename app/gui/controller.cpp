@@ -36,7 +36,8 @@ bool Controller::open(const std::string& path) {
   feedback.path = path;
   if (path.empty()) {
     feedback.ok = false;
-    feedback.error = "no file given: type a path to an OBJ, STL or OFF file";
+    feedback.error =
+        "no file given: type a path to an OBJ, STL or OFF surface or a case file (.json)";
   } else {
     LoadResult r = loader_(path);
     feedback.diagnostics = std::move(r.diagnostics);

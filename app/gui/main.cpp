@@ -10,6 +10,7 @@
 #include <imgui_impl_opengl3.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -115,7 +116,7 @@ class App : public ScriptHost {
     const int frames = with_ui ? 3 : 1;
     for (int i = 0; i < frames; ++i) {
       target.bind();
-      view_->draw(controller_.state(), width, height);
+      view_->draw(controller_.state(), width, height, with_ui ? panel_margin() : 0);
       if (with_ui) render_ui(width, height);
     }
     const auto pixels = target.read_rgba();
@@ -139,7 +140,7 @@ class App : public ScriptHost {
       if (fw == 0 || fh == 0) continue;  // minimised
       view_->sync(controller_);
       render::OffscreenTarget::unbind();
-      view_->draw(controller_.state(), fw, fh);
+      view_->draw(controller_.state(), fw, fh, panel_margin());
       render_ui(fw, fh);
       glfwSwapBuffers(window_);
     }
@@ -147,6 +148,17 @@ class App : public ScriptHost {
   }
 
  private:
+  /// Framebuffer pixels covered by the side panel (HiDPI-aware).
+  int panel_margin() const {
+    float xs = 1, ys = 1;
+    glfwGetWindowContentScale(window_, &xs, &ys);
+    int fw = 0, fh = 0, ww = 0, wh = 0;
+    glfwGetFramebufferSize(window_, &fw, &fh);
+    glfwGetWindowSize(window_, &ww, &wh);
+    const float px_per_unit = ww > 0 ? static_cast<float>(fw) / static_cast<float>(ww) : 1.0f;
+    return static_cast<int>((kPanelWidth * std::max(xs, 1.0f) + 20.0f) * px_per_unit);
+  }
+
   void render_ui(int fw, int fh) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();

@@ -64,8 +64,8 @@ void legend_panel(Controller& ctl, const AppState& st) {
   ImGui::Text("%zu points, %zu triangles%s", s.surface.points.size(), s.surface.triangles.size(),
               s.validated ? ", valid" : "");
   if (ImGui::BeginTable("patches", 4, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
-    ImGui::TableSetupColumn("show");
-    ImGui::TableSetupColumn("patch");
+    ImGui::TableSetupColumn("show", ImGuiTableColumnFlags_WidthFixed);
+    ImGui::TableSetupColumn("patch", ImGuiTableColumnFlags_WidthStretch);
     ImGui::TableSetupColumn("faces");
     ImGui::TableSetupColumn("area");
     ImGui::TableHeadersRow();
@@ -137,7 +137,8 @@ void draw_panels(Controller& ctl) {
   // the diagnostics window's open flag are plain UI fields of AppState.
   AppState& st = const_cast<AppState&>(ctl.state());
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth * ImGui::GetIO().FontGlobalScale, 0),
+                           ImGuiCond_FirstUseEver);
   if (ImGui::Begin("UrbanVoro")) {
     if (ImGui::CollapsingHeader("Open", ImGuiTreeNodeFlags_DefaultOpen)) open_panel(ctl, st);
     if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) layers_panel(ctl, st);

@@ -19,8 +19,13 @@ void SceneView::sync(const Controller& controller) {
                   visible);
 }
 
-render::View SceneView::make_view(const AppState& state, int width, int height) const {
+render::View SceneView::make_view(const AppState& state, int width, int height,
+                                  int left_margin) const {
   render::View v;
+  if (left_margin > 0 && left_margin < width / 2) {
+    v.x = left_margin;
+    width -= left_margin;
+  }
   v.width = width;
   v.height = height;
   v.view = state.camera.view();
@@ -28,8 +33,8 @@ render::View SceneView::make_view(const AppState& state, int width, int height) 
   return v;
 }
 
-void SceneView::draw(const AppState& state, int width, int height) const {
-  const render::View v = make_view(state, width, height);
+void SceneView::draw(const AppState& state, int width, int height, int left_margin) const {
+  const render::View v = make_view(state, width, height, left_margin);
   renderer_.begin_frame(v);
   if (state.layers.surface) {
     render::SurfaceStyle style;

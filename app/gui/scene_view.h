@@ -14,9 +14,10 @@ class SceneView {
   SceneView() = default;
   /// Re-uploads what changed since the last call.
   void sync(const Controller& controller);
-  /// Draws the scene into the bound framebuffer of width × height pixels.
-  void draw(const AppState& state, int width, int height) const;
-  render::View make_view(const AppState& state, int width, int height) const;
+  /// Draws the scene into the bound framebuffer of width × height pixels; the
+  /// 3D view takes the part right of `left_margin` (where the panels are not).
+  void draw(const AppState& state, int width, int height, int left_margin = 0) const;
+  render::View make_view(const AppState& state, int width, int height, int left_margin = 0) const;
 
  private:
   render::Renderer renderer_;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/gui/camera.h"
+#include "core/config/case_config.h"
 #include "core/domain/diagnostics.h"
 #include "core/domain/domain.h"
 #include "core/io/triangle_soup.h"
@@ -17,7 +18,11 @@ namespace urbanvoro::gui {
 /// A loaded input, immutable once made (shared with the render thread's
 /// upload code and, later, with the refinement worker).
 struct Scene {
-  std::string source;                 // what the user opened
+  std::string source;  // what the user opened (a surface or a case file)
+  /// The case: read from a case file, or the defaults with `source` as input.
+  /// The refiner runs with it; the parameter panels edit a copy.
+  CaseConfig config;
+  bool from_case_file = false;
   TriangleSoup surface;               // the validated, outward-oriented surface when `validated`
   bool validated = false;             // validate() accepted it (normals point out of the fluid)
   std::vector<PatchSummary> patches;  // indexed like surface.patch_names

@@ -2,6 +2,8 @@
 // what a user sees change when they open files, toggle layers and move the camera.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <glm/glm.hpp>
 
 #include "app/gui/controller.h"
@@ -182,6 +184,34 @@ TEST(GuiLoad, AMissingFileIsReportedWithItsName) {
   EXPECT_NE(st.last_load.error.find("/nonexistent/city.obj"), std::string::npos)
       << st.last_load.error;
   EXPECT_FALSE(st.scene);
+}
+
+TEST(GuiLoad, OpensTheBundledCaseFileWithItsParameters) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(URBANVORO_SOURCE_DIR "/assets/samples/two_buildings/case.json")) << st.status;
+  const Scene& s = *st.scene;
+  EXPECT_TRUE(s.from_case_file);
+  EXPECT_EQ(s.patches[1].name, "Buildings");
+  EXPECT_DOUBLE_EQ(s.config.params_for("Buildings").max_triangle_area, 20.0);
+  EXPECT_DOUBLE_EQ(s.config.params_for("Terrain").max_triangle_area, 60.0);
+}
+
+TEST(GuiLoad, ABadCaseFileNamesTheJsonPathAndKeepsTheScene) {
+  const auto dir = std::filesystem::temp_directory_path() / "urbanvoro_gui_test_case";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "typo.json";
+  std::ofstream(file) << R"({"input": ")" URBANVORO_DATA_DIR
+                         R"(/city4cfd/single_building.obj", "lipshitz": 0.5})";
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(URBANVORO_DATA_DIR "/city4cfd/single_building.obj"));
+  const auto before = st.scene;
+  EXPECT_FALSE(c.open(file.string()));
+  EXPECT_EQ(st.scene, before);
+  EXPECT_NE(st.last_load.error.find("lipshitz"), std::string::npos) << st.last_load.error;
+  EXPECT_TRUE(st.show_diagnostics);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
