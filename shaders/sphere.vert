@@ -17,10 +17,11 @@ flat out vec4 v_colour;
 void main() {
   float r = a_center_radius.w * u_radius_scale;
   vec3 c = (u_view * vec4(a_center_radius.xyz, 1.0)).xyz;
-  // Move the quad to the sphere's front so that the silhouette cone fits:
-  // a quad of half-size r*k at distance d-r covers it when k = d/sqrt(d^2-r^2).
+  // The quad sits at the sphere's front (distance d - r from the eye): there
+  // the silhouette cone has radius (d - r) tan(asin(r/d)) = r sqrt((d-r)/(d+r)) < r,
+  // so a half-size of r covers it. With the eye inside, cover the whole view.
   float d = length(c);
-  float k = d > r * 1.01 ? d / sqrt(d * d - r * r) : 100.0;
+  float k = d > r ? 1.0 : 100.0;
   vec3 to_eye = d > 0.0 ? -c / d : vec3(0, 0, 1);
   vec3 right = normalize(cross(abs(to_eye.y) < 0.99 ? vec3(0, 1, 0) : vec3(1, 0, 0), to_eye));
   vec3 up = cross(to_eye, right);

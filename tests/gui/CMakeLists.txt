@@ -64,3 +64,13 @@ set_tests_properties(gui_screenshot_single_building gui_script_session gui_missi
   PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120)
 set_tests_properties(gui_without_display_exits_4 PROPERTIES
   PASS_REGULAR_EXPRESSION "xvfb-run")
+
+# The render library itself in a hidden window (also under Xvfb).
+find_package(GTest REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+add_executable(gui_render_test gui_render_test.cpp)
+target_link_libraries(gui_render_test PRIVATE urbanvoro_render glfw GTest::gtest_main)
+set_target_properties(gui_render_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME gui_render_test
+  COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:gui_render_test>)
+set_tests_properties(gui_render_test PROPERTIES LABELS gui TIMEOUT 120)
