@@ -13,12 +13,13 @@ enum class Severity { info, warning, error };
 
 /// One place a problem occurs. Any field may be unset (-1 / empty / has_point=false).
 struct DiagnosticLocation {
-  std::string source;        // "file.obj:123"
-  std::int64_t face = -1;    // triangle index in the soup as read
+  std::string source;            // "file.obj:123"
+  std::int64_t face = -1;        // triangle index in the soup as read
   std::int64_t other_face = -1;  // second face of a pair (self-intersection, duplicate)
   std::string patch;
   bool has_point = false;
-  Vec3 point;                // in user coordinates (origin added back)
+  Vec3 point;          // in user coordinates (origin added back)
+  std::string detail;  // what is special here ("hole of 4 edges between Terrain, Side_1")
 };
 
 struct Diagnostic {
@@ -31,6 +32,17 @@ struct Diagnostic {
 
 struct Diagnostics {
   std::vector<Diagnostic> items;
+  /// The first diagnostic of `kind` (optionally of that severity), or null.
+  const Diagnostic* find(const std::string& kind) const {
+    for (const auto& d : items)
+      if (d.kind == kind) return &d;
+    return nullptr;
+  }
+  const Diagnostic* find(const std::string& kind, Severity severity) const {
+    for (const auto& d : items)
+      if (d.kind == kind && d.severity == severity) return &d;
+    return nullptr;
+  }
   bool has_errors() const {
     for (const auto& d : items)
       if (d.severity == Severity::error) return true;

@@ -17,6 +17,17 @@ struct PatchSummary {
   double area = 0;
 };
 
+/// One connected component of the surface (connected through manifold edges).
+struct ShellSummary {
+  std::size_t faces = 0;
+  /// Signed volume after orientation: > 0 for the outer boundary of a fluid
+  /// region, < 0 for a solid floating in the fluid (a building off the ground).
+  double volume = 0;
+  /// How many other shells enclose this one (0 outer boundary, 1 a building inside it, ...).
+  int nesting_depth = 0;
+  BoundingBox bbox;  // local coordinates
+};
+
 struct Domain {
   /// Cleaned surface (duplicates and, when allowed, degenerate faces removed),
   /// consistently oriented with outward normals (pointing out of the fluid).
@@ -27,6 +38,7 @@ struct Domain {
   /// Connected components of the surface.
   std::vector<std::uint32_t> triangle_shell;
   std::size_t shell_count = 0;
+  std::vector<ShellSummary> shells;   // indexed like triangle_shell
   std::vector<PatchSummary> patches;  // indexed like surface.patch_names
   BoundingBox bbox;                   // local coordinates
   double enclosed_volume = 0;         // > 0 (outward orientation)
@@ -43,6 +55,8 @@ struct ValidationOptions {
   std::size_t max_locations = 10;
   /// Run the self-intersection test (the slowest check).
   bool check_self_intersections = true;
+  /// Use all cores (TBB) for the self-intersection sweep.
+  bool parallel = true;
 };
 
 struct ValidationResult {

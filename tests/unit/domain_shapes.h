@@ -1,0 +1,79 @@
+#pragma once
+// Small surfaces built in code for the validation tests and benchmark
+// (tests/unit/domain_*_test.cpp, tests/bench/domain_bench.cpp).
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "core/io/triangle_soup.h"
+
+namespace urbanvoro::test {
+
+/// Appends a point and returns its index.
+inline std::uint32_t add_point(TriangleSoup& s, Vec3 p) {
+  s.points.push_back(p);
+  return static_cast<std::uint32_t>(s.points.size() - 1);
+}
+
+/// Appends triangle (a, b, c) in patch `patch`, remembering "<memory>:line"
+/// where line = the triangle's position + 1 (as a reader would).
+inline void add_triangle(TriangleSoup& s, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                         const std::string& patch = "default") {
+  if (s.source_files.empty()) s.source_files.push_back("test.obj");
+  s.triangles.push_back({a, b, c});
+  s.triangle_patch.push_back(s.patch_index(patch));
+  s.triangle_source.push_back(
+      SourceLocation{0, static_cast<std::uint32_t>(s.triangles.size()) + 100, 0});
+}
+
+/// Axis-aligned box [lo, hi], each side split into n × n squares of two
+/// triangles, normals pointing out of the box (or into it with `inward`).
+/// Vertices are shared within the box; a box added next to another repeats
+/// the shared coordinates exactly, which validation merges.
+inline void add_box(TriangleSoup& s, Vec3 lo, Vec3 hi, const std::string& patch = "default",
+                    bool inward = false, int n = 1) {
+  std::map<std::tuple<int, int, int>, std::uint32_t> index;
+  auto coord = [&](int a, int i) { return lo[a] + (hi[a] - lo[a]) * (double(i) / n); };
+  auto vertex = [&](int i, int j, int k) {
+    auto key = std::make_tuple(i, j, k);
+    auto it = index.find(key);
+    if (it != index.end()) return it->second;
+    const std::uint32_t v = add_point(s, {coord(0, i), coord(1, j), coord(2, k)});
+    index.emplace(key, v);
+    return v;
+  };
+  // For each axis a and side (0 = low, 1 = high): the other two axes (u, v)
+  // such that u × v points along +a; on the low side the quad is reversed.
+  for (int a = 0; a < 3; ++a) {
+    const int u = (a + 1) % 3, v = (a + 2) % 3;
+    for (int side = 0; side < 2; ++side) {
+      const bool outward_positive = (side == 1) != inward;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int di, int dj) {
+            int c[3];
+            c[a] = side * n;
+            c[u] = i + di;
+            c[v] = j + dj;
+            return vertex(c[0], c[1], c[2]);
+          };
+          const std::uint32_t p00 = at(0, 0), p10 = at(1, 0), p11 = at(1, 1), p01 = at(0, 1);
+          if (outward_positive) {
+            add_triangle(s, p00, p10, p11, patch);
+            add_triangle(s, p00, p11, p01, patch);
+          } else {
+            add_triangle(s, p00, p11, p10, patch);
+            add_triangle(s, p00, p01, p11, patch);
+          }
+        }
+    }
+  }
+}
+
+inline TriangleSoup unit_cube(const std::string& patch = "default") {
+  TriangleSoup s;
+  add_box(s, {0, 0, 0}, {1, 1, 1}, patch);
+  return s;
+}
+
+}  // namespace urbanvoro::test
