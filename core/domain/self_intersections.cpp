@@ -12,6 +12,7 @@
 #include <tbb/concurrent_vector.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/domain/geometry_tests.h"
 
@@ -26,6 +27,70 @@ using Box =
 
 Point to_point(const Vec3& v) {
   return Point(v.x, v.y, v.z);
+}
+
+// Most box-overlapping pairs of a fine triangulation are neighbours lying in
+// one plane (a flat roof, a terrain patch, the sides of the domain box). There
+// every exact predicate evaluates to zero, which the interval filter cannot
+// certify, so EPICK falls back to exact arithmetic: ~10x slower. This float
+// test proves the common case (disjoint but for the shared vertex or edge)
+// with a conservative error bound and leaves everything else to the exact
+// test. Both triangles are projected along the dominant axis of f's normal;
+// if a line along one of their edges separates the projections (shared
+// corners may lie on it), the projections meet only in shared corners, and
+// since both projections are non-degenerate (injective), so do the triangles.
+struct Projected {
+  double x[3], y[3];
+};
+
+bool orient_certain(double px, double py, double qx, double qy, double wx, double wy, int& sign) {
+  const double a = (qx - px) * (wy - py), b = (qy - py) * (wx - px);
+  const double det = a - b;
+  const double bound = 1e-10 * (std::fabs(a) + std::fabs(b));
+  if (det > bound) return sign = 1, true;
+  if (det < -bound) return sign = -1, true;
+  return false;
+}
+
+bool certainly_disjoint(const std::vector<Point>& P, const Triangle& tf, const Triangle& tg) {
+  const Point &f0 = P[tf[0]], &f1 = P[tf[1]], &f2 = P[tf[2]];
+  const double ux = f1.x() - f0.x(), uy = f1.y() - f0.y(), uz = f1.z() - f0.z();
+  const double vx = f2.x() - f0.x(), vy = f2.y() - f0.y(), vz = f2.z() - f0.z();
+  const double nx = std::fabs(uy * vz - uz * vy), ny = std::fabs(uz * vx - ux * vz),
+               nz = std::fabs(ux * vy - uy * vx);
+  const int drop = (nx >= ny && nx >= nz) ? 0 : (ny >= nz ? 1 : 2);
+  const int ax = (drop + 1) % 3, ay = (drop + 2) % 3;
+  const Triangle* tri[2] = {&tf, &tg};
+  Projected pr[2];
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Point& p = P[(*tri[i])[k]];
+      pr[i].x[k] = p[ax];
+      pr[i].y[k] = p[ay];
+    }
+  // Both projections must be clearly non-degenerate.
+  for (int i = 0; i < 2; ++i) {
+    int s;
+    if (!orient_certain(pr[i].x[0], pr[i].y[0], pr[i].x[1], pr[i].y[1], pr[i].x[2], pr[i].y[2], s))
+      return false;
+  }
+  for (int i = 0; i < 2; ++i) {
+    const Projected &X = pr[i], &Y = pr[1 - i];
+    const Triangle &tx = *tri[i], &ty = *tri[1 - i];
+    for (int e = 0; e < 3; ++e) {
+      const int p = e, q = (e + 1) % 3, r = (e + 2) % 3;
+      int side;
+      if (!orient_certain(X.x[p], X.y[p], X.x[q], X.y[q], X.x[r], X.y[r], side)) continue;
+      bool separated = true;
+      for (int k = 0; k < 3 && separated; ++k) {
+        if (ty[k] == tx[p] || ty[k] == tx[q]) continue;  // a shared corner on the line
+        int s;
+        separated = orient_certain(X.x[p], X.y[p], X.x[q], X.y[q], Y.x[k], Y.y[k], s) && s == -side;
+      }
+      if (separated) return true;
+    }
+  }
+  return false;
 }
 
 struct StrictIntersection {
@@ -49,6 +114,7 @@ struct StrictIntersection {
           gi = j;
         }
     if (shared >= 3) return;  // coincident faces: reported by the duplicate check
+    if (certainly_disjoint(P, tf, tg)) return;
     const IntersectingPair pair{std::min(f, g), std::max(f, g), false};
     if (shared == 2) {
       // Sharing an edge: they intersect only if they fold onto each other,
