@@ -1,0 +1,1068 @@
+#include "core/refine/refiner.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/refine/spatial.h"
+#include "core/seeds/surface_seeds.h"
+#include "core/util/errors.h"
+
+namespace urbanvoro {
+
+const char* to_string(LimitingCondition c) {
+  switch (c) {
+    case LimitingCondition::sizing:
+      return "sizing";
+    case LimitingCondition::C1:
+      return "C1";
+    case LimitingCondition::C2:
+      return "C2";
+    case LimitingCondition::C3:
+      return "C3";
+    case LimitingCondition::C4:
+      return "C4";
+    case LimitingCondition::shrunk:
+      return "shrunk";
+    case LimitingCondition::floor:
+      return "floor";
+  }
+  return "?";
+}
+
+namespace refine {
+
+namespace {
+constexpr std::uint32_t kNone = UINT32_MAX;
+constexpr double kPi = 3.14159265358979323846;
+// (A): the triplet must meet with √(−π) ≥ this × the smallest radius, so the
+// two seeds are well separated for the floating-point Delaunay of §5.1.3.
+constexpr double kHalfGapRelative = 1e-3;
+// (B): a seed s counts as covered by sphere q when |s − p_q|² ≤ r_q²(1 + μ).
+constexpr double kCoverMargin = 1e-6;
+// Shrinking leaves twice the margin (on r, so four times on r²) behind.
+constexpr double kShrinkFactor = 1.0 - 2.0 * kCoverMargin;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return cross(b - a, c - a);
+}
+double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * length(triangle_normal(a, b, c));
+}
+}  // namespace
+
+/// The input PLC with its features (thesis §4.1.1). Refined vertices
+/// 0..input_vertices-1 are the input vertices; they never move.
+struct InputPLC {
+  std::vector<Vec3> points;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::uint32_t> patch;  // per triangle
+  std::vector<std::uint32_t>
+      region;  // per triangle: smooth region (connected across unprotected edges)
+  std::uint32_t region_count = 0;
+  std::vector<std::uint32_t> region_patch;
+  std::vector<std::array<std::uint32_t, 2>> edges;       // endpoints, a < b
+  std::vector<std::array<std::uint32_t, 2>> edge_faces;  // the two triangles
+  std::vector<std::uint8_t> edge_protected;
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_index;
+  std::vector<std::uint8_t> corner;                        // protected vertex
+  std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
+  TriangleTree tree;
+};
+
+/// Own compact triangle-adjacency structure (not OpenMesh / Surface_mesh):
+/// the refinement only splits edges and flips them, every quantity it needs
+/// is a plain array indexed by triangle or half-edge (t*3 + e, edge e of t
+/// runs from corner e to corner e+1), which TBB loops read without locks,
+/// indices are stable and assigned in a fixed order (determinism), and the
+/// snapshot is a memcpy of a few vectors.
+struct Mesh {
+  std::vector<Vec3> pos;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<std::uint32_t> adj;  // per half-edge: the opposite half-edge
+  std::vector<std::uint8_t> prot;  // per half-edge: protected (both sides agree)
+  std::vector<std::uint32_t> tri_patch, tri_region;
+  std::vector<std::uint32_t> vtri;  // per vertex: one incident triangle
+  // Where a vertex lives on the PLC (§4.2.4: stays there).
+  enum Kind : std::uint8_t { input_vertex, edge_vertex, face_vertex };
+  std::vector<Kind> kind;
+  std::vector<std::uint32_t> host;  // input edge (edge_vertex) or region (face_vertex)
+  std::vector<double> param;        // edge_vertex: position along the input edge
+  // Co-smooth classes: sorted region lists, stored in a pool.
+  std::vector<std::uint32_t> region_begin, region_count, region_pool;
+
+  std::uint32_t vertex(std::uint32_t h) const { return tris[h / 3][h % 3]; }
+  std::uint32_t vertex_to(std::uint32_t h) const { return tris[h / 3][(h % 3 + 1) % 3]; }
+  std::uint32_t opposite(std::uint32_t h) const { return tris[h / 3][(h % 3 + 2) % 3]; }
+  void link(std::uint32_t a, std::uint32_t b) {
+    adj[a] = b;
+    adj[b] = a;
+  }
+  /// Half-edge u→v or v→u, kNone when the edge does not exist.
+  std::uint32_t find_halfedge(std::uint32_t u, std::uint32_t v) const {
+    const std::uint32_t t0 = vtri[u];
+    std::uint32_t t = t0;
+    for (int guard = 0; guard < 100000; ++guard) {
+      const auto& tr = tris[t];
+      const int i = tr[0] == u ? 0 : (tr[1] == u ? 1 : 2);
+      if (tr[(i + 1) % 3] == v) return t * 3 + i;
+      if (tr[(i + 2) % 3] == v) return t * 3 + (i + 2) % 3;
+      t = adj[t * 3 + (i + 2) % 3] / 3;
+      if (t == t0) break;
+    }
+    return kNone;
+  }
+  bool co_smooth(std::uint32_t u, std::uint32_t v) const {
+    const std::uint32_t* a = &region_pool[region_begin[u]];
+    const std::uint32_t* ae = a + region_count[u];
+    const std::uint32_t* b = &region_pool[region_begin[v]];
+    const std::uint32_t* be = b + region_count[v];
+    while (a != ae && b != be) {
+      if (*a == *b) return true;
+      if (*a < *b)
+        ++a;
+      else
+        ++b;
+    }
+    return false;
+  }
+  bool has_region(std::uint32_t v, std::uint32_t r) const {
+    const std::uint32_t* a = &region_pool[region_begin[v]];
+    return std::binary_search(a, a + region_count[v], r);
+  }
+  std::uint32_t add_vertex(const Vec3& p, Kind k, std::uint32_t h, double t,
+                           const std::vector<std::uint32_t>& regions) {
+    const auto id = static_cast<std::uint32_t>(pos.size());
+    pos.push_back(p);
+    kind.push_back(k);
+    host.push_back(h);
+    param.push_back(t);
+    vtri.push_back(kNone);
+    region_begin.push_back(static_cast<std::uint32_t>(region_pool.size()));
+    region_count.push_back(static_cast<std::uint32_t>(regions.size()));
+    region_pool.insert(region_pool.end(), regions.begin(), regions.end());
+    return id;
+  }
+  std::uint32_t add_triangle(std::uint32_t patch, std::uint32_t region) {
+    const auto t = static_cast<std::uint32_t>(tris.size());
+    tris.push_back({kNone, kNone, kNone});
+    adj.insert(adj.end(), 3, kNone);
+    prot.insert(prot.end(), 3, 0);
+    tri_patch.push_back(patch);
+    tri_region.push_back(region);
+    return t;
+  }
+
+  /// Splits the edge of half-edge h at new vertex m (thesis §4.2.3, Fig. 4.2b):
+  /// both incident triangles become two, patches and the protected status of
+  /// the two halves are kept.
+  void split_edge(std::uint32_t h, std::uint32_t m) {
+    const std::uint32_t t = h / 3, e = h % 3, g = adj[h], t2 = g / 3, e2 = g % 3;
+    const std::uint32_t a = tris[t][e], b = tris[t][(e + 1) % 3], c = tris[t][(e + 2) % 3];
+    const std::uint32_t d = tris[t2][(e2 + 2) % 3];
+    const std::uint32_t bc = t * 3 + (e + 1) % 3, ca = t * 3 + (e + 2) % 3;
+    const std::uint32_t ad = t2 * 3 + (e2 + 1) % 3, db = t2 * 3 + (e2 + 2) % 3;
+    const std::uint32_t Tbc = adj[bc], Tca = adj[ca], Tad = adj[ad], Tdb = adj[db];
+    const std::uint8_t Pab = prot[h], Pbc = prot[bc], Pca = prot[ca], Pad = prot[ad],
+                       Pdb = prot[db];
+    const std::uint32_t t3 = add_triangle(tri_patch[t], tri_region[t]);
+    const std::uint32_t t4 = add_triangle(tri_patch[t2], tri_region[t2]);
+    tris[t] = {a, m, c};
+    tris[t3] = {m, b, c};
+    tris[t2] = {b, m, d};
+    tris[t4] = {m, a, d};
+    link(t * 3 + 0, t4 * 3 + 0);
+    link(t3 * 3 + 0, t2 * 3 + 0);
+    link(t * 3 + 1, t3 * 3 + 2);
+    link(t2 * 3 + 1, t4 * 3 + 2);
+    link(t * 3 + 2, Tca);
+    link(t3 * 3 + 1, Tbc);
+    link(t2 * 3 + 2, Tdb);
+    link(t4 * 3 + 1, Tad);
+    prot[t * 3 + 0] = prot[t4 * 3 + 0] = prot[t3 * 3 + 0] = prot[t2 * 3 + 0] = Pab;
+    prot[t * 3 + 1] = prot[t3 * 3 + 2] = prot[t2 * 3 + 1] = prot[t4 * 3 + 2] = 0;
+    prot[t * 3 + 2] = Pca;
+    prot[t3 * 3 + 1] = Pbc;
+    prot[t2 * 3 + 2] = Pdb;
+    prot[t4 * 3 + 1] = Pad;
+    vtri[a] = t;
+    vtri[b] = t3;
+    vtri[c] = t;
+    vtri[d] = t2;
+    vtri[m] = t;
+  }
+
+  /// Flips the (unprotected) edge of half-edge h: (a,b,c),(b,a,d) → (c,a,d),(d,b,c).
+  void flip(std::uint32_t h) {
+    const std::uint32_t t = h / 3, e = h % 3, g = adj[h], t2 = g / 3, e2 = g % 3;
+    const std::uint32_t a = tris[t][e], b = tris[t][(e + 1) % 3], c = tris[t][(e + 2) % 3];
+    const std::uint32_t d = tris[t2][(e2 + 2) % 3];
+    const std::uint32_t bc = t * 3 + (e + 1) % 3, ca = t * 3 + (e + 2) % 3;
+    const std::uint32_t ad = t2 * 3 + (e2 + 1) % 3, db = t2 * 3 + (e2 + 2) % 3;
+    const std::uint32_t Tbc = adj[bc], Tca = adj[ca], Tad = adj[ad], Tdb = adj[db];
+    const std::uint8_t Pbc = prot[bc], Pca = prot[ca], Pad = prot[ad], Pdb = prot[db];
+    tris[t] = {c, a, d};
+    tris[t2] = {d, b, c};
+    link(t * 3 + 0, Tca);
+    link(t * 3 + 1, Tad);
+    link(t2 * 3 + 0, Tdb);
+    link(t2 * 3 + 1, Tbc);
+    link(t * 3 + 2, t2 * 3 + 2);
+    prot[t * 3 + 0] = Pca;
+    prot[t * 3 + 1] = Pad;
+    prot[t2 * 3 + 0] = Pdb;
+    prot[t2 * 3 + 1] = Pbc;
+    prot[t * 3 + 2] = prot[t2 * 3 + 2] = 0;
+    vtri[a] = t;
+    vtri[c] = t;
+    vtri[b] = t2;
+    vtri[d] = t2;
+  }
+};
+
+class RefinerState {
+ public:
+  RefinerState(const Domain& domain, const CaseConfig& config);
+
+  IterationReport step();
+  std::shared_ptr<const RefinementSnapshot> snapshot;
+  std::vector<IterationReport> history;
+  bool finished = false;
+  std::string stop_reason;
+
+ private:
+  template <class F>
+  void parallel(std::size_t n, F&& f) {
+    arena_.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
+                        });
+    });
+  }
+  void analyse_input(const Domain& domain);
+  void build_mesh();
+  void compute_radii();
+  std::size_t flip_to_regular();
+  struct CoverEvent {
+    std::uint32_t triangle, side, sphere;
+  };
+  void evaluate_seeds(std::vector<CoverEvent>& events);
+  std::size_t shrink(const std::vector<CoverEvent>& events, std::vector<std::uint8_t>& shrunk);
+  bool seeds_of(std::uint32_t t, SeedPair& s) const {
+    const auto& tr = mesh_.tris[t];
+    return triangle_seed_pair(mesh_.pos[tr[0]], radius_[tr[0]], mesh_.pos[tr[1]], radius_[tr[1]],
+                              mesh_.pos[tr[2]], radius_[tr[2]], s, kHalfGapRelative);
+  }
+  bool covers(std::uint32_t q, const Vec3& s) const {
+    return squared_distance(mesh_.pos[q], s) <= radius_[q] * radius_[q] * (1.0 + kCoverMargin);
+  }
+  std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
+                    const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
+  Vec3 project_to_region(const Vec3& p, std::uint32_t region) const;
+  void publish(const IterationReport& rep, const std::vector<std::uint8_t>& bad);
+  double max_area(std::uint32_t patch) const { return patch_max_area_[patch]; }
+
+  CaseConfig config_;
+  tbb::task_arena arena_;
+  std::vector<std::string> patch_names_;
+  Vec3 origin_;
+  double diagonal_ = 1;
+  InputPLC in_;
+  Mesh mesh_;
+  std::vector<double> patch_max_area_, patch_sizing_, patch_cos_sharp_;
+  std::vector<double> radius_;
+  std::vector<LimitingCondition> condition_;
+  PointTree tree_;
+  std::vector<SeedPair> seeds_;
+  std::vector<std::uint8_t> seed_valid_;
+  int iteration_ = 0;
+  std::size_t best_bad_ = SIZE_MAX;
+  int since_best_ = 0;
+  bool converged_ = false;
+};
+
+RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
+    : config_(config),
+      arena_(config.threads > 0 ? config.threads : tbb::task_arena::automatic),
+      patch_names_(domain.surface.patch_names),
+      origin_(domain.surface.origin) {
+  if (!(config.lipschitz >= 0 && config.lipschitz < 1))
+    throw CaseError("lipschitz", "must lie in [0, 1) (thesis §3.2.3 C3); got " +
+                                     std::to_string(config.lipschitz));
+  if (!(config.deep_coverage_alpha > 0 && config.deep_coverage_alpha < 1))
+    throw CaseError("deep_coverage_alpha", "must lie in (0, 1) (thesis §3.2.3 C4); got " +
+                                               std::to_string(config.deep_coverage_alpha));
+  if (config.limits.max_iterations < 0)
+    throw CaseError("limits.max_iterations", "must not be negative");
+  if (!(config.limits.min_radius_relative > 0 && config.limits.min_radius_relative < 0.1))
+    throw CaseError("limits.min_radius_relative", "must lie in (0, 0.1)");
+  if (domain.surface.triangles.empty()) throw CaseError("", "the domain has no triangles");
+  BoundingBox box = domain.bbox;
+  if (box.empty())
+    for (const Vec3& p : domain.surface.points) box.add(p);
+  diagonal_ = box.diagonal();
+  if (!(diagonal_ > 0) || !std::isfinite(diagonal_))
+    throw CaseError("", "the domain has no extent");
+  const double auto_area = Refiner::automatic_max_triangle_area(domain);
+  const std::size_t np = std::max<std::size_t>(patch_names_.size(), 1);
+  patch_max_area_.resize(np);
+  patch_sizing_.resize(np);
+  patch_cos_sharp_.resize(np);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::string name = p < patch_names_.size() ? patch_names_[p] : std::string();
+    const PatchParams& pp = config.params_for(name);
+    if (!(pp.max_triangle_area >= 0) || !std::isfinite(pp.max_triangle_area))
+      throw CaseError("patches." + name + ".max_triangle_area", "must be >= 0 (0 = automatic)");
+    if (!(pp.sharp_angle_deg > 0 && pp.sharp_angle_deg <= 180))
+      throw CaseError("patches." + name + ".sharp_angle_deg", "must lie in (0, 180]");
+    const double area = pp.max_triangle_area > 0 ? pp.max_triangle_area : auto_area;
+    patch_max_area_[p] = area;
+    // Sizing radius (§4.1.2): the edge of the equilateral triangle of that
+    // area; its circumradius is 0.577× that, so equal spheres of this size
+    // over well-shaped triangles of that area always meet (A).
+    patch_sizing_[p] = std::sqrt(4.0 * area / std::sqrt(3.0));
+    patch_cos_sharp_[p] = std::cos(pp.sharp_angle_deg * kPi / 180.0);
+  }
+  analyse_input(domain);
+  build_mesh();
+}
+
+void RefinerState::analyse_input(const Domain& domain) {
+  const TriangleSoup& s = domain.surface;
+  in_.points = s.points;
+  in_.triangles.assign(s.triangles.begin(), s.triangles.end());
+  in_.patch = s.triangle_patch;
+  in_.patch.resize(in_.triangles.size(), 0);
+  const std::size_t nt = in_.triangles.size();
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 3; ++i)
+      if (in_.triangles[t][i] >= in_.points.size())
+        throw CaseError("", "triangle index out of range");
+  // Edges and their two faces (the Domain is a closed 2-manifold).
+  std::vector<std::array<std::uint32_t, 2>> half(nt * 3);
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = in_.triangles[t][i], b = in_.triangles[t][(i + 1) % 3];
+      auto [it, fresh] =
+          in_.edge_index.emplace(edge_key(a, b), static_cast<std::uint32_t>(in_.edges.size()));
+      if (fresh) {
+        in_.edges.push_back({std::min(a, b), std::max(a, b)});
+        in_.edge_faces.push_back({static_cast<std::uint32_t>(t), kNone});
+      } else {
+        if (in_.edge_faces[it->second][1] != kNone)
+          throw CaseError(
+              "",
+              "the surface is not 2-manifold (an edge has more than two faces); run validate()");
+        in_.edge_faces[it->second][1] = static_cast<std::uint32_t>(t);
+      }
+    }
+  }
+  const std::size_t ne = in_.edges.size();
+  in_.edge_protected.assign(ne, 0);
+  std::vector<Vec3> fn(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tr = in_.triangles[t];
+    fn[t] = normalized(triangle_normal(in_.points[tr[0]], in_.points[tr[1]], in_.points[tr[2]]));
+  }
+  for (std::size_t e = 0; e < ne; ++e) {
+    const auto [f, g] = in_.edge_faces[e];
+    if (g == kNone)
+      throw CaseError("", "the surface is not closed (an edge has one face); run validate()");
+    // §4.1.1: protected when the faces' patches differ, or when the dihedral
+    // is sharper than the threshold of either patch (N(f_r)·N(f_l) < cos θ).
+    const bool patch_boundary = in_.patch[f] != in_.patch[g];
+    const double cos_theta =
+        std::max(patch_cos_sharp_[in_.patch[f]], patch_cos_sharp_[in_.patch[g]]);
+    in_.edge_protected[e] = patch_boundary || dot(fn[f], fn[g]) < cos_theta;
+  }
+  // Smooth regions: connected across unprotected edges (co-smoothness, §3.2.3 C1).
+  std::vector<std::uint32_t> parent(nt);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t e = 0; e < ne; ++e)
+    if (!in_.edge_protected[e]) {
+      const std::uint32_t a = find(in_.edge_faces[e][0]), b = find(in_.edge_faces[e][1]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  in_.region.assign(nt, 0);
+  std::vector<std::uint32_t> root_region(nt, kNone);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::uint32_t r = find(static_cast<std::uint32_t>(t));
+    if (root_region[r] == kNone) {
+      root_region[r] = in_.region_count++;
+      in_.region_patch.push_back(in_.patch[t]);
+    }
+    in_.region[t] = root_region[r];
+  }
+  // Protected vertices (§4.1.1): three or more protected edges, or two that
+  // meet at a sharp turn; a single protected edge ending in a vertex (a
+  // crease that fades out) is protected too, since no edge sphere chain can
+  // run through it.
+  const std::size_t nv = in_.points.size();
+  std::vector<std::vector<std::uint32_t>> vprot(nv);
+  in_.vertex_regions.assign(nv, {});
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 3; ++i) in_.vertex_regions[in_.triangles[t][i]].push_back(in_.region[t]);
+  for (auto& v : in_.vertex_regions) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  for (std::size_t e = 0; e < ne; ++e)
+    if (in_.edge_protected[e]) {
+      vprot[in_.edges[e][0]].push_back(static_cast<std::uint32_t>(e));
+      vprot[in_.edges[e][1]].push_back(static_cast<std::uint32_t>(e));
+    }
+  in_.corner.assign(nv, 0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const auto& pe = vprot[v];
+    if (pe.size() >= 3 || pe.size() == 1) {
+      in_.corner[v] = 1;
+    } else if (pe.size() == 2) {
+      auto other = [&](std::uint32_t e) {
+        return in_.edges[e][0] == v ? in_.edges[e][1] : in_.edges[e][0];
+      };
+      const Vec3 u1 = normalized(in_.points[other(pe[0])] - in_.points[v]);
+      const Vec3 u2 = normalized(in_.points[other(pe[1])] - in_.points[v]);
+      // Turn angle = π − angle(u1, u2); sharp when it exceeds the smallest
+      // threshold of the patches around the vertex.
+      double cos_theta = -1;
+      for (std::uint32_t e : pe)
+        for (std::uint32_t f : in_.edge_faces[e])
+          cos_theta = std::max(cos_theta, patch_cos_sharp_[in_.patch[f]]);
+      const double cos_turn = -dot(u1, u2);
+      if (cos_turn < cos_theta) in_.corner[v] = 1;
+    }
+  }
+  in_.tree.build(in_.points, in_.triangles);
+}
+
+void RefinerState::build_mesh() {
+  const std::size_t nv = in_.points.size(), nt = in_.triangles.size();
+  for (std::size_t v = 0; v < nv; ++v)
+    mesh_.add_vertex(in_.points[v], Mesh::input_vertex, static_cast<std::uint32_t>(v), 0.0,
+                     in_.vertex_regions[v]);
+  std::unordered_map<std::uint64_t, std::uint32_t> first_half;
+  first_half.reserve(nt * 2);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::uint32_t id = mesh_.add_triangle(in_.patch[t], in_.region[t]);
+    mesh_.tris[id] = in_.triangles[t];
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = in_.triangles[t][i], b = in_.triangles[t][(i + 1) % 3];
+      const std::uint32_t h = id * 3 + i;
+      const std::uint64_t k = edge_key(a, b);
+      auto it = first_half.find(k);
+      if (it == first_half.end())
+        first_half.emplace(k, h);
+      else
+        mesh_.link(h, it->second);
+      mesh_.prot[h] = in_.edge_protected[in_.edge_index.at(k)];
+      mesh_.vtri[a] = id;
+    }
+  }
+  for (std::size_t v = 0; v < nv; ++v)
+    if (mesh_.vtri[v] == kNone)
+      mesh_.vtri[v] = 0;  // isolated input point: never part of a triangle
+  radius_.assign(nv, 0.0);
+  condition_.assign(nv, LimitingCondition::sizing);
+}
+
+Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const {
+  const auto hit = in_.tree.closest(p, [&](std::uint32_t t) { return in_.region[t] == region; });
+  return hit.triangle == kNone ? p : hit.point;
+}
+
+// §4.2.1. Every radius depends on vertex positions only (not on the
+// connectivity), so it is recomputed from scratch each iteration.
+void RefinerState::compute_radii() {
+  const std::size_t n = mesh_.pos.size();
+  radius_.assign(n, 0.0);
+  condition_.assign(n, LimitingCondition::sizing);
+  tree_.build(mesh_.pos);
+  const double alpha = config_.deep_coverage_alpha, L = config_.lipschitz;
+  // Vertices that are not part of any triangle (isolated input points) get no sphere.
+  std::vector<std::uint8_t> used(n, 0);
+  for (const auto& tr : mesh_.tris)
+    for (std::uint32_t v : tr) used[v] = 1;
+  parallel(n, [&](std::size_t i) {
+    if (!used[i]) return;
+    const Vec3& p = mesh_.pos[i];
+    const auto vi = static_cast<std::uint32_t>(i);
+    double r = std::numeric_limits<double>::infinity();
+    for (std::uint32_t k = 0; k < mesh_.region_count[i]; ++k)
+      r = std::min(r,
+                   patch_sizing_[in_.region_patch[mesh_.region_pool[mesh_.region_begin[i] + k]]]);
+    LimitingCondition c = LimitingCondition::sizing;
+    // C1 (§3.2.3, §4.2.1): no surface point that is not co-smooth with p_i
+    // (a triangle of a region p_i is not on) may lie inside the sphere. For
+    // vertices on protected edges and corners this is the looser rule of
+    // §4.2.1: only regions that p_i does not touch count.
+    const auto hit = in_.tree.closest(
+        p, [&](std::uint32_t t) { return !mesh_.has_region(vi, in_.region[t]); }, r * r);
+    if (hit.triangle != kNone && std::sqrt(hit.sqdist) < r) {
+      r = std::sqrt(hit.sqdist);
+      c = LimitingCondition::C1;
+    }
+    // C4 (§3.2.3, VoroCrust's definition with (1 − α)): no other vertex may be
+    // α-deeply covered, i.e. lie inside the concentric sphere of radius
+    // (1 − α)·r_i; so r_i ≤ d_nn / (1 − α). (§4.2.1 writes (1 + α)·d instead;
+    // both are ≈ 1.1·d for α = 0.1, the (1 − α) form is the one the sampling
+    // theory of §3.2.3 states.)
+    const auto nn = tree_.nearest(p, [&](std::uint32_t j) { return j != vi && used[j]; });
+    if (nn.first != kNone) {
+      const double lim = std::sqrt(nn.second) / (1.0 - alpha);
+      if (lim < r) {
+        r = lim;
+        c = LimitingCondition::C4;
+      }
+    }
+    radius_[i] = r;
+    condition_[i] = c;
+  });
+  // C2: spheres of vertices that are not co-smooth must not overlap. Pairwise
+  // and symmetric without knowing the other's final radius: r_i ≤ max(d − r_j, d/2)
+  // with the radii before this step; for any pair the two limits sum to ≤ d.
+  tree_.refit(radius_);
+  std::vector<double> r1 = radius_;
+  parallel(n, [&](std::size_t i) {
+    if (!used[i]) return;
+    const auto vi = static_cast<std::uint32_t>(i);
+    double r = radius_[i];
+    tree_.for_each_sphere_near(mesh_.pos[i], radius_[i], radius_, [&](std::uint32_t j, double d2) {
+      if (j == vi || !used[j] || mesh_.co_smooth(vi, j)) return;
+      const double d = std::sqrt(d2);
+      r = std::min(r, std::max(d - radius_[j], 0.5 * d));
+    });
+    if (r < radius_[i]) {
+      r1[i] = r;
+      condition_[i] = LimitingCondition::C2;
+    }
+  });
+  radius_.swap(r1);
+  // C3 for ALL pairs (the thesis checks only the nearest sphere, §3.2.3):
+  // r_i = min_j (r_j + L·d_ij), the lower envelope of L-cones, is L-Lipschitz
+  // and never larger than before, so C1, C2, C4 still hold.
+  tree_.refit(radius_);
+  parallel(n, [&](std::size_t i) {
+    if (!used[i]) return;
+    const double env = tree_.lipschitz_envelope(mesh_.pos[i], static_cast<std::uint32_t>(i), L,
+                                                radius_, radius_[i]);
+    r1[i] = env;
+    if (env < radius_[i]) condition_[i] = LimitingCondition::C3;
+  });
+  radius_.swap(r1);
+}
+
+// Power flips (regular triangulation, weights r², thesis §2.2.2): on a planar
+// region a coplanar vertex q covers a seed of triangle t exactly when q
+// violates t's empty-power-circle test, so the regular triangulation has no
+// covered seeds there without shrinking. Protected edges are never flipped.
+std::size_t RefinerState::flip_to_regular() {
+  const std::size_t nh = mesh_.tris.size() * 3;
+  std::deque<std::uint32_t> queue;
+  std::vector<std::uint8_t> queued(nh, 0);
+  for (std::uint32_t h = 0; h < nh; ++h)
+    if (!mesh_.prot[h] && h < mesh_.adj[h]) {
+      queue.push_back(h);
+      queued[h] = 1;
+    }
+  auto violation = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+    // > 0 when d lies inside the power circle of (a, b, c).
+    const TripletIntersection x = intersect_triplet(mesh_.pos[a], radius_[a], mesh_.pos[b],
+                                                    radius_[b], mesh_.pos[c], radius_[c]);
+    if (!x.valid) return std::numeric_limits<double>::infinity();
+    return x.power - (squared_distance(x.center, mesh_.pos[d]) - radius_[d] * radius_[d]);
+  };
+  std::size_t flips = 0;
+  const std::size_t max_flips = 10 * nh + 1000;
+  while (!queue.empty() && flips < max_flips) {
+    std::uint32_t h = queue.front();
+    queue.pop_front();
+    queued[h] = 0;
+    if (mesh_.prot[h]) continue;
+    const std::uint32_t g = mesh_.adj[h];
+    const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h), c = mesh_.opposite(h),
+                        d = mesh_.opposite(g);
+    if (c == d) continue;
+    const Vec3 &pa = mesh_.pos[a], &pb = mesh_.pos[b], &pc = mesh_.pos[c], &pd = mesh_.pos[d];
+    const Vec3 n1 = triangle_normal(pa, pb, pc), n2 = triangle_normal(pb, pa, pd);
+    const Vec3 m1 = triangle_normal(pc, pa, pd), m2 = triangle_normal(pd, pb, pc);
+    const double scale2 = std::max({squared_distance(pa, pb), squared_distance(pc, pd)});
+    const Vec3 ns = normalized(n1) + normalized(n2);
+    // The new triangles must be proper and keep the orientation (convex quad
+    // in the surface), and not bend more than the patch lets an edge bend.
+    if (!(length(m1) > 1e-10 * scale2 && length(m2) > 1e-10 * scale2)) continue;
+    if (!(dot(m1, ns) > 0 && dot(m2, ns) > 0)) continue;
+    if (dot(normalized(m1), normalized(m2)) < patch_cos_sharp_[mesh_.tri_patch[h / 3]]) continue;
+    const double tol = 1e-12 * scale2;
+    const double v_old = std::max(violation(a, b, c, d), violation(b, a, d, c));
+    if (!(v_old > tol)) continue;
+    const double v_new = std::max(violation(c, a, d, b), violation(d, b, c, a));
+    if (!(v_new <= 0)) continue;  // not improving (non-planar quad): leave it to shrinking
+    if (mesh_.find_halfedge(c, d) != kNone) continue;
+    mesh_.flip(h);
+    ++flips;
+    const std::uint32_t t = h / 3, t2 = g / 3;
+    for (std::uint32_t k : {t * 3 + 0, t * 3 + 1, t2 * 3 + 0, t2 * 3 + 1}) {
+      const std::uint32_t x = std::min(k, mesh_.adj[k]);
+      if (!mesh_.prot[x] && !queued[x]) {
+        queued[x] = 1;
+        queue.push_back(x);
+      }
+    }
+  }
+  return flips;
+}
+
+void RefinerState::evaluate_seeds(std::vector<CoverEvent>& events) {
+  const std::size_t nt = mesh_.tris.size();
+  seeds_.assign(nt, SeedPair{});
+  seed_valid_.assign(nt, 0);
+  std::vector<std::array<std::uint32_t, 2>> cover(nt, {kNone, kNone});
+  tree_.refit(radius_);
+  const double pad = kCoverMargin * (*std::max_element(radius_.begin(), radius_.end()));
+  parallel(nt, [&](std::size_t t) {
+    SeedPair sp;
+    if (!seeds_of(static_cast<std::uint32_t>(t), sp)) return;
+    sp.triangle = static_cast<std::uint32_t>(t);
+    seeds_[t] = sp;
+    seed_valid_[t] = 1;
+    const auto& tr = mesh_.tris[t];
+    for (int side = 0; side < 2; ++side) {
+      const Vec3& s = side == 0 ? sp.inside : sp.outside;
+      double deepest = std::numeric_limits<double>::infinity();
+      std::uint32_t who = kNone;
+      // Query a touch beyond the radii so that "on the sphere" (within the
+      // margin μ) counts as covered too.
+      tree_.for_each_sphere_near(s, pad, radius_, [&](std::uint32_t q, double d2) {
+        if (q == tr[0] || q == tr[1] || q == tr[2] || !covers(q, s)) return;
+        const double rel = d2 / (radius_[q] * radius_[q]);
+        if (rel < deepest || (rel == deepest && q < who)) {
+          deepest = rel;
+          who = q;
+        }
+      });
+      if (who != kNone && covers(who, s)) cover[t][side] = who;
+    }
+  });
+  events.clear();
+  for (std::uint32_t t = 0; t < nt; ++t)
+    for (std::uint32_t side = 0; side < 2; ++side)
+      if (cover[t][side] != kNone) events.push_back({t, side, cover[t][side]});
+}
+
+// §4.2.2: for a seed s of triangle (i, j, k) covered by sphere q, shrink the
+// one sphere of the quartet that needs the least: q to |s − p_q|, or a triplet
+// vertex m to the distance from p_m to the nearer intersection point of the
+// other three spheres (where the moving seed leaves sphere q).
+std::size_t RefinerState::shrink(const std::vector<CoverEvent>& events,
+                                 std::vector<std::uint8_t>& shrunk) {
+  std::size_t count = 0;
+  const double floor_r = config_.limits.min_radius_relative * diagonal_;
+  for (const CoverEvent& ev : events) {
+    SeedPair sp;
+    if (!seeds_of(ev.triangle, sp)) continue;
+    const Vec3 s = ev.side == 0 ? sp.inside : sp.outside;
+    const std::uint32_t q = ev.sphere;
+    if (!covers(q, s)) continue;
+    const auto& tr = mesh_.tris[ev.triangle];
+    std::uint32_t best = kNone;
+    double best_new = 0, best_cost = std::numeric_limits<double>::infinity();
+    bool best_keeps = false;
+    auto consider = [&](std::uint32_t m, double r_new, bool keeps) {
+      if (!(r_new >= floor_r) || !(r_new < radius_[m])) return;
+      const double cost = radius_[m] - r_new;
+      // Prefer shrinks that keep the triangle's triplet meeting (A).
+      if ((keeps && !best_keeps) || (keeps == best_keeps && cost < best_cost)) {
+        best = m;
+        best_new = r_new;
+        best_cost = cost;
+        best_keeps = keeps;
+      }
+    };
+    consider(q, distance(s, mesh_.pos[q]) * kShrinkFactor, true);
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t m = tr[k], o1 = tr[(k + 1) % 3], o2 = tr[(k + 2) % 3];
+      const TripletIntersection x = intersect_triplet(mesh_.pos[o1], radius_[o1], mesh_.pos[o2],
+                                                      radius_[o2], mesh_.pos[q], radius_[q]);
+      if (!x.meets()) continue;
+      const Vec3 c1 = x.center + x.normal * x.half_gap(), c2 = x.center - x.normal * x.half_gap();
+      const Vec3 s2 = squared_distance(c1, s) <= squared_distance(c2, s) ? c1 : c2;
+      const double r_new = distance(s2, mesh_.pos[m]) * kShrinkFactor;
+      if (!(r_new < radius_[m])) continue;
+      const double old = radius_[m];
+      radius_[m] = r_new;
+      SeedPair np;
+      const bool keeps = seeds_of(ev.triangle, np);
+      const bool resolved = !keeps || !covers(q, ev.side == 0 ? np.inside : np.outside);
+      radius_[m] = old;
+      if (resolved) consider(m, r_new, keeps);
+    }
+    if (best == kNone) {
+      // Every candidate would fall below the radius floor: this region
+      // cannot converge at this resolution.
+      condition_[q] = LimitingCondition::floor;
+      continue;
+    }
+    radius_[best] = best_new;
+    condition_[best] = LimitingCondition::shrunk;
+    if (!shrunk[best]) {
+      shrunk[best] = 1;
+      ++count;
+    }
+  }
+  return count;
+}
+
+std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
+                                const std::vector<std::uint32_t>& open_edges,
+                                std::size_t& split_protected) {
+  // Edges to split, in a fixed order: the longest edge of each failing
+  // triangle (longest-edge bisection keeps the angles bounded, Rivara), and
+  // each protected edge whose end spheres do not overlap (§4.2.3).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> todo;
+  std::unordered_set<std::uint64_t> seen;
+  const double min_edge = 4.0 * config_.limits.min_radius_relative * diagonal_;
+  auto add = [&](std::uint32_t h) {
+    const std::uint32_t u = mesh_.vertex(h), v = mesh_.vertex_to(h);
+    if (distance(mesh_.pos[u], mesh_.pos[v]) < min_edge) return;
+    if (seen.insert(edge_key(u, v)).second) todo.push_back({u, v});
+  };
+  for (std::uint32_t h : open_edges) add(h);
+  for (std::uint32_t t : bad_triangles) {
+    std::uint32_t best = t * 3;
+    double best_len = -1;
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      const std::uint32_t h = t * 3 + e;
+      const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
+      if (l > best_len) {
+        best_len = l;
+        best = h;
+      }
+    }
+    add(best);
+  }
+  std::size_t splits = 0;
+  split_protected = 0;
+  // Ruppert's rule (Delaunay refinement): a new vertex that would lie inside
+  // the diametral ball of a protected edge nearby "encroaches" it; split the
+  // protected edge instead. Without this, midpoints creep towards protected
+  // edges, their C1 radii (distance to the edge) shrink with them and the
+  // refinement cascades there without end (measured on the box domain's
+  // vertical edges).
+  auto encroached = [&](const Vec3& m, std::uint32_t u, std::uint32_t v) -> std::uint32_t {
+    for (std::uint32_t w : {u, v}) {
+      const std::uint32_t t0 = mesh_.vtri[w];
+      std::uint32_t t = t0;
+      for (int guard = 0; guard < 10000; ++guard) {
+        for (std::uint32_t e = 0; e < 3; ++e) {
+          const std::uint32_t h = t * 3 + e;
+          if (!mesh_.prot[h]) continue;
+          const Vec3 &pa = mesh_.pos[mesh_.vertex(h)], &pb = mesh_.pos[mesh_.vertex_to(h)];
+          if (squared_distance(m, (pa + pb) * 0.5) < 0.25 * squared_distance(pa, pb)) return h;
+        }
+        const auto& tr = mesh_.tris[t];
+        const int i = tr[0] == w ? 0 : (tr[1] == w ? 1 : 2);
+        t = mesh_.adj[t * 3 + (i + 2) % 3] / 3;
+        if (t == t0) break;
+      }
+    }
+    return kNone;
+  };
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    const auto [u, v] = todo[k];
+    const std::uint32_t h = mesh_.find_halfedge(u, v);
+    if (h == kNone) continue;
+    const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
+    if (!mesh_.prot[h]) {
+      const std::uint32_t pe = encroached((mesh_.pos[a] + mesh_.pos[b]) * 0.5, a, b);
+      if (pe != kNone) {
+        add(pe);
+        continue;
+      }
+    }
+    std::uint32_t m;
+    if (mesh_.prot[h]) {
+      // A vertex on a protected edge stays on its input edge: parameterise it.
+      std::uint32_t e = kNone;
+      if (mesh_.kind[a] == Mesh::edge_vertex)
+        e = mesh_.host[a];
+      else if (mesh_.kind[b] == Mesh::edge_vertex)
+        e = mesh_.host[b];
+      else
+        e = in_.edge_index.at(edge_key(a, b));
+      const auto [ea, eb] = in_.edges[e];
+      auto param_of = [&](std::uint32_t x) {
+        if (mesh_.kind[x] == Mesh::edge_vertex) return mesh_.param[x];
+        return x == ea ? 0.0 : 1.0;
+      };
+      const double ta = param_of(a), tb = param_of(b);
+      double t = 0.5 * (ta + tb);
+      const double len = distance(mesh_.pos[a], mesh_.pos[b]);
+      const double ra = radius_[a], rb = radius_[b];
+      if (ra + rb < len && len > 0) {
+        // Midpoint of the part of the edge the two spheres leave open (Fig. 4.2b).
+        double f = 0.5 * (ra + (len - rb)) / len;
+        f = std::clamp(f, 0.25, 0.75);
+        t = ta + (tb - ta) * f;
+      }
+      const Vec3 p = in_.points[ea] + (in_.points[eb] - in_.points[ea]) * t;
+      std::vector<std::uint32_t> regs = {in_.region[in_.edge_faces[e][0]],
+                                         in_.region[in_.edge_faces[e][1]]};
+      std::sort(regs.begin(), regs.end());
+      regs.erase(std::unique(regs.begin(), regs.end()), regs.end());
+      m = mesh_.add_vertex(p, Mesh::edge_vertex, e, t, regs);
+      ++split_protected;
+    } else {
+      const std::uint32_t region = mesh_.tri_region[h / 3];
+      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
+      // On a planar region the midpoint already lies on the PLC; on a curved
+      // one this is the projection onto the same smooth region (§4.2.4).
+      const Vec3 p = project_to_region(mid, region);
+      m = mesh_.add_vertex(p, Mesh::face_vertex, region, 0.0, {region});
+    }
+    mesh_.split_edge(h, m);
+    ++splits;
+  }
+  return splits;
+}
+
+void RefinerState::publish(const IterationReport& rep, const std::vector<std::uint8_t>& bad) {
+  auto snap = std::make_shared<RefinementSnapshot>();
+  snap->report = rep;
+  snap->converged = rep.converged;
+  RefinedSurface& s = snap->surface;
+  s.vertices = mesh_.pos;
+  s.triangles = mesh_.tris;
+  s.triangle_patch = mesh_.tri_patch;
+  s.patch_names = patch_names_;
+  s.radius = radius_;
+  s.origin = origin_;
+  snap->condition = condition_;
+  for (std::uint32_t h = 0; h < mesh_.adj.size(); ++h)
+    if (mesh_.prot[h] && h < mesh_.adj[h])
+      snap->protected_edges.push_back({mesh_.vertex(h), mesh_.vertex_to(h)});
+  for (std::uint32_t v = 0; v < in_.corner.size(); ++v)
+    if (in_.corner[v]) snap->protected_vertices.push_back(v);
+  for (std::uint32_t t = 0; t < mesh_.tris.size(); ++t) {
+    if (bad[t])
+      snap->uncovered_triangles.push_back(t);
+    else
+      snap->seed_pairs.push_back(seeds_[t]);
+  }
+  // Non-converging regions: connected uncovered triangles.
+  if (!rep.converged) {
+    std::vector<std::uint8_t> done(mesh_.tris.size(), 0);
+    for (std::uint32_t t0 : snap->uncovered_triangles) {
+      if (done[t0]) continue;
+      NonConvergingRegion reg;
+      reg.patch = mesh_.tri_patch[t0];
+      std::vector<std::uint32_t> stack = {t0};
+      done[t0] = 1;
+      double area = 0;
+      Vec3 c;
+      std::array<std::size_t, 7> votes{};
+      while (!stack.empty()) {
+        const std::uint32_t t = stack.back();
+        stack.pop_back();
+        ++reg.triangles;
+        const auto& tr = mesh_.tris[t];
+        const double a = triangle_area(mesh_.pos[tr[0]], mesh_.pos[tr[1]], mesh_.pos[tr[2]]);
+        area += a;
+        c += (mesh_.pos[tr[0]] + mesh_.pos[tr[1]] + mesh_.pos[tr[2]]) * (a / 3.0);
+        for (std::uint32_t v : tr) ++votes[static_cast<int>(condition_[v])];
+        for (int e = 0; e < 3; ++e) {
+          const std::uint32_t n = mesh_.adj[t * 3 + e] / 3;
+          if (bad[n] && !done[n]) {
+            done[n] = 1;
+            stack.push_back(n);
+          }
+        }
+      }
+      reg.center = area > 0 ? c / area : mesh_.pos[mesh_.tris[t0][0]];
+      reg.condition = static_cast<LimitingCondition>(std::max_element(votes.begin(), votes.end()) -
+                                                     votes.begin());
+      snap->non_converging.push_back(reg);
+    }
+  }
+  snapshot = std::move(snap);
+}
+
+IterationReport RefinerState::step() {
+  if (finished) return history.empty() ? IterationReport{} : history.back();
+  const auto t_start = Clock::now();
+  IterationReport rep;
+  rep.iteration = ++iteration_;
+
+  auto t0 = Clock::now();
+  compute_radii();
+  rep.seconds_radii = seconds_since(t0);
+
+  t0 = Clock::now();
+  rep.flips = flip_to_regular();
+  rep.seconds_flips = seconds_since(t0);
+
+  t0 = Clock::now();
+  std::vector<CoverEvent> events;
+  std::vector<std::uint8_t> shrunk(mesh_.pos.size(), 0);
+  for (;;) {
+    evaluate_seeds(events);
+    if (events.empty() || rep.shrink_rounds >= config_.limits.max_shrink_iterations) break;
+    rep.shrunk_spheres += shrink(events, shrunk);
+    ++rep.shrink_rounds;
+  }
+  rep.seconds_shrink = seconds_since(t0);
+
+  // Evaluation (the state the snapshot shows).
+  const std::size_t nt = mesh_.tris.size();
+  std::vector<std::uint8_t> bad(nt, 0);
+  std::vector<std::uint32_t> to_split;
+  for (const CoverEvent& ev : events) bad[ev.triangle] = 1;
+  rep.covered_seeds = events.size();
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const auto& tr = mesh_.tris[t];
+    const bool oversized = triangle_area(mesh_.pos[tr[0]], mesh_.pos[tr[1]], mesh_.pos[tr[2]]) >
+                           max_area(mesh_.tri_patch[t]);
+    if (!seed_valid_[t]) {
+      ++rep.uncovered_triangles;
+      bad[t] = 1;
+    }
+    if (oversized) ++rep.oversized_triangles;
+    if (bad[t] || oversized) to_split.push_back(t);
+  }
+  std::vector<std::uint32_t> open_edges;
+  for (std::uint32_t h = 0; h < mesh_.adj.size(); ++h)
+    if (mesh_.prot[h] && h < mesh_.adj[h]) {
+      const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
+      if (radius_[a] + radius_[b] <= distance(mesh_.pos[a], mesh_.pos[b])) open_edges.push_back(h);
+    }
+  rep.open_protected_edges = open_edges.size();
+  rep.vertices = mesh_.pos.size();
+  rep.triangles = nt;
+  {
+    std::vector<double> r;
+    r.reserve(radius_.size());
+    for (double x : radius_)
+      if (x > 0) r.push_back(x);
+    if (!r.empty()) {
+      rep.min_radius = *std::min_element(r.begin(), r.end());
+      std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+      rep.median_radius = r[r.size() / 2];
+    }
+  }
+  rep.converged = to_split.empty() && open_edges.empty();
+  converged_ = rep.converged;
+  rep.seconds = seconds_since(t_start);
+  publish(rep, bad);
+
+  if (rep.converged) {
+    finished = true;
+    stop_reason = "converged";
+  } else {
+    t0 = Clock::now();
+    std::size_t split_protected = 0;
+    const std::size_t splits = split(to_split, open_edges, split_protected);
+    rep.split_edges = split_protected;
+    rep.split_triangles = splits - split_protected;
+    rep.seconds_split = seconds_since(t0);
+    const std::size_t failing =
+        rep.uncovered_triangles + rep.covered_seeds + rep.open_protected_edges;
+    if (failing < best_bad_ || rep.oversized_triangles > 0) {
+      best_bad_ = std::min(best_bad_, failing);
+      since_best_ = 0;
+    } else {
+      ++since_best_;
+    }
+    if (splits == 0) {
+      finished = true;
+      stop_reason = "stagnation (nothing left to split above the radius floor)";
+    } else if (since_best_ >= std::max(1, config_.limits.stagnation_iterations)) {
+      finished = true;
+      stop_reason = "stagnation";
+    } else if (iteration_ >= config_.limits.max_iterations) {
+      finished = true;
+      stop_reason = "iteration limit";
+    }
+  }
+  rep.seconds = seconds_since(t_start);
+  // The snapshot keeps the evaluated state; its report gets the split counts too.
+  auto snap = std::make_shared<RefinementSnapshot>(*snapshot);
+  snap->report = rep;
+  snapshot = std::move(snap);
+  history.push_back(rep);
+  return rep;
+}
+
+}  // namespace refine
+
+double Refiner::automatic_max_triangle_area(const Domain& domain) {
+  BoundingBox box = domain.bbox;
+  if (box.empty())
+    for (const Vec3& p : domain.surface.points) box.add(p);
+  const double h = box.diagonal() / 25.0;
+  return std::sqrt(3.0) / 4.0 * h * h;
+}
+
+Refiner::Refiner(const Domain& domain, const CaseConfig& config)
+    : state_(std::make_unique<refine::RefinerState>(domain, config)) {}
+Refiner::~Refiner() = default;
+
+IterationReport Refiner::step() {
+  return state_->step();
+}
+
+void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
+                  const std::function<void(const IterationReport&)>& progress) {
+  int done = 0;
+  while (!state_->finished && (max_iterations < 0 || done < max_iterations)) {
+    if (cancel && cancel->load()) throw Cancelled();
+    const IterationReport rep = state_->step();
+    ++done;
+    if (progress) progress(rep);
+  }
+}
+
+std::shared_ptr<const RefinementSnapshot> Refiner::snapshot() const {
+  return state_->snapshot;
+}
+bool Refiner::converged() const {
+  return state_->snapshot && state_->snapshot->converged;
+}
+bool Refiner::finished() const {
+  return state_->finished;
+}
+std::string Refiner::stop_reason() const {
+  return state_->stop_reason;
+}
+const std::vector<IterationReport>& Refiner::history() const {
+  return state_->history;
+}
+
+RefinedSurface Refiner::refined_surface() const {
+  return state_->snapshot ? state_->snapshot->surface : RefinedSurface{};
+}
+std::vector<SeedPair> Refiner::seed_pairs() const {
+  return state_->snapshot ? state_->snapshot->seed_pairs : std::vector<SeedPair>{};
+}
+
+}  // namespace urbanvoro

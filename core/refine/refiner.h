@@ -1,0 +1,113 @@
+#pragma once
+// The surface refinement engine (thesis §4.2, issue 3): refines the input
+// triangulation and sizes a sphere on every vertex until every triangle's
+// three spheres meet in two points (the seed pair) that no other sphere
+// covers. Then every surface vertex is a Voronoi vertex and every triangle is
+// the Voronoi face between its seed pair, so the Voronoi mesh's boundary is
+// the refined surface (no clipping).
+//
+// One `step()` is one iteration: radii (C1–C4, §4.2.1) → power flips (the
+// regular triangulation per smooth region) → seeds and the shrinking fixed
+// point (§4.2.2) → evaluation → splitting (§4.2.3) of what still fails.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/config/case_config.h"
+#include "core/domain/domain.h"
+#include "core/seeds/sites.h"
+
+namespace urbanvoro {
+
+/// Which condition set a sphere's radius (thesis §3.2.3, §4.2.1, §4.2.2).
+enum class LimitingCondition : std::uint8_t {
+  sizing,  // the patch's size parameter (from max_triangle_area)
+  C1,      // must not cover a surface point that is not co-smooth
+  C2,      // must not overlap a sphere that is not co-smooth
+  C3,      // L-Lipschitz envelope of the neighbouring radii
+  C4,      // must not deeply cover another vertex
+  shrunk,  // reduced by the shrinking fixed point (a seed was covered)
+  floor,   // would have to shrink below the radius floor: non-converging
+};
+const char* to_string(LimitingCondition c);
+
+struct IterationReport {
+  int iteration = 0;
+  std::size_t vertices = 0;
+  std::size_t triangles = 0;
+  std::size_t uncovered_triangles = 0;   // triplet does not meet in two points (A)
+  std::size_t covered_seeds = 0;         // seeds inside a fourth sphere after shrinking (B)
+  std::size_t oversized_triangles = 0;   // area above the patch limit
+  std::size_t open_protected_edges = 0;  // protected edges whose end spheres do not overlap
+  std::size_t split_triangles = 0, split_edges = 0, flips = 0, shrunk_spheres = 0;
+  int shrink_rounds = 0;
+  double min_radius = 0, median_radius = 0;
+  double seconds_radii = 0, seconds_flips = 0, seconds_shrink = 0, seconds_split = 0, seconds = 0;
+  bool converged = false;
+};
+
+/// A connected set of triangles without a valid seed pair when refinement stops.
+struct NonConvergingRegion {
+  std::size_t triangles = 0;
+  Vec3 center;              // area-weighted, local coordinates
+  std::uint32_t patch = 0;  // patch of the first triangle (index into patch_names)
+  LimitingCondition condition = LimitingCondition::sizing;  // most frequent at its vertices
+};
+
+/// Immutable, self-contained state of one iteration (what the GUI draws).
+struct RefinementSnapshot {
+  IterationReport report;
+  RefinedSurface surface;                    // vertices, triangles, patches, radii
+  std::vector<LimitingCondition> condition;  // per vertex
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> protected_edges;
+  std::vector<std::uint32_t> protected_vertices;   // corners (§4.1.1)
+  std::vector<SeedPair> seed_pairs;                // valid triangles only
+  std::vector<std::uint32_t> uncovered_triangles;  // no valid seed pair (fails A or B)
+  std::vector<NonConvergingRegion> non_converging;
+  bool converged = false;
+};
+
+namespace refine {
+class RefinerState;
+}
+
+class Refiner {
+ public:
+  /// The domain must be valid (closed, 2-manifold, outward normals).
+  /// Throws CaseError for absurd parameters (L outside [0,1), α outside (0,1), negative areas).
+  Refiner(const Domain& domain, const CaseConfig& config);
+  ~Refiner();
+  Refiner(const Refiner&) = delete;
+  Refiner& operator=(const Refiner&) = delete;
+
+  /// One iteration. After convergence (or termination) it only re-reports.
+  IterationReport step();
+  /// Steps until converged, stopped (limits, stagnation) or cancelled (then throws Cancelled).
+  void run(int max_iterations = -1, const std::atomic<bool>* cancel = nullptr,
+           const std::function<void(const IterationReport&)>& progress = {});
+
+  std::shared_ptr<const RefinementSnapshot> snapshot() const;
+  bool converged() const;
+  /// True when refinement stopped: converged, iteration limit or stagnation.
+  bool finished() const;
+  /// Why it stopped ("converged", "iteration limit", "stagnation", "" while running).
+  std::string stop_reason() const;
+  const std::vector<IterationReport>& history() const;
+
+  /// The last evaluated surface (consistent with seed_pairs()).
+  RefinedSurface refined_surface() const;
+  std::vector<SeedPair> seed_pairs() const;
+
+  /// Automatic max_triangle_area (PatchParams::max_triangle_area == 0):
+  /// the area of an equilateral triangle with edge bbox-diagonal / 25.
+  static double automatic_max_triangle_area(const Domain& domain);
+
+ private:
+  std::unique_ptr<refine::RefinerState> state_;
+};
+
+}  // namespace urbanvoro
