@@ -71,7 +71,7 @@ void SurfaceLayer::upload(const std::vector<Vec3>& points,
   vertex_count_ = static_cast<GLsizei>(colours_.size());
 }
 
-SphereLayer::SphereLayer() : gl_(3) {
+SphereLayer::SphereLayer() : gl_(4) {
   static const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
   glBindVertexArray(gl_.vao());
   glBindBuffer(GL_ARRAY_BUFFER, gl_.buffer(2));
@@ -86,12 +86,22 @@ SphereLayer::SphereLayer() : gl_(3) {
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
   glVertexAttribDivisor(2, 1);
+  glBindBuffer(GL_ARRAY_BUFFER, gl_.buffer(3));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glVertexAttribDivisor(3, 1);
   glBindVertexArray(0);
 }
 
 void SphereLayer::upload(const std::vector<Vec3>& centres, const std::vector<double>& radii,
-                         const std::vector<Rgba8>& colours, const Vec3& shift) {
+                         const std::vector<Rgba8>& colours, const Vec3& shift,
+                         const std::vector<Vec3>& normals) {
   assert(centres.size() == radii.size() && centres.size() == colours.size());
+  assert(normals.empty() || normals.size() == centres.size());
+  normals_.assign(centres.size() * 3, 0.0f);
+  for (std::size_t i = 0; i < normals.size(); ++i)
+    for (int k = 0; k < 3; ++k) normals_[3 * i + k] = static_cast<float>(normals[i][k]);
+  upload_buffer(gl_.buffer(3), normals_);
   instances_.clear();
   instances_.reserve(centres.size() * 4);
   for (std::size_t i = 0; i < centres.size(); ++i) {

@@ -56,8 +56,11 @@ class SurfaceLayer {
 class SphereLayer {
  public:
   SphereLayer();
+  /// `normals` (optional, one per sphere): the outward surface normal at the
+  /// centre, so spheres on cut-away faces can be hidden with them.
   void upload(const std::vector<Vec3>& centres, const std::vector<double>& radii,
-              const std::vector<Rgba8>& colours, const Vec3& shift);
+              const std::vector<Rgba8>& colours, const Vec3& shift,
+              const std::vector<Vec3>& normals = {});
   void clear() { count_ = 0; }
   GLsizei count() const { return count_; }
   GLuint vao() const { return gl_.vao(); }
@@ -66,6 +69,7 @@ class SphereLayer {
   GlBuffers gl_;
   GLsizei count_ = 0;
   std::vector<float> instances_;
+  std::vector<float> normals_;
   std::vector<Rgba8> colours_;
 };
 

@@ -38,6 +38,18 @@ inline constexpr Rgba8 kCorner = {{255, 255, 255, 255}};
 inline constexpr Rgba8 kSeedInside = {{0, 200, 255, 255}};
 inline constexpr Rgba8 kSeedOutside = {{255, 150, 0, 255}};
 
+/// Sphere colours by the condition that limited the radius, in the order of
+/// urbanvoro::LimitingCondition: sizing, C1, C2, C3, C4, shrunk, floor.
+inline constexpr std::array<Rgba8, 7> kConditionPalette = {{
+    {{150, 160, 175, 255}},  // sizing: the patch's size parameter (the normal case)
+    {{228, 26, 28, 255}},    // C1: would cover a non-co-smooth surface point
+    {{255, 127, 0, 255}},    // C2: would overlap a non-co-smooth sphere
+    {{255, 217, 47, 255}},   // C3: Lipschitz envelope of the neighbours
+    {{152, 78, 163, 255}},   // C4: would deeply cover another vertex
+    {{0, 190, 255, 255}},    // shrunk: reduced so no seed is covered
+    {{255, 0, 255, 255}},    // floor: cannot shrink further (non-converging)
+}};
+
 /// A perceptual-ish sequential colour map (viridis, 5 stops) for quantities.
 inline Rgba8 sequential_colour(double t) {
   constexpr std::array<std::array<double, 3>, 5> stops = {

@@ -74,6 +74,7 @@ void Renderer::draw(const SphereLayer& layer, const View& view, const SphereStyl
   sphere_.set("u_proj", view.proj);
   sphere_.set("u_alpha", s.alpha);
   sphere_.set("u_radius_scale", s.radius_scale);
+  sphere_.set("u_cull_outward", s.cull_outward ? 1 : 0);
   const bool blend = s.alpha < 1.0f;
   if (blend) {
     // Transparent spheres: blended without depth writes, so the surface and

@@ -31,6 +31,7 @@ struct SurfaceStyle {
 
 struct SphereStyle {
   float alpha = 1.0f;
+  bool cull_outward = false;  // hide spheres whose normal faces the eye (see SurfaceStyle)
   float radius_scale = 1.0f;
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config/case_file.h"
+
 namespace urbanvoro::gui {
 
 std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool validated) {
@@ -31,6 +33,200 @@ std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool
 Controller::Controller(AppState& state, Loader loader)
     : state_(state), loader_(std::move(loader)) {}
 
+Controller::~Controller() {
+  if (worker_) worker_->request_stop();
+  for (auto& w : retiring_) w->request_stop();
+  // Destruction joins: at exit we wait for at most one iteration per worker.
+}
+
+void Controller::adopt_scene(std::shared_ptr<const Scene> scene) {
+  refine_reset();
+  state_.scene = std::move(scene);
+  state_.config = state_.scene->config;
+  ++state_.scene_version;
+  ++state_.style_version;
+  state_.patch_visible.assign(state_.scene->patches.size(), 1);
+  fit();
+}
+
+bool Controller::show_rejected() {
+  if (!state_.last_load.rejected) return false;
+  adopt_scene(state_.last_load.rejected);
+  state_.status = "showing the invalid surface " + state_.scene->source + " (" +
+                  std::to_string(state_.scene->highlight_faces.size()) +
+                  " offending faces highlighted); it cannot be refined";
+  return true;
+}
+
+void Controller::fly_to(const Vec3& user_point) {
+  if (!state_.scene) return;
+  const Vec3 p = user_point - state_.scene->surface.origin - state_.scene->shift;
+  state_.camera.target =
+      glm::vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  state_.camera.distance = std::max(state_.camera.scene_radius * 0.15f, 1e-3f);
+}
+
+bool Controller::ensure_worker() {
+  if (worker_) return true;
+  if (!state_.scene || !state_.scene->domain) {
+    state_.status = state_.scene ? "this surface is not a valid domain; it cannot be refined"
+                                 : "open a surface or case file first";
+    return false;
+  }
+  // The worker gets its own copies: the domain is immutable and shared, the
+  // configuration is copied, so edits in the panels never race with it.
+  auto domain = state_.scene->domain;
+  CaseConfig config = state_.config;
+  worker_ = std::make_unique<Worker>([domain, config](const std::atomic<bool>&) {
+    return std::make_unique<RefineSession>(domain, config);
+  });
+  state_.refinement.error.clear();
+  state_.refinement.finished = false;
+  return true;
+}
+
+void Controller::retire_worker() {
+  if (!worker_) return;
+  poll();  // keep what it published already
+  worker_->request_stop();
+  retiring_.push_back(std::move(worker_));
+  state_.refinement.running = false;
+}
+
+bool Controller::refine_step(long n) {
+  if (!ensure_worker()) return false;
+  worker_->step(n);
+  state_.refinement.running = true;
+  state_.refinement.follow_latest = true;
+  return true;
+}
+
+bool Controller::refine_run() {
+  if (!ensure_worker()) return false;
+  worker_->run();
+  state_.refinement.running = true;
+  state_.refinement.follow_latest = true;
+  return true;
+}
+
+void Controller::refine_pause() {
+  if (worker_) worker_->pause();
+}
+
+void Controller::refine_cancel() {
+  retire_worker();
+  state_.status = "refinement cancelled after " + std::to_string(state_.refinement.history.size()) +
+                  " iteration(s)";
+}
+
+void Controller::refine_reset() {
+  retire_worker();
+  auto& r = state_.refinement;
+  const bool had = !r.history.empty();
+  r = RefinementView{};
+  if (had) {
+    ++r.version;
+    ++state_.style_version;
+  }
+}
+
+void Controller::poll() {
+  // Ended workers are destroyed here (their threads are done: no waiting).
+  retiring_.erase(std::remove_if(retiring_.begin(), retiring_.end(),
+                                 [](const auto& w) { return w->stopped(); }),
+                  retiring_.end());
+  if (!worker_) return;
+  auto items = worker_->take_published();
+  auto& r = state_.refinement;
+  if (!items.empty()) {
+    for (auto& i : items) r.history.push_back(std::move(i));
+    if (r.follow_latest) select_iteration(static_cast<int>(r.history.size()) - 1);
+  }
+  const auto st = worker_->status();
+  r.running = st.busy;
+  r.finished = st.finished;
+  if (!st.error.empty() && r.error != st.error) {
+    r.error = st.error;
+    state_.status = "refinement stopped: " + st.error;
+  } else if (!items.empty()) {
+    const auto& rep = r.history.back()->report;
+    state_.status = "iteration " + std::to_string(rep.iteration) + ": " +
+                    std::to_string(rep.triangles) + " triangles, " +
+                    std::to_string(rep.uncovered_triangles) + " uncovered" +
+                    (r.history.back()->converged ? " (converged)" : "");
+  }
+}
+
+bool Controller::refining() const {
+  return state_.refinement.running;
+}
+
+void Controller::select_iteration(int index) {
+  auto& r = state_.refinement;
+  const int last = static_cast<int>(r.history.size()) - 1;
+  index = std::clamp(index, -1, last);
+  r.follow_latest = index == last;
+  if (index == r.selected) return;
+  r.selected = index;
+  ++r.version;
+  ++state_.style_version;
+}
+
+std::string Controller::set_parameter(const std::string& key, double value) {
+  if (!std::isfinite(value)) return key + ": expected a finite number";
+  CaseConfig edited = state_.config;
+  const std::string patch_prefix = "patch.";
+  if (key == "lipschitz") {
+    edited.lipschitz = value;
+  } else if (key == "deep_coverage_alpha") {
+    edited.deep_coverage_alpha = value;
+  } else if (key == "max_iterations") {
+    edited.limits.max_iterations = static_cast<int>(value);
+  } else if (key.rfind(patch_prefix, 0) == 0 &&
+             key.find('.', patch_prefix.size()) != std::string::npos) {
+    const auto dot = key.rfind('.');
+    const std::string name = key.substr(patch_prefix.size(), dot - patch_prefix.size());
+    const std::string field = key.substr(dot + 1);
+    if (name != "*" && state_.scene) {
+      const auto& names = state_.scene->surface.patch_names;
+      if (std::find(names.begin(), names.end(), name) == names.end())
+        return key + ": no patch named '" + name + "' in this scene";
+    }
+    PatchParams& p = name == "*"
+                         ? edited.patch_defaults
+                         : edited.patches.emplace(name, edited.params_for(name)).first->second;
+    if (field == "max_triangle_area")
+      p.max_triangle_area = value;
+    else if (field == "sharp_angle_deg")
+      p.sharp_angle_deg = value;
+    else
+      return key + ": unknown patch parameter '" + field + "' (max_triangle_area, sharp_angle_deg)";
+  } else {
+    return "unknown parameter '" + key +
+           "' (lipschitz, deep_coverage_alpha, max_iterations, patch.NAME.max_triangle_area, "
+           "patch.NAME.sharp_angle_deg)";
+  }
+  try {
+    validate(edited);  // the case file's ranges (core/config/case_file.h)
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  state_.config = std::move(edited);
+  // Radii and splits depend on every parameter: re-run from the input.
+  const bool had_run = worker_ != nullptr || !state_.refinement.history.empty();
+  const bool was_running = state_.refinement.running;
+  refine_reset();
+  if (had_run) {
+    if (was_running)
+      refine_run();
+    else
+      refine_step(1);
+  }
+  state_.status = "set " + key + " = " + std::to_string(value) +
+                  (had_run ? "; refinement restarted from the input" : "");
+  return {};
+}
+
 bool Controller::open(const std::string& path) {
   LoadFeedback feedback;
   feedback.path = path;
@@ -43,12 +239,9 @@ bool Controller::open(const std::string& path) {
     feedback.diagnostics = std::move(r.diagnostics);
     feedback.error = std::move(r.error);
     feedback.ok = r.scene != nullptr;
+    feedback.rejected = std::move(r.rejected);
     if (r.scene) {
-      state_.scene = std::move(r.scene);
-      ++state_.scene_version;
-      ++state_.style_version;
-      state_.patch_visible.assign(state_.scene->patches.size(), 1);
-      fit();
+      adopt_scene(std::move(r.scene));
       remember_recent(path);
     }
   }
@@ -88,6 +281,14 @@ bool Controller::set_layer(std::string_view name, bool on) {
     l.wireframe = on;
   else if (name == "cut_away")
     l.cut_away = on;
+  else if (name == "spheres")
+    l.spheres = on;
+  else if (name == "protected_edges")
+    l.protected_edges = on;
+  else if (name == "uncovered")
+    l.uncovered = on;
+  else if (name == "seeds")
+    l.seeds = on;
   else
     return false;
   return true;
@@ -95,6 +296,10 @@ bool Controller::set_layer(std::string_view name, bool on) {
 
 void Controller::set_surface_alpha(float alpha) {
   state_.layers.surface_alpha = std::clamp(std::isfinite(alpha) ? alpha : 1.0f, 0.05f, 1.0f);
+}
+
+void Controller::set_sphere_alpha(float alpha) {
+  state_.layers.sphere_alpha = std::clamp(std::isfinite(alpha) ? alpha : 1.0f, 0.02f, 1.0f);
 }
 
 void Controller::set_colouring(SurfaceColouring c) {
@@ -136,27 +341,39 @@ void Controller::set_view_angles(float yaw_deg, float pitch_deg) {
 std::vector<render::Rgba8> Controller::triangle_colours() const {
   std::vector<render::Rgba8> colours;
   if (!state_.scene) return colours;
-  const TriangleSoup& s = state_.scene->surface;
-  colours.resize(s.triangles.size());
-  if (state_.colouring == SurfaceColouring::patch) {
-    for (std::size_t t = 0; t < s.triangles.size(); ++t)
-      colours[t] = render::patch_colour(s.triangle_patch[t]);
+  // The shown surface: the selected iteration's refined triangulation, else the input.
+  const RefinementSnapshot* snap = state_.refinement.shown();
+  const std::vector<Vec3>& points = snap ? snap->surface.vertices : state_.scene->surface.points;
+  const std::vector<Triangle>& tris =
+      snap ? snap->surface.triangles : state_.scene->surface.triangles;
+  const std::vector<std::uint32_t>& patch =
+      snap ? snap->surface.triangle_patch : state_.scene->surface.triangle_patch;
+  colours.resize(tris.size());
+  if (state_.colouring == SurfaceColouring::patch ||
+      (state_.colouring == SurfaceColouring::sphere_radius && !snap)) {
+    for (std::size_t t = 0; t < tris.size(); ++t) colours[t] = render::patch_colour(patch[t]);
     return colours;
   }
-  // Triangle area on a log scale: sizing spans orders of magnitude (thesis §4.1.2).
-  std::vector<double> log_area(s.triangles.size());
+  // Triangle area, or the mean sphere radius of its corners, on a log scale:
+  // sizing spans orders of magnitude (thesis §4.1.2).
+  std::vector<double> value(tris.size());
   double lo = INFINITY, hi = -INFINITY;
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    const auto& tri = s.triangles[t];
-    const double a = 0.5 * length(cross(s.points[tri[1]] - s.points[tri[0]],
-                                        s.points[tri[2]] - s.points[tri[0]]));
-    log_area[t] = std::log10(std::max(a, 1e-300));
-    lo = std::min(lo, log_area[t]);
-    hi = std::max(hi, log_area[t]);
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const auto& tri = tris[t];
+    double v;
+    if (state_.colouring == SurfaceColouring::triangle_area) {
+      v = 0.5 * length(cross(points[tri[1]] - points[tri[0]], points[tri[2]] - points[tri[0]]));
+    } else {
+      const auto& r = snap->surface.radius;
+      v = (r[tri[0]] + r[tri[1]] + r[tri[2]]) / 3.0;
+    }
+    value[t] = std::log10(std::max(v, 1e-300));
+    lo = std::min(lo, value[t]);
+    hi = std::max(hi, value[t]);
   }
   const double span = hi > lo ? hi - lo : 1.0;
-  for (std::size_t t = 0; t < s.triangles.size(); ++t)
-    colours[t] = render::sequential_colour((log_area[t] - lo) / span);
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    colours[t] = render::sequential_colour((value[t] - lo) / span);
   return colours;
 }
 

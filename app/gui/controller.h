@@ -7,16 +7,19 @@
 #include <string_view>
 #include <vector>
 
+#include "app/gui/refine_session.h"
 #include "app/gui/state.h"
+#include "app/gui/step_worker.h"
 #include "render/palette.h"
 
 namespace urbanvoro::gui {
 
 /// Result of reading and validating one input: a scene, or what is wrong.
 struct LoadResult {
-  std::shared_ptr<Scene> scene;  // null on failure
-  std::string error;             // one line, when reading failed
-  Diagnostics diagnostics;       // everything validation found
+  std::shared_ptr<Scene> scene;     // null on failure
+  std::string error;                // one line, when reading failed
+  Diagnostics diagnostics;          // everything validation found
+  std::shared_ptr<Scene> rejected;  // an invalid surface, with highlight_faces set
 };
 
 /// The pipeline's first two arrows (DESIGN.md data flow): read_surface, then
@@ -30,6 +33,9 @@ class Controller {
  public:
   using Loader = std::function<LoadResult(const std::string&)>;
   explicit Controller(AppState& state, Loader loader = load_scene);
+  ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
 
   /// Opens `path`. On failure the previous scene stays, the diagnostics panel
   /// opens and false is returned.
@@ -37,10 +43,43 @@ class Controller {
   /// Opens the path typed in the path field.
   bool open_path_field() { return open(state_.path_field); }
 
-  /// Layer names: surface, wireframe, cut_away. False for an unknown name.
+  /// Makes the last rejected (invalid) input the scene, offending faces
+  /// highlighted, so the user can look at what is wrong. False when there is none.
+  bool show_rejected();
+  /// Centres the view on a point in user coordinates (a diagnostic's location).
+  void fly_to(const Vec3& user_point);
+
+  // Refinement (thesis §4.2) on a worker thread (DESIGN.md threading model).
+  // None of these wait for the engine; poll() collects what it published.
+  /// Queues `n` iterations (starts the engine from the input when needed).
+  bool refine_step(long n);
+  /// Iterates until converged or stopped by a limit.
+  bool refine_run();
+  void refine_pause();
+  /// Stops the engine; the iterations so far stay on the timeline.
+  void refine_cancel();
+  /// Stops the engine and forgets its iterations (back to the input surface).
+  void refine_reset();
+  /// Collects published iterations; call once per frame.
+  void poll();
+  /// True while the engine has iterations to run.
+  bool refining() const;
+  /// Shows iteration `index` of the timeline (-1: the input surface).
+  void select_iteration(int index);
+
+  // Parameters (issue 6, "Tune live"). Each edit is checked like a case file
+  // value; a valid edit restarts refinement from the input when it had started.
+  /// `key`: lipschitz, deep_coverage_alpha, max_iterations, or
+  /// patch.NAME.max_triangle_area / patch.NAME.sharp_angle_deg (NAME "*" for the defaults).
+  /// Returns an empty string, or what is wrong.
+  std::string set_parameter(const std::string& key, double value);
+
+  /// Layer names: surface, wireframe, cut_away, spheres, protected_edges,
+  /// uncovered, seeds. False for an unknown name.
   bool set_layer(std::string_view name, bool on);
   static std::vector<std::string> layer_names();
   void set_surface_alpha(float alpha);
+  void set_sphere_alpha(float alpha);
   void set_colouring(SurfaceColouring c);
   /// False when `name` is not a patch of the scene.
   bool set_patch_visible(std::string_view name, bool on);
@@ -62,9 +101,18 @@ class Controller {
   const AppState& state() const { return state_; }
 
  private:
+  using Worker = StepWorker<RefineSession>;
   void remember_recent(const std::string& path);
+  bool ensure_worker();
+  void retire_worker();
+  void adopt_scene(std::shared_ptr<const Scene> scene);
   AppState& state_;
   Loader loader_;
+  std::unique_ptr<Worker> worker_;
+  /// Workers told to stop whose thread may still be finishing a step; kept
+  /// until they have ended so that cancelling never waits (DESIGN.md).
+  std::vector<std::unique_ptr<Worker>> retiring_;
+  bool resume_after_edit_ = false;
 };
 
 }  // namespace urbanvoro::gui

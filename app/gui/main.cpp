@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "app/gui/controller.h"
 #include "app/gui/panels.h"
@@ -131,8 +133,11 @@ class App : public ScriptHost {
       if (script) {
         if (!script->step()) break;  // a script ends the session when it is done
         glfwPollEvents();
+        if (controller_.refining()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       } else {
-        glfwWaitEventsTimeout(0.1);  // idle without spinning; wakes on input
+        // Idle without spinning; wake often while the engine publishes iterations.
+        glfwWaitEventsTimeout(controller_.refining() ? 0.02 : 0.1);
+        controller_.poll();
       }
       handle_mouse_and_keys();
       int fw = 0, fh = 0;

@@ -20,9 +20,15 @@ class SceneView {
   render::View make_view(const AppState& state, int width, int height, int left_margin = 0) const;
 
  private:
+  void upload_snapshot(const AppState& state, const RefinementSnapshot& snap);
   render::Renderer renderer_;
   render::SurfaceLayer surface_;
-  std::uint64_t scene_version_ = ~0ull, style_version_ = ~0ull;
+  render::SurfaceLayer highlight_;  // uncovered triangles / faces named by diagnostics
+  render::SphereLayer spheres_;
+  render::SphereLayer corners_;
+  render::SphereLayer seeds_;
+  render::LineLayer edges_;
+  std::uint64_t scene_version_ = ~0ull, style_version_ = ~0ull, snapshot_version_ = ~0ull;
 };
 
 }  // namespace urbanvoro::gui

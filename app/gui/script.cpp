@@ -15,13 +15,20 @@ const std::map<std::string, VerbSpec>& verbs() {
   static const std::map<std::string, VerbSpec> v = {
       {"open", {1, 1, "open PATH"}},
       {"layer", {2, 2, "layer NAME on|off"}},
-      {"colour", {1, 1, "colour patch|area"}},
+      {"colour", {1, 1, "colour patch|area|radius"}},
       {"patch", {2, 2, "patch NAME on|off"}},
       {"alpha", {1, 1, "alpha A"}},
       {"camera", {1, 3, "camera fit | camera orbit YAW PITCH | camera zoom FACTOR"}},
       {"size", {1, 1, "size WxH"}},
       {"screenshot", {1, 2, "screenshot PNG [ui]"}},
       {"quit", {0, 0, "quit"}},
+      {"step", {0, 1, "step [N]"}},
+      {"run", {0, 0, "run"}},
+      {"reset", {0, 0, "reset"}},
+      {"set", {2, 2, "set KEY VALUE"}},
+      {"iteration", {1, 1, "iteration INDEX|last|input"}},
+      {"sphere_alpha", {1, 1, "sphere_alpha A"}},
+      {"show_invalid", {0, 0, "show_invalid"}},
   };
   return v;
 }
@@ -109,6 +116,12 @@ void ScriptRunner::fail(const ScriptCommand& c, const std::string& what) const {
 }
 
 bool ScriptRunner::step() {
+  controller_.poll();
+  // step / run / set wait for the engine before the next command runs, so
+  // that a screenshot shows the iterations asked for.
+  if (waiting_ && controller_.refining()) return true;
+  waiting_ = false;
+  if (!controller_.state().refinement.error.empty()) refinement_failed_ = true;
   if (done()) return false;
   const ScriptCommand& c = commands_[next_++];
   const auto& a = c.args;
@@ -127,8 +140,10 @@ bool ScriptRunner::step() {
       controller_.set_colouring(SurfaceColouring::patch);
     else if (a[0] == "area")
       controller_.set_colouring(SurfaceColouring::triangle_area);
+    else if (a[0] == "radius")
+      controller_.set_colouring(SurfaceColouring::sphere_radius);
     else
-      fail(c, "expected patch or area, got '" + a[0] + "'");
+      fail(c, "expected patch, area or radius, got '" + a[0] + "'");
   } else if (c.verb == "patch") {
     if (!parse_on_off(a[1], on)) fail(c, "expected on or off, got '" + a[1] + "'");
     if (!controller_.set_patch_visible(a[0], on)) fail(c, "no patch named '" + a[0] + "'");
@@ -160,6 +175,52 @@ bool ScriptRunner::step() {
   } else if (c.verb == "screenshot") {
     if (a.size() == 2 && a[1] != "ui") fail(c, "expected screenshot PNG [ui]");
     host_.screenshot(resolve(a[0]), width_, height_, a.size() == 2);
+  } else if (c.verb == "step") {
+    long n = 1;
+    if (!a.empty()) {
+      const float f = parse_float(a[0], ok);
+      if (!ok || f < 1 || f != static_cast<float>(static_cast<long>(f)))
+        fail(c, "expected a whole number of iterations >= 1, got '" + a[0] + "'");
+      n = static_cast<long>(f);
+    }
+    if (!controller_.refine_step(n)) fail(c, controller_.state().status);
+    waiting_ = true;
+  } else if (c.verb == "run") {
+    if (!controller_.refine_run()) fail(c, controller_.state().status);
+    waiting_ = true;
+  } else if (c.verb == "reset") {
+    controller_.refine_reset();
+  } else if (c.verb == "set") {
+    double v = 0;
+    try {
+      std::size_t used = 0;
+      v = std::stod(a[1], &used);
+      ok = used == a[1].size();
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok) fail(c, "expected a number, got '" + a[1] + "'");
+    const std::string err = controller_.set_parameter(a[0], v);
+    if (!err.empty()) fail(c, err);
+    waiting_ = true;
+  } else if (c.verb == "iteration") {
+    const int last = static_cast<int>(controller_.state().refinement.history.size()) - 1;
+    if (a[0] == "last") {
+      controller_.select_iteration(last);
+    } else if (a[0] == "input") {
+      controller_.select_iteration(-1);
+    } else {
+      const float f = parse_float(a[0], ok);
+      if (!ok || f < 0 || f > static_cast<float>(last))
+        fail(c, "expected an index 0.." + std::to_string(last) + ", last or input");
+      controller_.select_iteration(static_cast<int>(f));
+    }
+  } else if (c.verb == "sphere_alpha") {
+    const float v = parse_float(a[0], ok);
+    if (!ok || !(v > 0 && v <= 1)) fail(c, "expected an opacity in (0, 1], got '" + a[0] + "'");
+    controller_.set_sphere_alpha(v);
+  } else if (c.verb == "show_invalid") {
+    if (!controller_.show_rejected()) fail(c, "the last open did not reject an invalid surface");
   } else if (c.verb == "quit") {
     next_ = commands_.size();
     controller_.request_quit();

@@ -4,8 +4,16 @@
 // paths are resolved against the script's folder when relative.
 //
 //   open PATH                      read + validate an input (failure keeps the previous scene)
-//   layer NAME on|off              surface, wireframe, cut_away
-//   colour patch|area              surface colouring
+//   layer NAME on|off              surface, wireframe, cut_away, spheres, protected_edges,
+//                                  uncovered, seeds
+//   colour patch|area|radius       surface colouring
+//   step [N]                       N refinement iterations (waits for them)
+//   run                            refine until converged or stopped by a limit (waits)
+//   reset                          forget the iterations, back to the input surface
+//   set KEY VALUE                  a parameter (see Controller::set_parameter); re-runs
+//   iteration INDEX|last|input     which iteration the view shows (timeline)
+//   sphere_alpha A                 sphere opacity
+//   show_invalid                   show the input the last open rejected, faces highlighted
 //   patch NAME on|off              show / hide one patch
 //   alpha A                        surface opacity in [0.05, 1]
 //   camera fit | camera orbit YAW PITCH | camera zoom FACTOR
@@ -60,6 +68,8 @@ class ScriptRunner {
   bool done() const { return next_ >= commands_.size(); }
   /// Number of `open` commands that failed (the exit status reports them).
   std::size_t failed_opens() const { return failed_opens_; }
+  /// The refinement engine stopped with an error during the script.
+  bool refinement_failed() const { return refinement_failed_; }
 
  private:
   std::string resolve(const std::string& path) const;
@@ -70,6 +80,8 @@ class ScriptRunner {
   ScriptHost& host_;
   std::size_t next_ = 0;
   std::size_t failed_opens_ = 0;
+  bool waiting_ = false;  // for the engine after step / run / set
+  bool refinement_failed_ = false;
   int width_ = 1280, height_ = 800;
 };
 

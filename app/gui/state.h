@@ -12,6 +12,7 @@
 #include "core/domain/diagnostics.h"
 #include "core/domain/domain.h"
 #include "core/io/triangle_soup.h"
+#include "core/refine/refiner.h"
 
 namespace urbanvoro::gui {
 
@@ -29,9 +30,13 @@ struct Scene {
   BoundingBox bbox;                   // local coordinates
   Vec3 shift;               // subtracted before upload (scene centre), for float precision
   Diagnostics diagnostics;  // warnings and information of the load
+  /// The validated domain the refiner starts from (null when not validated).
+  std::shared_ptr<const Domain> domain;
+  /// Faces that diagnostics point at (shown highlighted; for a rejected input).
+  std::vector<std::uint32_t> highlight_faces;
 };
 
-enum class SurfaceColouring { patch, triangle_area };
+enum class SurfaceColouring { patch, triangle_area, sphere_radius };
 
 /// Layer toggles of the 3D view (issue 6, "See").
 struct Layers {
@@ -40,6 +45,28 @@ struct Layers {
   /// Cut away faces whose outward normal faces the eye, to look into the domain.
   bool cut_away = true;
   float surface_alpha = 1.0f;
+  // Layers of a refinement snapshot (thesis §4.2).
+  bool spheres = true;          // ray-cast impostors, coloured by limiting condition
+  float sphere_alpha = 0.35f;   // so the surface stays visible through them
+  bool protected_edges = true;  // sharp edges and corners (§4.1.1)
+  bool uncovered = true;        // triangles without a valid seed pair (§4.2.3)
+  bool seeds = false;           // seed pairs: inside / outside points (§5.1.3)
+};
+
+/// The refinement as the UI sees it: the iterations published so far and
+/// which one is shown (timeline).
+struct RefinementView {
+  std::vector<std::shared_ptr<const RefinementSnapshot>> history;
+  int selected = -1;          // shown iteration (index into history); -1: the input surface
+  bool follow_latest = true;  // show each new iteration as it arrives
+  bool running = false;       // the worker has steps to do
+  bool finished = false;      // converged or stopped by a limit
+  std::string error;          // what stopped the engine, if anything
+  std::uint64_t version = 0;  // bumped when the shown snapshot changes (re-upload)
+  const RefinementSnapshot* shown() const {
+    return selected >= 0 && selected < static_cast<int>(history.size()) ? history[selected].get()
+                                                                        : nullptr;
+  }
 };
 
 /// What the last open attempt said, for the status line and diagnostics panel.
@@ -48,6 +75,9 @@ struct LoadFeedback {
   std::string path;
   std::string error;        // one line; empty when ok
   Diagnostics diagnostics;  // validation findings (errors make ok false)
+  /// The invalid surface as read, with the offending faces highlighted, for
+  /// "Show the invalid surface" (the current scene stays until asked).
+  std::shared_ptr<const Scene> rejected;
 };
 
 struct AppState {
@@ -65,6 +95,10 @@ struct AppState {
   std::string path_field;                // the "Open" text field
   std::deque<std::string> recent_files;  // most recent first
   static constexpr std::size_t kMaxRecent = 10;
+
+  /// Parameters the next refinement runs with: the scene's case, as edited in the panels.
+  CaseConfig config;
+  RefinementView refinement;
 
   LoadFeedback last_load;
   bool show_diagnostics = false;

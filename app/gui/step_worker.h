@@ -42,14 +42,20 @@ class StepWorker {
 
   explicit StepWorker(Factory factory) : thread_([this, f = std::move(factory)] { loop(f); }) {}
   ~StepWorker() {
+    request_stop();
+    thread_.join();
+  }
+  /// Asks the thread to end (a long step sees `cancel`) without waiting for it.
+  void request_stop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
       cancel_ = true;
     }
     wake_.notify_all();
-    thread_.join();
   }
+  /// The thread has ended: destroying the worker now does not wait.
+  bool stopped() const { return exited_; }
   StepWorker(const StepWorker&) = delete;
   StepWorker& operator=(const StepWorker&) = delete;
 
@@ -95,6 +101,10 @@ class StepWorker {
 
  private:
   void loop(const Factory& factory) {
+    struct MarkExit {
+      std::atomic<bool>& flag;
+      ~MarkExit() { flag = true; }
+    } mark{exited_};
     std::unique_ptr<Session> session;
     try {
       session = factory(cancel_);
@@ -140,6 +150,7 @@ class StepWorker {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::atomic<bool> cancel_{false};
+  std::atomic<bool> exited_{false};
   bool stop_ = false, ready_ = false, stepping_ = false, finished_ = false;
   long queued_ = 0;
   std::string error_;
