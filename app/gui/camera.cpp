@@ -23,7 +23,11 @@ glm::mat4 OrbitCamera::projection(float aspect) const {
   const float r = std::max(scene_radius, 1e-6f);
   const float far_plane = distance + 2.0f * r;
   const float near_plane = std::max(distance - 2.0f * r, far_plane * 1e-4f);
-  return glm::perspective(glm::radians(fov_deg), std::max(aspect, 1e-3f), near_plane, far_plane);
+  // fov_deg applies to the narrower side, so a fitted scene stays whole in a tall view too.
+  aspect = std::max(aspect, 1e-3f);
+  float fov = glm::radians(fov_deg);
+  if (aspect < 1.0f) fov = 2.0f * std::atan(std::tan(fov * 0.5f) / aspect);
+  return glm::perspective(fov, aspect, near_plane, far_plane);
 }
 
 void OrbitCamera::orbit(float dyaw, float dpitch) {

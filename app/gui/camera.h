@@ -12,7 +12,7 @@ struct OrbitCamera {
   float distance = 10.0f;
   float yaw_deg = -60.0f;   // around z, from +x
   float pitch_deg = 30.0f;  // elevation above the xy plane
-  float fov_deg = 40.0f;    // vertical field of view
+  float fov_deg = 40.0f;    // field of view across the narrower side of the view
   float scene_radius = 1.0f;
 
   glm::vec3 eye() const;

@@ -95,6 +95,7 @@ void Controller::retire_worker() {
 
 bool Controller::refine_step(long n) {
   if (!ensure_worker()) return false;
+  last_was_run_ = false;
   worker_->step(n);
   state_.refinement.running = true;
   state_.refinement.follow_latest = true;
@@ -103,6 +104,7 @@ bool Controller::refine_step(long n) {
 
 bool Controller::refine_run() {
   if (!ensure_worker()) return false;
+  last_was_run_ = true;
   worker_->run();
   state_.refinement.running = true;
   state_.refinement.follow_latest = true;
@@ -213,14 +215,17 @@ std::string Controller::set_parameter(const std::string& key, double value) {
   }
   state_.config = std::move(edited);
   // Radii and splits depend on every parameter: re-run from the input.
+  // Back to where the user was: to convergence after a run, else as many
+  // iterations as had been stepped.
   const bool had_run = worker_ != nullptr || !state_.refinement.history.empty();
-  const bool was_running = state_.refinement.running;
+  const bool run_again = last_was_run_;
+  const long steps = std::max<long>(1, static_cast<long>(state_.refinement.history.size()));
   refine_reset();
   if (had_run) {
-    if (was_running)
+    if (run_again)
       refine_run();
     else
-      refine_step(1);
+      refine_step(steps);
   }
   state_.status = "set " + key + " = " + std::to_string(value) +
                   (had_run ? "; refinement restarted from the input" : "");

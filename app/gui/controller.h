@@ -112,7 +112,7 @@ class Controller {
   /// Workers told to stop whose thread may still be finishing a step; kept
   /// until they have ended so that cancelling never waits (DESIGN.md).
   std::vector<std::unique_ptr<Worker>> retiring_;
-  bool resume_after_edit_ = false;
+  bool last_was_run_ = false;  // how to re-run after a parameter edit
 };
 
 }  // namespace urbanvoro::gui

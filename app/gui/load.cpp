@@ -26,8 +26,9 @@ LoadResult load_scene(const std::string& path) {
     std::vector<std::string> unmatched = unmatched_patch_keys(config, soup.patch_names);
     // The same check as `urbanvoro check`: only a valid Domain becomes the scene.
     ValidationResult v = validate(soup);
+    const bool valid = v.valid();
     r.diagnostics = std::move(v.diagnostics);
-    if (!v.valid()) {
+    if (!valid) {
       std::size_t errors = 0;
       std::vector<std::uint32_t> faces;
       for (const auto& d : r.diagnostics.items) {

@@ -3,7 +3,10 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <cfloat>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace urbanvoro::gui {
 namespace {
@@ -44,13 +47,36 @@ void layers_panel(Controller& ctl, const AppState& st) {
     ImGui::SetTooltip("Hide faces whose outward normal faces you, to look into the domain");
   float alpha = l.surface_alpha;
   if (ImGui::SliderFloat("Opacity", &alpha, 0.05f, 1.0f)) ctl.set_surface_alpha(alpha);
-  int colouring = st.colouring == SurfaceColouring::patch ? 0 : 1;
+  if (ImGui::Checkbox("Spheres", &l.spheres)) ctl.set_layer("spheres", l.spheres);
+  ImGui::SameLine();
+  if (ImGui::Checkbox("Protected", &l.protected_edges))
+    ctl.set_layer("protected_edges", l.protected_edges);
+  ImGui::SameLine();
+  if (ImGui::Checkbox("Uncovered", &l.uncovered)) ctl.set_layer("uncovered", l.uncovered);
+  ImGui::SameLine();
+  if (ImGui::Checkbox("Seeds", &l.seeds)) ctl.set_layer("seeds", l.seeds);
+  float salpha = l.sphere_alpha;
+  if (ImGui::SliderFloat("Sphere opacity", &salpha, 0.02f, 1.0f)) ctl.set_sphere_alpha(salpha);
+  int colouring = static_cast<int>(st.colouring);
   ImGui::TextUnformatted("Colour by");
   ImGui::SameLine();
   if (ImGui::RadioButton("patch", &colouring, 0)) ctl.set_colouring(SurfaceColouring::patch);
   ImGui::SameLine();
-  if (ImGui::RadioButton("triangle area", &colouring, 1))
-    ctl.set_colouring(SurfaceColouring::triangle_area);
+  if (ImGui::RadioButton("area", &colouring, 1)) ctl.set_colouring(SurfaceColouring::triangle_area);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("radius", &colouring, 2))
+    ctl.set_colouring(SurfaceColouring::sphere_radius);
+  if (st.refinement.shown()) {
+    // Sphere legend: the condition that limited each radius (thesis §4.2.1).
+    static const char* names[] = {"sizing", "C1", "C2", "C3", "C4", "shrunk", "floor"};
+    ImGui::TextUnformatted("Spheres:");
+    for (int i = 0; i < 7; ++i) {
+      ImGui::SameLine();
+      ImGui::ColorButton(names[i], to_imgui(render::kConditionPalette[i]), 0, ImVec2(10, 10));
+      ImGui::SameLine(0, 2);
+      ImGui::TextUnformatted(names[i]);
+    }
+  }
   if (ImGui::Button("Fit view (F)")) ctl.fit();
 }
 
@@ -90,8 +116,10 @@ void legend_panel(Controller& ctl, const AppState& st) {
     }
     ImGui::EndTable();
   }
-  if (st.colouring == SurfaceColouring::triangle_area) {
-    ImGui::TextUnformatted("triangle area (log scale): small");
+  if (st.colouring != SurfaceColouring::patch) {
+    ImGui::TextUnformatted(st.colouring == SurfaceColouring::triangle_area
+                               ? "triangle area (log scale): small"
+                               : "sphere radius (log scale): small");
     for (int i = 0; i <= 8; ++i) {
       ImGui::SameLine(0, 0);
       ImGui::ColorButton("##ramp", to_imgui(render::sequential_colour(i / 8.0)),
@@ -102,7 +130,132 @@ void legend_panel(Controller& ctl, const AppState& st) {
   }
 }
 
-void diagnostics_window(AppState& st) {
+void refinement_panel(Controller& ctl, const AppState& st) {
+  const RefinementView& r = st.refinement;
+  if (!st.scene || !st.scene->domain) {
+    ImGui::TextDisabled("Open a valid surface or case file to refine it.");
+    return;
+  }
+  static int n_steps = 10;
+  if (ImGui::Button("Step")) ctl.refine_step(1);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  ImGui::InputInt("##n", &n_steps, 0, 0);
+  if (n_steps < 1) n_steps = 1;
+  ImGui::SameLine();
+  if (ImGui::Button("Step N")) ctl.refine_step(n_steps);
+  ImGui::SameLine();
+  if (ImGui::Button("Run")) ctl.refine_run();
+  ImGui::SameLine();
+  if (ImGui::Button("Pause")) ctl.refine_pause();
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) ctl.refine_cancel();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) ctl.refine_reset();
+  if (r.running)
+    ImGui::TextColored(ImVec4(0.6f, 0.9f, 1, 1), "refining... (%zu iterations)", r.history.size());
+  else if (!r.history.empty())
+    ImGui::Text("%zu iterations%s", r.history.size(),
+                r.history.back()->converged ? ", converged" : (r.finished ? ", stopped" : ""));
+  if (!r.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", r.error.c_str());
+  if (r.history.empty()) return;
+  // Timeline: -1 is the input surface, 0.. the iterations.
+  int sel = r.selected;
+  if (ImGui::SliderInt("Iteration", &sel, -1, static_cast<int>(r.history.size()) - 1,
+                       sel < 0 ? "input" : "%d"))
+    ctl.select_iteration(sel);
+  std::vector<float> uncovered, triangles;
+  for (const auto& h : r.history) {
+    uncovered.push_back(static_cast<float>(h->report.uncovered_triangles));
+    triangles.push_back(static_cast<float>(h->report.triangles));
+  }
+  ImGui::PlotLines("uncovered", uncovered.data(), static_cast<int>(uncovered.size()), 0, nullptr,
+                   0.0f, FLT_MAX, ImVec2(0, 50));
+  ImGui::PlotLines("triangles", triangles.data(), static_cast<int>(triangles.size()), 0, nullptr,
+                   0.0f, FLT_MAX, ImVec2(0, 50));
+  if (ImGui::TreeNode("Per-iteration report")) {
+    if (ImGui::BeginTable("iters", 7,
+                          ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg |
+                              ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingFixedFit,
+                          ImVec2(0, 150))) {
+      for (const char* h : {"it", "triangles", "uncovered", "split", "shrunk", "min r", "s"})
+        ImGui::TableSetupColumn(h);
+      ImGui::TableSetupScrollFreeze(0, 1);
+      ImGui::TableHeadersRow();
+      for (std::size_t i = 0; i < r.history.size(); ++i) {
+        const IterationReport& rep = r.history[i]->report;
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        if (ImGui::Selectable(std::to_string(rep.iteration).c_str(),
+                              static_cast<int>(i) == r.selected,
+                              ImGuiSelectableFlags_SpanAllColumns))
+          ctl.select_iteration(static_cast<int>(i));
+        ImGui::TableNextColumn();
+        ImGui::Text("%zu", rep.triangles);
+        ImGui::TableNextColumn();
+        ImGui::Text("%zu", rep.uncovered_triangles);
+        ImGui::TableNextColumn();
+        ImGui::Text("%zu", rep.split_triangles + rep.split_edges);
+        ImGui::TableNextColumn();
+        ImGui::Text("%zu", rep.shrunk_spheres);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.3g", rep.min_radius);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.2f", rep.seconds);
+      }
+      ImGui::EndTable();
+    }
+    ImGui::TreePop();
+  }
+  if (const RefinementSnapshot* snap = r.shown(); snap && !snap->non_converging.empty()) {
+    ImGui::Text("Non-converging regions: %zu", snap->non_converging.size());
+    for (std::size_t i = 0; i < snap->non_converging.size(); ++i) {
+      const auto& reg = snap->non_converging[i];
+      const std::string label = std::to_string(reg.triangles) + " triangles, " +
+                                st.scene->surface.patch_names[reg.patch] + ", " +
+                                to_string(reg.condition) + "##" + std::to_string(i);
+      if (ImGui::Selectable(label.c_str())) ctl.fly_to(reg.center + st.scene->surface.origin);
+    }
+  }
+}
+
+void parameters_panel(Controller& ctl, const AppState& st) {
+  if (!st.scene) return;
+  static std::string error;
+  const CaseConfig& c = st.config;
+  auto edit = [&](const char* label, const std::string& key, double value, const char* fmt) {
+    double v = value;
+    ImGui::SetNextItemWidth(110);
+    if (ImGui::InputDouble(label, &v, 0, 0, fmt, ImGuiInputTextFlags_EnterReturnsTrue) &&
+        v != value)
+      error = ctl.set_parameter(key, v);
+  };
+  edit("Lipschitz L", "lipschitz", c.lipschitz, "%.3g");
+  edit("deep coverage alpha", "deep_coverage_alpha", c.deep_coverage_alpha, "%.3g");
+  edit("max iterations", "max_iterations", c.limits.max_iterations, "%.0f");
+  if (ImGui::BeginTable("params", 3, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
+    ImGui::TableSetupColumn("patch");
+    ImGui::TableSetupColumn("max area (0 auto)");
+    ImGui::TableSetupColumn("sharp angle");
+    ImGui::TableHeadersRow();
+    for (const auto& name : st.scene->surface.patch_names) {
+      const PatchParams& p = c.params_for(name);
+      ImGui::PushID(name.c_str());
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(name.c_str());
+      ImGui::TableNextColumn();
+      edit("##area", "patch." + name + ".max_triangle_area", p.max_triangle_area, "%.4g");
+      ImGui::TableNextColumn();
+      edit("##angle", "patch." + name + ".sharp_angle_deg", p.sharp_angle_deg, "%.3g");
+      ImGui::PopID();
+    }
+    ImGui::EndTable();
+  }
+  if (!error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", error.c_str());
+}
+
+void diagnostics_window(Controller& ctl, AppState& st) {
   if (!st.show_diagnostics) return;
   ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowPos(ImVec2(380, 10), ImGuiCond_FirstUseEver);
@@ -116,15 +269,25 @@ void diagnostics_window(AppState& st) {
     if (st.scene) ImGui::TextDisabled("The previous scene stays loaded.");
   }
   if (!f.error.empty()) ImGui::TextWrapped("%s", f.error.c_str());
+  if (f.rejected && (!st.scene || st.scene != f.rejected)) {
+    if (ImGui::Button("Show the invalid surface (offending faces highlighted)"))
+      ctl.show_rejected();
+  }
   for (const auto& d : f.diagnostics.items) {
     const ImVec4 colour = d.severity == Severity::error     ? ImVec4(1, 0.4f, 0.4f, 1)
                           : d.severity == Severity::warning ? ImVec4(1, 0.8f, 0.3f, 1)
                                                             : ImVec4(0.7f, 0.8f, 1, 1);
     ImGui::TextColored(colour, "%s: %s (%zu)", to_string(d.severity), d.kind.c_str(), d.count);
     ImGui::TextWrapped("%s", d.message.c_str());
-    for (const auto& w : d.where) {
-      ImGui::BulletText("%s%s%s face %lld", w.source.c_str(), w.patch.empty() ? "" : " patch ",
-                        w.patch.c_str(), static_cast<long long>(w.face));
+    for (std::size_t i = 0; i < d.where.size(); ++i) {
+      const auto& w = d.where[i];
+      std::string label = w.source + (w.patch.empty() ? "" : " patch " + w.patch);
+      if (w.face >= 0) label += " face " + std::to_string(w.face);
+      if (w.other_face >= 0) label += " / " + std::to_string(w.other_face);
+      label += "##" + d.kind + std::to_string(i);
+      // Click to fly there (only once the offending surface is on screen).
+      if (ImGui::Selectable(label.c_str()) && w.has_point && st.scene && st.scene->source == f.path)
+        ctl.fly_to(w.point);
     }
   }
   ImGui::End();
@@ -137,15 +300,20 @@ void draw_panels(Controller& ctl) {
   // the diagnostics window's open flag are plain UI fields of AppState.
   AppState& st = const_cast<AppState&>(ctl.state());
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(kPanelWidth * ImGui::GetIO().FontGlobalScale, 0),
+  const ImGuiViewport* main_vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth * ImGui::GetIO().FontGlobalScale,
+                                  main_vp->Size.y - 50 * ImGui::GetIO().FontGlobalScale),
                            ImGuiCond_FirstUseEver);
   if (ImGui::Begin("UrbanVoro")) {
     if (ImGui::CollapsingHeader("Open", ImGuiTreeNodeFlags_DefaultOpen)) open_panel(ctl, st);
     if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) layers_panel(ctl, st);
     if (ImGui::CollapsingHeader("Patches", ImGuiTreeNodeFlags_DefaultOpen)) legend_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Refinement", ImGuiTreeNodeFlags_DefaultOpen))
+      refinement_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Parameters")) parameters_panel(ctl, st);
   }
   ImGui::End();
-  diagnostics_window(st);
+  diagnostics_window(ctl, st);
   // Status line along the bottom edge.
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(ImVec2(vp->Pos.x, vp->Pos.y + vp->Size.y), ImGuiCond_Always,

@@ -51,6 +51,20 @@ add_test(NAME gui_script_session
           -- ${GUI_CHECK} ${GUI_TEST_OUT}/session_ui.png --size 800x600
           --patch 0:3000 --background-fraction 0.05:0.9 --ui)
 
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/refine_session.uvs.in ${GUI_TEST_OUT}/refine_session.uvs
+  @ONLY)
+# After one iteration most triangles are uncovered (magenta overlay); after the
+# run the spheres (coloured by limiting condition) fill the view, the surface hidden.
+add_test(NAME gui_script_refinement
+  COMMAND ${GUI_DRIVER} expect 0 -- --script ${GUI_TEST_OUT}/refine_session.uvs
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_step1.png --size 480x360
+          --colour kUncovered:5000 --background-fraction 0.2:0.9
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_spheres.png --size 480x360
+          --colour condition2:500 --colour condition3:500 --no-patch 0
+          --background-fraction 0.1:0.9
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_rerun.png --size 800x500 --ui
+          --patch 0:2000 --patch 1:300)
+
 add_test(NAME gui_missing_input_exits_3
   COMMAND ${GUI_DRIVER} expect 3 -- /nonexistent/city.obj --screenshot ${GUI_TEST_OUT}/none.png
           --size 64x64 -- test ! -e ${GUI_TEST_OUT}/none.png)
@@ -59,7 +73,8 @@ add_test(NAME gui_bad_size_exits_2
 add_test(NAME gui_without_display_exits_4
   COMMAND ${GUI_DRIVER} nodisplay 4 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/nd.png
           --size 64x64)
-set_tests_properties(gui_screenshot_single_building gui_script_session gui_missing_input_exits_3
+set_tests_properties(gui_screenshot_single_building gui_script_session gui_script_refinement
+  gui_missing_input_exits_3
   gui_bad_size_exits_2 gui_without_display_exits_4
   PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120)
 set_tests_properties(gui_without_display_exits_4 PROPERTIES

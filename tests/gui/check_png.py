@@ -62,10 +62,16 @@ def read_palette(header):
     block = text[text.index("kPatchPalette"):]
     block = block[:block.index("}};")]
     pal = [tuple(int(v) for v in m) for m in re.findall(r"\{\{(\d+), (\d+), (\d+), \d+\}\}", block)]
+    cblock = text[text.index("kConditionPalette"):]
+    cblock = cblock[:cblock.index("}};")]
+    cond = [tuple(int(v) for v in m)
+            for m in re.findall(r"\{\{(\d+), (\d+), (\d+), \d+\}\}", cblock)]
     bg = re.search(r"kBackground = \{\{(\d+), (\d+), (\d+)", text)
     extra = {name: tuple(int(v) for v in re.search(name + r" = \{\{(\d+), (\d+), (\d+)", text).groups())
              for name in ("kUncovered", "kSeedInside", "kSeedOutside", "kCorner")
              if re.search(name + r" = \{\{", text)}
+    for i, c in enumerate(cond):
+        extra[f"condition{i}"] = c
     return pal, tuple(int(v) for v in bg.groups()), extra
 
 
@@ -86,7 +92,7 @@ def main():
     ap.add_argument("--palette", required=True)
     ap.add_argument("--patch", action="append", default=[], help="INDEX:MIN_PIXELS")
     ap.add_argument("--no-patch", action="append", default=[], type=int)
-    ap.add_argument("--colour", action="append", default=[], help="NAME:MIN_PIXELS (kUncovered, ...)")
+    ap.add_argument("--colour", action="append", default=[], help="NAME:MIN_PIXELS (kUncovered, kSeedInside, conditionI for kConditionPalette[I], ...)")
     ap.add_argument("--background-fraction", default="0.05:0.95")
     ap.add_argument("--ui", action="store_true", help="panels cover the corners: skip that check")
     a = ap.parse_args()

@@ -48,16 +48,18 @@ TEST(GuiController, OpeningAFileMakesItTheSceneAndFramesIt) {
   EXPECT_EQ(st.scene_version, 1u);
   EXPECT_FALSE(st.show_diagnostics);
   EXPECT_NE(st.status.find("3 triangles"), std::string::npos) << st.status;
-  // Every corner of the bounding box projects inside the view.
-  const glm::mat4 vp = st.camera.projection(4.0f / 3.0f) * st.camera.view();
-  for (int i = 0; i < 8; ++i) {
-    const Vec3 corner{i & 1 ? 1.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0};
-    const Vec3 p = corner - st.scene->shift;
-    const glm::vec4 clip = vp * glm::vec4(p.x, p.y, p.z, 1.0f);
-    ASSERT_GT(clip.w, 0);
-    EXPECT_LE(std::abs(clip.x / clip.w), 1.0f);
-    EXPECT_LE(std::abs(clip.y / clip.w), 1.0f);
-    EXPECT_LE(std::abs(clip.z / clip.w), 1.0f);  // between the near and far planes
+  // Every corner of the bounding box projects inside the view, wide or tall.
+  for (float aspect : {4.0f / 3.0f, 0.6f}) {
+    const glm::mat4 vp = st.camera.projection(aspect) * st.camera.view();
+    for (int i = 0; i < 8; ++i) {
+      const Vec3 corner{i & 1 ? 1.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0};
+      const Vec3 p = corner - st.scene->shift;
+      const glm::vec4 clip = vp * glm::vec4(p.x, p.y, p.z, 1.0f);
+      ASSERT_GT(clip.w, 0);
+      EXPECT_LE(std::abs(clip.x / clip.w), 1.0f);
+      EXPECT_LE(std::abs(clip.y / clip.w), 1.0f);
+      EXPECT_LE(std::abs(clip.z / clip.w), 1.0f);  // between the near and far planes
+    }
   }
 }
 
