@@ -94,7 +94,8 @@ def main():
     ap.add_argument("--no-patch", action="append", default=[], type=int)
     ap.add_argument("--colour", action="append", default=[], help="NAME:MIN_PIXELS (kUncovered, kSeedInside, conditionI for kConditionPalette[I], ...)")
     ap.add_argument("--background-fraction", default="0.05:0.95")
-    ap.add_argument("--ui", action="store_true", help="panels cover the corners: skip that check")
+    ap.add_argument("--ui", action="store_true",
+                    help="panels cover the corners and the left 380 px: the view is right of them")
     a = ap.parse_args()
     width, height, rows = read_png(a.png)
     want_w, want_h = (int(v) for v in a.size.split("x"))
@@ -111,7 +112,8 @@ def main():
     for x, y in () if a.ui else ((0, 0), (width - 1, 0), (0, height - 1), (width - 1, height - 1)):
         if rows[y][x] != bg:
             failures.append(f"corner ({x},{y}) is {rows[y][x]}, expected background {bg}")
-    centre = rows[height // 2][width // 2]
+    view_left = 380 if a.ui else 0  # kPanelWidth + 20 at scale 1 (app/gui/panels.h)
+    centre = rows[height // 2][(view_left + width) // 2]
     if centre == bg:
         failures.append("the image centre shows background: the scene is not framed")
 
