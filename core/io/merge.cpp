@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 #include "core/io/read.h"
 #include "core/io/text_scan.h"
@@ -60,13 +59,53 @@ void merge_exact(TriangleSoup& soup) {
   if (any) renumber(soup, rep);
 }
 
-struct CellHash {
-  std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ull;
-    h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-    h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
+/// Open-addressing hash grid: cell -> first representative in it, further
+/// ones chained through `next`. No allocation per cell or per point.
+class HashGrid {
+ public:
+  using Cell = std::array<std::int64_t, 3>;
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  explicit HashGrid(std::size_t points) : next_(points, kNone) {
+    std::size_t cap = 16;
+    while (cap < 2 * points) cap *= 2;
+    slots_.assign(cap, Slot{{0, 0, 0}, kNone});
+    mask_ = cap - 1;
   }
+  std::uint32_t head(const Cell& c) const {
+    for (std::size_t i = hash(c) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNone) return kNone;
+      if (slots_[i].cell == c) return slots_[i].head;
+    }
+  }
+  std::uint32_t next(std::uint32_t v) const { return next_[v]; }
+  void insert(const Cell& c, std::uint32_t v) {
+    for (std::size_t i = hash(c) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i].head == kNone) {
+        slots_[i] = Slot{c, v};
+        return;
+      }
+      if (slots_[i].cell == c) {
+        next_[v] = slots_[i].head;
+        slots_[i].head = v;
+        return;
+      }
+    }
+  }
+
+ private:
+  struct Slot {
+    Cell cell;
+    std::uint32_t head;
+  };
+  static std::size_t hash(const Cell& c) {
+    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ull;
+    h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4Full;
+    h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+  std::vector<Slot> slots_;
+  std::vector<std::uint32_t> next_;
+  std::size_t mask_ = 0;
 };
 
 }  // namespace
@@ -80,35 +119,38 @@ void merge_vertices(TriangleSoup& soup, double tolerance) {
   // Cell indices must fit an int64; a tolerance that small is below double
   // resolution at these coordinates anyway.
   if (!(reach / tolerance < 1e15)) return merge_exact(soup);
-  const double inv = 1.0 / tolerance, tol2 = tolerance * tolerance;
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>, CellHash> grid;
-  grid.reserve(soup.points.size());
+  // Cells of twice the tolerance: a ball of radius `tolerance` meets at most
+  // two cells per axis (its own and the nearer neighbour), 8 in all.
+  const double cell = 2 * tolerance, inv = 1.0 / cell, tol2 = tolerance * tolerance;
   const std::size_t n = soup.points.size();
+  HashGrid grid(n);
   std::vector<std::uint32_t> rep(n);
   bool any = false;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& q = soup.points[i];
-    const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(std::floor(q.x * inv)),
-                                        static_cast<std::int64_t>(std::floor(q.y * inv)),
-                                        static_cast<std::int64_t>(std::floor(q.z * inv))};
+    HashGrid::Cell c, side;
+    for (int d = 0; d < 3; ++d) {
+      const double f = q[d] * inv, fl = std::floor(f);
+      c[d] = static_cast<std::int64_t>(fl);
+      side[d] = f - fl < 0.5 ? -1 : 1;
+    }
     std::uint32_t found = static_cast<std::uint32_t>(i);
     double best = tol2;
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (std::uint32_t r : it->second) {
-            const double d = squared_distance(q, soup.points[r]);
-            if (d <= best && (found == i || d < best || r < found)) {
-              best = d;
-              found = r;
-            }
-          }
+    for (int m = 0; m < 8; ++m) {
+      const HashGrid::Cell k{c[0] + ((m & 1) ? side[0] : 0), c[1] + ((m & 2) ? side[1] : 0),
+                             c[2] + ((m & 4) ? side[2] : 0)};
+      for (std::uint32_t r = grid.head(k); r != HashGrid::kNone; r = grid.next(r)) {
+        const double d = squared_distance(q, soup.points[r]);
+        // The nearest earlier representative; ties to the lowest index.
+        if (d <= best && (found == i || d < best || r < found)) {
+          best = d;
+          found = r;
         }
+      }
+    }
     rep[i] = found;
     if (found == i)
-      grid[c].push_back(static_cast<std::uint32_t>(i));
+      grid.insert(c, static_cast<std::uint32_t>(i));
     else
       any = true;
   }

@@ -76,6 +76,48 @@ TEST(IoRead, MergeTolerance) {
   expect_input_error([&] { read_surface({a}, bad); });
 }
 
+TEST(IoRead, ToleranceMergeMatchesBruteForce) {
+  // Random clusters around lattice points, also across cell boundaries and
+  // at negative coordinates: the hash grid must find what an O(n^2) scan finds.
+  std::uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  TriangleSoup s;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 base{std::floor(uniform() * 20) - 10, std::floor(uniform() * 20) - 10,
+                    std::floor(uniform() * 3)};
+    s.points.push_back(base + Vec3{uniform(), uniform(), uniform()} * 0.004);
+  }
+  const double tol = 0.003;
+  std::vector<std::uint32_t> expected(s.points.size());
+  std::vector<std::uint32_t> reps;
+  for (std::uint32_t i = 0; i < s.points.size(); ++i) {
+    std::uint32_t found = i;
+    double best = tol * tol;
+    for (std::uint32_t r : reps) {
+      const double d = squared_distance(s.points[i], s.points[r]);
+      if (d <= best && (found == i || d < best || r < found)) {
+        best = d;
+        found = r;
+      }
+    }
+    if (found == i) reps.push_back(i);
+    expected[i] = found;
+  }
+  const std::vector<Vec3> before = s.points;
+  for (std::uint32_t i = 0; i + 2 < s.points.size(); i += 3)
+    s.triangles.push_back({i, i + 1, i + 2});
+  merge_vertices(s, tol);
+  EXPECT_EQ(s.points.size(), reps.size());
+  EXPECT_LT(reps.size(), 2700u);  // the case does merge (not vacuous)
+  EXPECT_GT(reps.size(), 1000u);  // and does not collapse lattice sites
+  for (std::uint32_t i = 0; i + 2 < before.size(); i += 3)
+    for (std::uint32_t k = 0; k < 3; ++k)
+      ASSERT_EQ(s.points[s.triangles[i / 3][k]], before[expected[i + k]]) << i + k;
+}
+
 TEST(IoRead, LocalOriginRoundTripsUserCoordinates) {
   // Dutch national grid (RD): x ≈ 85 000, y ≈ 446 000, z small.
   const char* text =

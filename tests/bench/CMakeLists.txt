@@ -1,0 +1,21 @@
+# Benchmarks (Google Benchmark): every tests/bench/*_bench.cpp becomes its own
+# executable in build/bench/ linked against urbanvoro_core. Timings live here,
+# never in the unit tests. Built only with -DURBANVORO_BUILD_BENCH=ON.
+if(NOT URBANVORO_BUILD_BENCH)
+  return()
+endif()
+find_package(benchmark REQUIRED)
+if(NOT DEFINED URBANVORO_DATA_DIR)
+  set(URBANVORO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
+endif()
+file(GLOB URBANVORO_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${URBANVORO_BENCHES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE urbanvoro_core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    URBANVORO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    URBANVORO_DATA_DIR="${URBANVORO_DATA_DIR}"
+    URBANVORO_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endforeach()
