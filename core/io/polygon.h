@@ -12,10 +12,10 @@
 
 namespace urbanvoro::io_detail {
 
-/// Appends the triangles of the convex planar polygon `idx[0..n)` (indices
-/// into `points`, n >= 3) to `out`, keeping its orientation. Vertices on a
-/// straight stretch of the boundary are kept (they may be shared with a
-/// neighbour) and never made a corner of a zero-area triangle.
+/// Appends the n - 2 triangles of the convex planar polygon `idx[0..n)`
+/// (indices into `points`, n >= 3) to `out`, keeping its orientation, in
+/// O(n). Vertices on a straight stretch of the boundary are kept (they may be
+/// shared with a neighbour) and never become corners of a zero-area triangle.
 /// Returns an empty string on success, otherwise why the polygon was refused.
 std::string triangulate_convex_polygon(const std::vector<Vec3>& points, const std::uint32_t* idx,
                                        std::size_t n, std::vector<Triangle>& out);

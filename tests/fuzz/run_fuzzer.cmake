@@ -7,7 +7,7 @@ if(NOT EXISTS "${FUZZER}")
 endif()
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}/corpus")
-set(args -seed=1 -max_total_time=${SECONDS} -max_len=4096 -timeout=10 -rss_limit_mb=2048
+set(args -seed=1 -max_total_time=${SECONDS} -max_len=4096 -len_control=0 -timeout=10 -rss_limit_mb=2048
          -print_final_stats=1 -artifact_prefix=${WORK}/)
 if(EXISTS "${DICT}")
   list(APPEND args -dict=${DICT})

@@ -111,6 +111,31 @@ TEST(IoObj, ConvexPlanarPolygonsAreTriangulated) {
   EXPECT_DOUBLE_EQ(area, 4.0);
 }
 
+TEST(IoObj, PolygonWithStraightStretchesOnEverySideHasNoDegenerateTriangle) {
+  // A triangle with 4 extra vertices along each side: no fan works here.
+  std::string text;
+  std::string face = "f";
+  const double corner[3][2] = {{0, 0}, {4, 0}, {0, 4}};
+  int id = 0;
+  for (int e = 0; e < 3; ++e)
+    for (int i = 0; i < 5; ++i) {
+      const double t = i / 5.0;
+      const double x = corner[e][0] + t * (corner[(e + 1) % 3][0] - corner[e][0]);
+      const double y = corner[e][1] + t * (corner[(e + 1) % 3][1] - corner[e][1]);
+      text += "v " + std::to_string(x) + " " + std::to_string(y) + " 0\n";
+      face += " " + std::to_string(++id);
+    }
+  TriangleSoup s = parse_obj(text + face + "\n", "tri15.obj");
+  ASSERT_EQ(s.triangles.size(), 13u);
+  double area = 0;
+  for (const Triangle& t : s.triangles) {
+    const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
+    EXPECT_GT(n.z, 1e-6) << "degenerate or flipped triangle";
+    area += 0.5 * n.z;
+  }
+  EXPECT_NEAR(area, 8.0, 1e-12);
+}
+
 TEST(IoObj, NonConvexOrNonPlanarPolygonsAreErrorsNamingTheLine) {
   auto e = expect_input_error([] {
     parse_obj("v 0 0 0\nv 2 0 0\nv 1 0.2 0\nv 2 2 0\nv 0 2 0\nf 1 2 3 4 5\n", "concave.obj");
