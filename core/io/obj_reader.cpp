@@ -55,6 +55,7 @@ struct PendingFace {
 
 TriangleSoup parse_obj(std::string_view text, const std::string& filename) {
   if (only_blank(text)) throw InputError(filename, 1, "empty file (no vertices, no faces)");
+  text = skip_bom(text);
   TriangleSoup soup;
   soup.source_files = {filename};
   soup.points.reserve(text.size() / 64);
@@ -138,13 +139,13 @@ TriangleSoup parse_obj(std::string_view text, const std::string& filename) {
       faces.push_back(f);
       seen_statement = true;
     } else if (kw == "g") {
-      tables[0].set(trim(rest));
+      tables[0].set(name_before_comment(rest));
       seen_statement = true;
     } else if (kw == "o") {
-      tables[1].set(trim(rest));
+      tables[1].set(name_before_comment(rest));
       seen_statement = true;
     } else if (kw == "usemtl") {
-      tables[2].set(trim(rest));
+      tables[2].set(name_before_comment(rest));
       seen_statement = true;
     } else if (ignored_statement(kw)) {
       seen_statement = true;

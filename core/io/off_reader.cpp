@@ -46,6 +46,7 @@ std::int64_t read_count(std::string_view tok, const std::string& file, std::uint
 
 TriangleSoup parse_off(std::string_view text, const std::string& filename) {
   if (only_blank(text)) throw InputError(filename, 1, "empty file");
+  text = skip_bom(text);
   TriangleSoup soup;
   soup.source_files = {filename};
   LineReader lines(text);

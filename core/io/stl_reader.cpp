@@ -24,7 +24,7 @@ inline Vec3 to_z_up(const Vec3& p, StlAxes axes) {
 bool starts_with_solid(std::string_view bytes) {
   std::size_t i = 0;
   while (i < bytes.size() && (is_blank(bytes[i]) || bytes[i] == '\n')) ++i;
-  return bytes.substr(i, 5) == "solid" &&
+  return keyword(bytes.substr(i, 5), "solid") &&
          (i + 5 == bytes.size() || is_blank(bytes[i + 5]) || bytes[i + 5] == '\n');
 }
 
@@ -107,16 +107,16 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
     if (kw.empty()) continue;
     switch (state) {
       case State::outside: {
-        if (kw != "solid") fail("expected 'solid NAME', found " + quote(kw));
+        if (!keyword(kw, "solid")) fail("expected 'solid NAME', found " + quote(kw));
         std::string_view name = trim(rest);
         patch = soup.patch_index(name.empty() ? file_stem(filename) : std::string(name));
         state = State::solid;
         break;
       }
       case State::solid:
-        if (kw == "endsolid") {
+        if (keyword(kw, "endsolid")) {
           state = State::outside;
-        } else if (kw == "facet") {
+        } else if (keyword(kw, "facet")) {
           facet_line = lines.line_number();
           state = State::facet;  // the normal is ignored: recomputed from the corners
         } else {
@@ -124,13 +124,13 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
         }
         break;
       case State::facet:
-        if (kw != "outer" || next_token(rest) != "loop")
+        if (!keyword(kw, "outer") || !keyword(next_token(rest), "loop"))
           fail("expected 'outer loop', found " + quote(kw));
         state = State::loop;
         corners = 0;
         break;
       case State::loop:
-        if (kw == "vertex") {
+        if (keyword(kw, "vertex")) {
           if (corners == 3) fail("facet has more than 3 vertices; STL facets are triangles");
           double c[3];
           for (int k = 0; k < 3; ++k) {
@@ -143,7 +143,7 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
             if (!std::isfinite(c[k])) fail("coordinate " + quote(tok) + " is NaN or infinite");
           }
           v[corners++] = to_z_up({c[0], c[1], c[2]}, axes);
-        } else if (kw == "endloop") {
+        } else if (keyword(kw, "endloop")) {
           if (corners != 3) fail("facet has " + std::to_string(corners) + " vertices, expected 3");
           const std::uint32_t first = static_cast<std::uint32_t>(soup.points.size());
           if (first >= 0xFFFFFFF0u) fail("more than 4 billion vertices");
@@ -158,7 +158,7 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
         }
         break;
       case State::end_facet:
-        if (kw != "endfacet") fail("expected 'endfacet', found " + quote(kw));
+        if (!keyword(kw, "endfacet")) fail("expected 'endfacet', found " + quote(kw));
         state = State::solid;
         break;
     }
@@ -173,6 +173,7 @@ TriangleSoup parse_ascii(std::string_view text, const std::string& filename, Stl
 }  // namespace
 
 TriangleSoup parse_stl(std::string_view bytes, const std::string& filename, StlAxes axes) {
+  if (looks_ascii(skip_bom(bytes))) bytes = skip_bom(bytes);
   if (only_blank(bytes)) throw InputError(filename, 1, "empty file");
   bool binary = !looks_ascii(bytes);
   // An ASCII-looking file whose size fits the binary formula exactly and that

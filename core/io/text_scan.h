@@ -51,6 +51,32 @@ inline std::string_view next_token(std::string_view& rest) {
   return tok;
 }
 
+/// Case-insensitive keyword match (some STL writers use "SOLID", "FACET").
+inline bool keyword(std::string_view tok, std::string_view kw) {
+  if (tok.size() != kw.size()) return false;
+  for (std::size_t i = 0; i < tok.size(); ++i) {
+    char c = tok[i];
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+    if (c != kw[i]) return false;
+  }
+  return true;
+}
+
+/// Text without a leading UTF-8 byte-order mark (Windows editors add one).
+inline std::string_view skip_bom(std::string_view s) {
+  if (s.size() >= 3 && s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);
+  return s;
+}
+
+/// A name up to a '#' comment, without surrounding blanks.
+inline std::string_view name_before_comment(std::string_view s) {
+  const std::size_t hash = s.find('#');
+  if (hash != std::string_view::npos) s = s.substr(0, hash);
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
 inline std::string_view trim(std::string_view s) {
   while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
   while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);

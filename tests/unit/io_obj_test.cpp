@@ -196,6 +196,12 @@ TEST(IoObj, ErrorsNameFileAndLine) {
   }
 }
 
+TEST(IoObj, ByteOrderMarkAndCommentsAfterGroupNames) {
+  TriangleSoup s = parse_obj(
+      "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\ng Terrain   # ground\nf 1 2 3\n", "bom.obj");
+  EXPECT_EQ(s.patch_names, (std::vector<std::string>{"Terrain"}));
+}
+
 TEST(IoObj, ForwardReferencesAreAllowed) {
   TriangleSoup s = parse_obj("f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n", "fwd.obj");
   EXPECT_EQ(s.triangles.size(), 1u);

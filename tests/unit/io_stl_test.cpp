@@ -60,6 +60,15 @@ TEST(IoStl, AsciiSolidsArePatchesAndVerticesAreMerged) {
   EXPECT_EQ(s.describe_source(1), "t.stl:11");
 }
 
+TEST(IoStl, UpperCaseKeywordsAndByteOrderMark) {
+  TriangleSoup s = parse_stl(
+      "\xEF\xBB\xBFSOLID Roof\nFACET NORMAL 0 0 1\nOUTER LOOP\nVERTEX 0 0 0\nVERTEX 1 0 0\n"
+      "VERTEX 0 1 0\nENDLOOP\nENDFACET\nENDSOLID Roof\n",
+      "u.stl");
+  EXPECT_EQ(s.patch_names, (std::vector<std::string>{"Roof"}));
+  EXPECT_EQ(s.triangles.size(), 1u);
+}
+
 TEST(IoStl, UnnamedSolidIsNamedAfterTheFile) {
   TriangleSoup s = parse_stl(ascii_tetra(""), "some/dir/ground.stl");
   EXPECT_EQ(s.patch_names, (std::vector<std::string>{"ground", "sides"}));
