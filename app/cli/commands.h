@@ -18,5 +18,6 @@ enum ExitCode : int {
 using Runner = std::function<int()>;
 
 // One add_*_command per subcommand file (cmd_check.cpp, cmd_mesh.cpp, ...).
+void add_check_command(CLI::App& app, Runner& runner);  // cmd_check.cpp
 
 }  // namespace urbanvoro::cli

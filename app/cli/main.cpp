@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "urbanvoro 0.1.0");
   cli::Runner runner;
   // Subcommands register here (one cmd_*.cpp each).
+  cli::add_check_command(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -48,7 +48,9 @@ struct Domain {
 struct ValidationOptions {
   /// Remove zero-area / needle triangles with a warning instead of failing.
   /// Removal never changes the geometry: only faces whose corners are
-  /// collinear (area below `degenerate_relative_area` × bbox diagonal²) qualify.
+  /// collinear qualify — exactly, or up to rounding: area below
+  /// `degenerate_relative_area` × (longest edge)², i.e. a height below
+  /// 2e-14 of the longest edge. Small but well-shaped faces are left alone.
   bool repair_degenerate = true;
   double degenerate_relative_area = 1e-14;
   /// Faces to list per diagnostic.

@@ -328,12 +328,6 @@ class Validator {
 
   // ---- zero-area triangles -------------------------------------------------
   void remove_degenerate_triangles() {
-    BoundingBox box;
-    for (const Triangle& tr : tris_)
-      for (auto v : tr) box.add(pts_[v]);
-    const double diag = box.diagonal();
-    const double threshold = opt_.degenerate_relative_area * diag * diag;
-
     std::vector<std::uint32_t> collapsed, pending;
     std::vector<char> degenerate(tris_.size(), 0);
     for (std::uint32_t t = 0; t < tris_.size(); ++t) {
@@ -347,9 +341,15 @@ class Validator {
         removed_[t] = 1;
         continue;
       }
+      // Zero area means collinear corners, whatever the triangle's size: a
+      // tiny but well-shaped triangle (City4CFD writes edges of microns) is
+      // valid input and is left alone. The relative test catches corners
+      // that are collinear up to rounding; the exact test the rest.
       const Vec3 &a = pts_[tr[0]], &b = pts_[tr[1]], &c = pts_[tr[2]];
       const double area = 0.5 * length(cross(b - a, c - a));
-      if (area <= threshold || detail::exactly_collinear(a, b, c)) {
+      const double longest2 =
+          std::max({squared_distance(a, b), squared_distance(b, c), squared_distance(c, a)});
+      if (area <= opt_.degenerate_relative_area * longest2 || detail::exactly_collinear(a, b, c)) {
         degenerate[t] = 1;
         pending.push_back(t);
       }
@@ -376,12 +376,21 @@ class Validator {
           abc[i] = {tr[longest], tr[(longest + 1) % 3], tr[(longest + 2) % 3]};
           across[edge_key(abc[i][0], abc[i][1])];
         }
+        // Vertices already joined to each middle corner c: splitting at c must
+        // not create an edge c–apex that exists elsewhere (a non-manifold edge).
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> joined;
+        for (const auto& x : abc) joined[x[2]];
         for (std::uint32_t t = 0; t < tris_.size(); ++t) {
           if (removed_[t]) continue;
           const Triangle& tr = tris_[t];
           for (int k = 0; k < 3; ++k) {
             auto it = across.find(edge_key(tr[k], tr[(k + 1) % 3]));
             if (it != across.end()) it->second.push_back(t);
+            auto jt = joined.find(tr[k]);
+            if (jt != joined.end()) {
+              jt->second.push_back(tr[(k + 1) % 3]);
+              jt->second.push_back(tr[(k + 2) % 3]);
+            }
           }
         }
         std::vector<char> touched(tris_.size(), 0);
@@ -405,6 +414,11 @@ class Validator {
           while (!((nb[k] == a && nb[(k + 1) % 3] == b) || (nb[k] == b && nb[(k + 1) % 3] == a)))
             ++k;
           const std::uint32_t x = nb[k], y = nb[(k + 1) % 3], apex = nb[(k + 2) % 3];
+          const auto& near_c = joined[c];
+          if (std::find(near_c.begin(), near_c.end(), apex) != near_c.end()) {
+            still.push_back(d);
+            continue;
+          }
           DiagnosticLocation l = face_location(d);
           l.detail = "corner at " + soup_.describe_source(orig_[neighbour]) +
                      " split across the needle's long edge";
@@ -782,7 +796,8 @@ class Validator {
                           inconsistent_count);
       for (std::uint32_t t : inconsistent) d.where.push_back(face_location(t));
     }
-    if (!inward.empty()) {
+    // Which way is out of the fluid is only defined for a closed surface.
+    if (!inward.empty() && topology_ok_) {
       std::vector<std::uint32_t> first_face(shell_count_, UINT32_MAX);
       for (std::uint32_t t = n; t-- > 0;) first_face[shell_[t]] = t;
       Diagnostic& d = add(Severity::warning, "inward_orientation",
@@ -806,7 +821,13 @@ class Validator {
               std::to_string(total_volume_) + "): check that the domain box encloses the buildings",
           1);
     }
-    if (shell_count_ > 1) {
+    if (shell_count_ > 1 && !can_nest) {
+      add(Severity::info, "shells",
+          "the surface has " + std::to_string(shell_count_) +
+              " shells (connected through manifold edges); how they nest is determined once the "
+              "errors are fixed",
+          shell_count_);
+    } else if (shell_count_ > 1) {
       std::size_t outer = 0;
       for (int dd : depth) outer += dd % 2 == 0;
       add(Severity::info, "shells",
