@@ -1,6 +1,7 @@
 #include "core/config/case_config.h"
 
 #include <cstddef>
+#include <map>
 
 namespace urbanvoro {
 
@@ -38,26 +39,43 @@ std::size_t literal_characters(const std::string& pattern) {
     if (c != '*' && c != '?') ++count;
   return count;
 }
+
+// An exact name wins; else the matching pattern with the most literal
+// characters (std::map iterates in lexicographic order, so "strictly more"
+// keeps the first among equally specific patterns); else null.
+template <class Params>
+const Params* best_entry(const std::map<std::string, Params>& entries, const std::string& name) {
+  auto it = entries.find(name);
+  if (it != entries.end()) return &it->second;
+  const Params* best = nullptr;
+  std::size_t best_literals = 0;
+  for (const auto& [key, params] : entries) {
+    if (!is_glob_pattern(key) || !glob_match(key, name)) continue;
+    std::size_t literals = literal_characters(key);
+    if (!best || literals > best_literals) {
+      best = &params;
+      best_literals = literals;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 const PatchParams& CaseConfig::params_for(const std::string& patch) const {
-  auto it = patches.find(patch);
-  if (it != patches.end()) return it->second;
-  const PatchParams* best = &patch_defaults;
-  std::size_t best_literals = 0;
-  bool found = false;
-  // std::map iterates in lexicographic order, so "strictly more literal
-  // characters" keeps the first pattern among equally specific ones.
-  for (const auto& [key, params] : patches) {
-    if (!is_glob_pattern(key) || !glob_match(key, patch)) continue;
-    std::size_t literals = literal_characters(key);
-    if (!found || literals > best_literals) {
-      best = &params;
-      best_literals = literals;
-      found = true;
-    }
-  }
-  return *best;
+  const PatchParams* p = best_entry(patches, patch);
+  return p ? *p : patch_defaults;
+}
+
+const WindPatchParams& WindParams::params_for(const std::string& patch) const {
+  static const WindPatchParams automatic{};
+  const WindPatchParams* p = best_entry(patches, patch);
+  return p ? *p : automatic;
+}
+
+double WindParams::roughness_for(const std::string& patch) const {
+  double z0 = params_for(patch).roughness_length;
+  return z0 > 0 ? z0 : roughness_length;
 }
 
 }  // namespace urbanvoro

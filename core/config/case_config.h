@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/vec3.h"
 #include "core/io/read.h"  // StlAxes, shared with ReadOptions
 
 namespace urbanvoro {
@@ -52,6 +53,42 @@ struct RefineLimits {
   double min_radius_relative = 1e-6;
 };
 
+/// Role of a patch in the wind case (issue 8). automatic: from the City4CFD
+/// name and the flow direction (the side facing the flow is the inlet, the
+/// opposite side the outlet, other sides and Top slip; Terrain, Water,
+/// Vegetation rough walls; Buildings* smooth walls).
+enum class WindRole { automatic, inlet, outlet, slip, symmetry, rough_wall, smooth_wall };
+
+struct WindPatchParams {
+  WindRole role = WindRole::automatic;
+  /// Aerodynamic roughness length z0 of a rough wall (m); 0 = the wind
+  /// section's roughness_length.
+  double roughness_length = 0.0;
+};
+
+/// The steady RANS wind case written next to the mesh (issue 8).
+struct WindParams {
+  bool enabled = false;                 // write it (same as `mesh --wind-case`)
+  Vec3 flow_direction{1.0, 0.0, 0.0};   // horizontal, any length: use flow_unit()
+  double reference_speed = 10.0;        // m/s at reference_height (inlet ABL profile)
+  double reference_height = 10.0;       // m above the terrain
+  double roughness_length = 0.1;        // z0 (m): inlet profile, and rough walls by default
+  double kinematic_viscosity = 1.5e-5;  // nu of air (m^2/s)
+  int iterations = 500;                 // simpleFoam iterations (endTime)
+  int processors = 1;                   // decomposeParDict numberOfSubdomains
+  /// By patch name or glob pattern, the same matching rule as
+  /// CaseConfig::patches; each entry complete.
+  std::map<std::string, WindPatchParams> patches;
+
+  /// Entry for a patch (exact name, else most specific pattern), else the
+  /// default entry (role automatic, roughness from the section).
+  const WindPatchParams& params_for(const std::string& patch) const;
+  /// Roughness length z0 that applies to a patch.
+  double roughness_for(const std::string& patch) const;
+  /// flow_direction normalised.
+  Vec3 flow_unit() const { return normalized(flow_direction); }
+};
+
 struct CaseConfig {
   std::vector<std::filesystem::path> inputs;  // files or folders, resolved against the case dir
   double merge_tolerance = 0.0;               // vertex merging across files (0 = exact)
@@ -67,6 +104,7 @@ struct CaseConfig {
   InteriorParams interior;
   std::uint64_t random_seed = 1;
   int threads = 0;                  // 0 = all cores
+  WindParams wind;                  // the wind case (issue 8)
   std::filesystem::path case_dir;   // folder the case file was read from
   std::filesystem::path case_file;  // the case file itself; empty when built in code
 

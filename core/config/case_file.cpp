@@ -24,9 +24,9 @@ namespace {
 // and validate() share these, so a message names the same range whichever
 // found the mistake.
 
-const std::vector<std::string> kTopKeys = {"input",          "merge_tolerance", "stl_axes",
-                                           "patch_defaults", "patches",         "refinement",
-                                           "interior",       "random_seed",     "threads"};
+const std::vector<std::string> kTopKeys = {
+    "input",      "merge_tolerance", "stl_axes",    "patch_defaults", "patches",
+    "refinement", "interior",        "random_seed", "threads",        "wind"};
 const std::vector<std::string> kPatchKeys = {"sharp_angle_deg", "max_triangle_area",
                                              "boundary_type", "boundary_name"};
 const std::vector<std::string> kRefinementKeys = {"lipschitz",
@@ -36,6 +36,11 @@ const std::vector<std::string> kRefinementKeys = {"lipschitz",
                                                   "smoothing_iterations",
                                                   "stagnation_iterations",
                                                   "min_radius_relative"};
+const std::vector<std::string> kWindKeys = {
+    "enabled",          "flow_direction",   "reference_speed",
+    "reference_height", "roughness_length", "kinematic_viscosity",
+    "iterations",       "processors",       "patches"};
+const std::vector<std::string> kWindPatchKeys = {"role", "roughness_length"};
 const std::vector<std::string> kInteriorKeys = {"method", "spacing", "density", "graded_iterations",
                                                 "growth"};
 
@@ -46,7 +51,8 @@ struct Section {
 const Section kSections[] = {{"", &kTopKeys},
                              {"patch_defaults", &kPatchKeys},
                              {"refinement", &kRefinementKeys},
-                             {"interior", &kInteriorKeys}};
+                             {"interior", &kInteriorKeys},
+                             {"wind", &kWindKeys}};
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -99,9 +105,19 @@ const IntRange kSmoothingIterations{0, 1000};
 const IntRange kStagnationIterations{1, 1000000};
 const IntRange kGradedIterations{1, 1000};
 const IntRange kThreads{0, 4096};
+const RealRange kReferenceSpeed{0, 100, true, false};
+const RealRange kReferenceHeight{0, kInf, true, false};
+const RealRange kRoughnessLength{0, kInf, true, false};
+const RealRange kPatchRoughness{0, kInf, false, false};
+const RealRange kViscosity{0, kInf, true, false};
+const IntRange kWindIterations{1, 1000000};
+const IntRange kProcessors{1, 4096};
 
 const std::vector<std::string> kInteriorMethods = {"random", "graded", "lattice"};
 const std::vector<std::string> kStlAxes = {"z_up", "y_up"};
+// In WindRole order.
+const std::vector<std::string> kWindRoles = {"auto",     "inlet",      "outlet",     "slip",
+                                             "symmetry", "rough_wall", "smooth_wall"};
 
 // ---------------------------------------------------------------------------
 // Messages.
@@ -216,8 +232,12 @@ bool is_comment(const std::string& key) {
 [[noreturn]] void unknown_key(const std::string& key, const std::string& path,
                               const std::vector<std::string>& allowed, const char* section) {
   std::string message = "unknown key '" + key + "'";
-  // A known key in the wrong section says where it belongs.
+  std::string suggestion = closest(key, allowed);
+  // A known key of another section, with no near miss here, says where it
+  // belongs (a near miss wins: "iterations" in "refinement" most likely
+  // means max_iterations, not /wind/iterations).
   for (const auto& other : kSections) {
+    if (!suggestion.empty()) break;
     if (other.keys == &allowed) continue;
     if (std::find(other.keys->begin(), other.keys->end(), key) == other.keys->end()) continue;
     std::string where = other.name[0] ? std::string("/") + other.name + "/" + key : "/" + key;
@@ -226,7 +246,6 @@ bool is_comment(const std::string& key) {
                                                          : std::string("the top level")) +
                                           " (" + where + ")");
   }
-  std::string suggestion = closest(key, allowed);
   if (!suggestion.empty()) message += "; did you mean '" + suggestion + "'?";
   message += " (allowed in " + std::string(section) + ": " + join(allowed) +
              "; keys beginning with \"//\" are comments)";
@@ -348,6 +367,13 @@ const char* const kMeanGradedIterations = "number of shrinking distance bands";
 const char* const kMeanGrowth = "size ratio between successive bands";
 const char* const kMeanSeed = "seed of the random generator";
 const char* const kMeanThreads = "worker threads; 0 = all cores";
+const char* const kMeanSpeed = "wind speed in m/s at the reference height";
+const char* const kMeanHeight = "height in m above the terrain of the reference speed";
+const char* const kMeanRoughness = "aerodynamic roughness length z0 in m";
+const char* const kMeanPatchRoughness = "roughness length z0 in m; 0 = the wind section's";
+const char* const kMeanViscosity = "kinematic viscosity of air in m^2/s";
+const char* const kMeanWindIterations = "simpleFoam iterations";
+const char* const kMeanProcessors = "subdomains for mpirun -np N simpleFoam -parallel";
 
 // ---------------------------------------------------------------------------
 // Values.
@@ -532,6 +558,108 @@ json parse_json(std::string_view text) {
   return root;
 }
 
+void check_wind(const WindParams& w) {
+  const std::string p = "/wind";
+  const Vec3& d = w.flow_direction;
+  if (!is_finite(d) || (d.x == 0 && d.y == 0) || d.z != 0)
+    throw CaseError(p + "/flow_direction",
+                    "flow_direction must be a horizontal direction [x, y, 0] (or [x, y]) with x, y "
+                    "not both 0; got [" +
+                        number_text(d.x) + ", " + number_text(d.y) + ", " + number_text(d.z) + "]");
+  check_real(w.reference_speed, p + "/reference_speed", "reference_speed", kReferenceSpeed,
+             kMeanSpeed);
+  check_real(w.reference_height, p + "/reference_height", "reference_height", kReferenceHeight,
+             kMeanHeight);
+  check_real(w.roughness_length, p + "/roughness_length", "roughness_length", kRoughnessLength,
+             kMeanRoughness);
+  // The log-law profile u ~ ln((z + z0) / z0) needs the reference height well
+  // above the roughness length.
+  if (!(w.roughness_length < w.reference_height))
+    throw CaseError(p + "/roughness_length", "roughness_length (" +
+                                                 number_text(w.roughness_length) +
+                                                 ") must be smaller than reference_height (" +
+                                                 number_text(w.reference_height) + ")");
+  check_real(w.kinematic_viscosity, p + "/kinematic_viscosity", "kinematic_viscosity", kViscosity,
+             kMeanViscosity);
+  check_int(w.iterations, p + "/iterations", "iterations", kWindIterations, kMeanWindIterations);
+  check_int(w.processors, p + "/processors", "processors", kProcessors, kMeanProcessors);
+  for (const auto& [key, params] : w.patches) {
+    const std::string path = child(p + "/patches", key);
+    if (key.empty()) throw CaseError(path, "a patch name or pattern cannot be empty");
+    const int role = static_cast<int>(params.role);
+    if (role < 0 || role >= static_cast<int>(kWindRoles.size()))
+      throw CaseError(path + "/role", "role must be one of " + quoted_list(kWindRoles));
+    check_real(params.roughness_length, path + "/roughness_length", "roughness_length",
+               kPatchRoughness, kMeanPatchRoughness);
+  }
+}
+
+WindParams read_wind(const json& x) {
+  const std::string p = "/wind";
+  require_object(x, p, "the wind-case parameters");
+  check_keys(x, p, kWindKeys, "\"wind\"");
+  WindParams w;
+  if (auto* v = member(x, "enabled")) {
+    if (!v->is_boolean())
+      throw CaseError(p + "/enabled",
+                      "enabled must be true or false (write the simpleFoam case)" + got(*v));
+    w.enabled = v->get<bool>();
+  }
+  if (auto* v = member(x, "flow_direction")) {
+    const std::string path = p + "/flow_direction";
+    if (!v->is_array() || v->size() < 2 || v->size() > 3)
+      throw CaseError(path,
+                      "flow_direction must be an array [x, y] or [x, y, 0] of numbers" + got(*v));
+    for (std::size_t i = 0; i < v->size(); ++i) {
+      if (!(*v)[i].is_number())
+        throw CaseError(path + "/" + std::to_string(i),
+                        "flow_direction components must be numbers" + got((*v)[i]));
+      w.flow_direction[static_cast<int>(i)] = (*v)[i].get<double>();
+    }
+    if (v->size() == 2) w.flow_direction.z = 0;
+  }
+  if (auto* v = member(x, "reference_speed"))
+    w.reference_speed =
+        get_real(*v, p + "/reference_speed", "reference_speed", kReferenceSpeed, kMeanSpeed);
+  if (auto* v = member(x, "reference_height"))
+    w.reference_height =
+        get_real(*v, p + "/reference_height", "reference_height", kReferenceHeight, kMeanHeight);
+  if (auto* v = member(x, "roughness_length"))
+    w.roughness_length =
+        get_real(*v, p + "/roughness_length", "roughness_length", kRoughnessLength, kMeanRoughness);
+  if (auto* v = member(x, "kinematic_viscosity"))
+    w.kinematic_viscosity =
+        get_real(*v, p + "/kinematic_viscosity", "kinematic_viscosity", kViscosity, kMeanViscosity);
+  if (auto* v = member(x, "iterations"))
+    w.iterations = static_cast<int>(
+        get_int(*v, p + "/iterations", "iterations", kWindIterations, kMeanWindIterations));
+  if (auto* v = member(x, "processors"))
+    w.processors = static_cast<int>(
+        get_int(*v, p + "/processors", "processors", kProcessors, kMeanProcessors));
+  if (auto* v = member(x, "patches")) {
+    const std::string pp = p + "/patches";
+    require_object(*v, pp,
+                   "one entry per patch name or glob pattern, e.g. {\"Terrain\": "
+                   "{\"roughness_length\": 0.5}}");
+    for (const auto& item : v->items()) {
+      if (is_comment(item.key())) continue;
+      const std::string path = child(pp, item.key());
+      if (item.key().empty()) throw CaseError(path, "a patch name or pattern cannot be empty");
+      require_object(item.value(), path, "the wind parameters (role, roughness_length) of a patch");
+      check_keys(item.value(), path, kWindPatchKeys, "a \"wind/patches\" entry");
+      WindPatchParams wp;
+      if (auto* r = member(item.value(), "role"))
+        wp.role = static_cast<WindRole>(get_choice(*r, path + "/role", "role", kWindRoles));
+      if (auto* r = member(item.value(), "roughness_length"))
+        wp.roughness_length = get_real(*r, path + "/roughness_length", "roughness_length",
+                                       kPatchRoughness, kMeanPatchRoughness);
+      w.patches[item.key()] = wp;
+    }
+  }
+  check_wind(w);
+  return w;
+}
+
 }  // namespace
 
 const std::vector<std::string>& allowed_boundary_types() {
@@ -660,6 +788,8 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
   if (auto* x = member(root, "threads"))
     cfg.threads = static_cast<int>(get_int(*x, "/threads", "threads", kThreads, kMeanThreads));
 
+  if (auto* x = member(root, "wind")) cfg.wind = read_wind(*x);
+
   validate(cfg);
   return cfg;
 }
@@ -739,6 +869,7 @@ void validate(const CaseConfig& c) {
             kGradedIterations, kMeanGradedIterations);
   check_real(c.interior.growth, "/interior/growth", "growth", kGrowth, kMeanGrowth);
   check_int(c.threads, "/threads", "threads", kThreads, kMeanThreads);
+  check_wind(c.wind);
 }
 
 namespace {
@@ -780,6 +911,24 @@ json to_json(const CaseConfig& c) {
                        {"growth", c.interior.growth}};
   j["random_seed"] = c.random_seed;
   j["threads"] = c.threads;
+  const WindParams& w = c.wind;
+  json wind_patches = json::object();
+  for (const auto& [key, params] : w.patches) {
+    const int role = static_cast<int>(params.role);
+    wind_patches[key] = json{
+        {"role", role >= 0 && role < static_cast<int>(kWindRoles.size()) ? kWindRoles[role] : "?"},
+        {"roughness_length", params.roughness_length}};
+  }
+  j["wind"] = json{
+      {"enabled", w.enabled},
+      {"flow_direction", json::array({w.flow_direction.x, w.flow_direction.y, w.flow_direction.z})},
+      {"reference_speed", w.reference_speed},
+      {"reference_height", w.reference_height},
+      {"roughness_length", w.roughness_length},
+      {"kinematic_viscosity", w.kinematic_viscosity},
+      {"iterations", w.iterations},
+      {"processors", w.processors},
+      {"patches", wind_patches}};
   return j;
 }
 

@@ -489,3 +489,72 @@ TEST(ConfigDefaultJson, DocumentsEveryKeyOfTheEffectiveConfiguration) {
       };
   walk(effective, documented, "");
 }
+
+// --- the wind section (issue 8) ----------------------------------------------
+
+TEST(ConfigWind, DefaultsAndEveryKey) {
+  CaseConfig d = parse_case_text(R"({"input": "a"})", "");
+  EXPECT_FALSE(d.wind.enabled);
+  EXPECT_EQ(d.wind.flow_unit(), Vec3(1, 0, 0));
+  EXPECT_EQ(d.wind.params_for("Terrain").role, WindRole::automatic);
+  EXPECT_DOUBLE_EQ(d.wind.roughness_for("Terrain"), 0.1);
+
+  CaseConfig c = parse_case_text(R"({"input": "a", "wind": {
+      "enabled": true, "flow_direction": [0, -2], "reference_speed": 5,
+      "reference_height": 20, "roughness_length": 0.5, "kinematic_viscosity": 1e-5,
+      "iterations": 50, "processors": 2,
+      "patches": {"Water": {"roughness_length": 0.0002}, "Side_*": {"role": "slip"},
+                  "Top": {"role": "symmetry"}}}})",
+                                 "");
+  const WindParams& w = c.wind;
+  EXPECT_TRUE(w.enabled);
+  EXPECT_EQ(w.flow_unit(), Vec3(0, -1, 0));
+  EXPECT_DOUBLE_EQ(w.reference_speed, 5);
+  EXPECT_DOUBLE_EQ(w.reference_height, 20);
+  EXPECT_DOUBLE_EQ(w.kinematic_viscosity, 1e-5);
+  EXPECT_EQ(w.iterations, 50);
+  EXPECT_EQ(w.processors, 2);
+  EXPECT_DOUBLE_EQ(w.roughness_for("Water"), 0.0002);
+  EXPECT_DOUBLE_EQ(w.roughness_for("Terrain"), 0.5);  // the section's value
+  EXPECT_EQ(w.params_for("Water").role, WindRole::automatic);
+  EXPECT_EQ(w.params_for("Side_2").role, WindRole::slip);
+  EXPECT_EQ(w.params_for("Top").role, WindRole::symmetry);
+  CaseConfig again = parse_case_text(to_json(c).dump(), "");
+  EXPECT_EQ(to_json(again), to_json(c));
+}
+
+TEST(ConfigWind, MistakesNameTheirPath) {
+  struct Case {
+    const char* member;
+    const char* path;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {R"("wind": {"enabled": 1})", "/wind/enabled", "enabled must be true or false"},
+      {R"("wind": {"flow_direction": [0, 0, 1]})", "/wind/flow_direction", "horizontal"},
+      {R"("wind": {"flow_direction": [0, 0]})", "/wind/flow_direction", "not both 0"},
+      {R"("wind": {"flow_direction": 90})", "/wind/flow_direction", "[x, y]"},
+      {R"("wind": {"flow_direction": [1, "0"]})", "/wind/flow_direction/1", "numbers"},
+      {R"("wind": {"reference_speed": 0})", "/wind/reference_speed", "(0, 100]"},
+      {R"("wind": {"roughness_length": 20})", "/wind/roughness_length",
+       "must be smaller than reference_height (10)"},
+      {R"("wind": {"processors": 0})", "/wind/processors", "[1, 4096]"},
+      {R"("wind": {"patches": {"Top": {"role": "inflow"}}})", "/wind/patches/Top/role",
+       R"("auto" | "inlet" | "outlet" | "slip" | "symmetry" | "rough_wall" | "smooth_wall")"},
+      {R"("wind": {"patches": {"Top": {"role": "smoth_wall"}}})", "/wind/patches/Top/role",
+       R"(did you mean "smooth_wall"?)"},
+      {R"("wind": {"patches": {"Water": {"roughness": 1}}})", "/wind/patches/Water/roughness",
+       "did you mean 'roughness_length'?"},
+      {R"("wind": {"speed": 3})", "/wind/speed", "did you mean 'reference_speed'?"},
+      {R"("flow_direction": [1, 0])", "/flow_direction",
+       "belongs in \"wind\" (/wind/flow_direction)"},
+      // A near miss in the section wins over a same-named key elsewhere.
+      {R"("refinement": {"iterations": 3})", "/refinement/iterations",
+       "did you mean 'max_iterations'?"},
+  };
+  for (const auto& c : cases) {
+    CaseError e = error_of(with(c.member));
+    EXPECT_EQ(e.json_path(), c.path) << c.member;
+    EXPECT_CONTAINS(e.what(), c.expect);
+  }
+}
