@@ -290,9 +290,11 @@ void check_int(std::int64_t v, const std::string& path, const std::string& name,
 
 double get_real(const json& v, const std::string& path, const std::string& name, const RealRange& r,
                 const std::string& meaning) {
-  if (!v.is_number())
-    throw CaseError(path,
-                    name + " must be a number " + range_text(r) + " (" + meaning + ")" + got(v));
+  if (!v.is_number()) {
+    const std::string range = range_text(r);
+    const char* in = range[0] == '[' || range[0] == '(' ? "in " : "";
+    throw CaseError(path, name + " must be a number " + in + range + " (" + meaning + ")" + got(v));
+  }
   double d = v.get<double>();
   check_real(d, path, name, r, meaning);
   return d;
@@ -547,7 +549,15 @@ json parse_json(std::string_view text) {
         /*allow_exceptions=*/true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
     auto [line, column] = line_column(text, e.byte);
-    throw CaseError("", line, column, "", "invalid JSON: " + parse_reason(e.what()));
+    std::string reason = parse_reason(e.what());
+    // The two mistakes people make most when editing JSON by hand.
+    if (reason.find("unexpected string literal; expected '}'") != std::string::npos ||
+        reason.find("unexpected string literal; expected ']'") != std::string::npos)
+      reason += " (is a ',' missing before it?)";
+    else if (reason.find("object key - unexpected '}'") != std::string::npos ||
+             reason.find("value - unexpected ']'") != std::string::npos)
+      reason += " (JSON allows no ',' after the last item)";
+    throw CaseError("", line, column, "", "invalid JSON: " + reason);
   } catch (const json::exception& e) {
     // e.g. out_of_range 406 "number overflow parsing '1e400'": no position.
     throw CaseError("", "invalid JSON: " + parse_reason(e.what()));

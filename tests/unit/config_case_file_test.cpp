@@ -189,6 +189,12 @@ TEST(ConfigCaseFile, SyntaxErrorNamesLineAndColumn) {
     EXPECT_CONTAINS(le.what(), (tmp.path / "case.json").string() + ":3:16: invalid JSON");
   }
 
+  // The commonest hand-editing mistakes get a hint.
+  EXPECT_CONTAINS(error_of("{\"input\": \"a\"\n \"threads\": 1}").what(),
+                  "is a ',' missing before it?");
+  EXPECT_CONTAINS(error_of("{\"input\": \"a\",}").what(), "no ',' after the last item");
+  EXPECT_CONTAINS(error_of("{\"input\": [\"a\",]}").what(), "no ',' after the last item");
+
   // Columns count characters, not UTF-8 bytes.
   EXPECT_EQ(error_of("{\"input\": \"ĝéö\" x}").column(), 17u);
   // Truncated file: the position is the end.
@@ -252,7 +258,7 @@ TEST(ConfigCaseFile, WrongTypesNameWhatIsExpected) {
       {R"("refinement": {"max_iterations": 2.5})", "/refinement/max_iterations",
        "must be an integer in [1, 1000000]"},
       {R"("refinement": {"lipschitz": "0.5"})", "/refinement/lipschitz",
-       "lipschitz must be a number [0, 1)"},
+       "lipschitz must be a number in [0, 1)"},
       {R"("refinement": [])", "/refinement", "must be an object"},
       {R"("patches": {"Terrain": 5})", "/patches/Terrain", "must be an object"},
       {R"("patches": [])", "/patches", "glob pattern"},
