@@ -54,7 +54,7 @@ TriangleSoup parse_binary(std::string_view bytes, const std::string& filename, S
   const std::uint64_t expected = 84ull + 50ull * n;
   if (expected != bytes.size())
     throw InputError(filename, 0,
-                     "binary STL header (byte 80) says " + std::to_string(n) +
+                     "the binary STL header says " + std::to_string(n) +
                          " triangles, which needs " + std::to_string(expected) +
                          " bytes, but the file has " + std::to_string(bytes.size()) +
                          " bytes (truncated or not an STL file)",
