@@ -25,7 +25,11 @@ struct ReadOptions {
 
 /// Reads one or several inputs (files of any supported format, or folders,
 /// whose *.obj / *.stl / *.off files are read in name order) into one soup.
-/// With several files, each OBJ group / STL solid / file becomes a patch.
+/// With several files, each OBJ group / STL solid / file becomes a patch: a
+/// file without groups (City4CFD's output_separately writes one group per
+/// file, which is kept) is named after its stem, and equal names in different
+/// files share one patch. Vertices are merged across files (exactly, or
+/// within merge_tolerance), then the soup moves to its local origin.
 TriangleSoup read_surface(const std::vector<std::filesystem::path>& inputs,
                           const ReadOptions& options = {});
 

@@ -60,6 +60,8 @@ TriangleSoup parse_binary(std::string_view bytes, const std::string& filename, S
                          " bytes (truncated or not an STL file)",
                      80);
   if (n == 0) throw InputError(filename, 0, "binary STL with 0 triangles", 80);
+  if (n > 0xFFFFFFF0u / 3)
+    throw InputError(filename, 0, "binary STL with more than 1.4 billion triangles", 80);
   TriangleSoup soup;
   soup.source_files = {filename};
   const std::uint32_t patch = soup.patch_index(file_stem(filename));
