@@ -150,12 +150,6 @@ void Controller::poll() {
   if (!st.error.empty() && r.error != st.error) {
     r.error = st.error;
     state_.status = "refinement stopped: " + st.error;
-  } else if (!items.empty()) {
-    const auto& rep = r.history.back()->report;
-    state_.status = "iteration " + std::to_string(rep.iteration) + ": " +
-                    std::to_string(rep.triangles) + " triangles, " +
-                    std::to_string(rep.uncovered_triangles) + " uncovered" +
-                    (r.history.back()->converged ? " (converged)" : "");
   }
 }
 
@@ -172,6 +166,13 @@ void Controller::select_iteration(int index) {
   r.selected = index;
   ++r.version;
   ++state_.style_version;
+  if (const RefinementSnapshot* snap = r.shown()) {
+    const auto& rep = snap->report;
+    state_.status = "iteration " + std::to_string(rep.iteration) + " of " +
+                    std::to_string(r.history.size()) + ": " + std::to_string(rep.triangles) +
+                    " triangles, " + std::to_string(rep.uncovered_triangles) + " uncovered" +
+                    (snap->converged ? " (converged)" : "");
+  }
 }
 
 std::string Controller::set_parameter(const std::string& key, double value) {

@@ -159,11 +159,11 @@ void refinement_panel(Controller& ctl, const AppState& st) {
                 r.history.back()->converged ? ", converged" : (r.finished ? ", stopped" : ""));
   if (!r.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", r.error.c_str());
   if (r.history.empty()) return;
-  // Timeline: -1 is the input surface, 0.. the iterations.
-  int sel = r.selected;
-  if (ImGui::SliderInt("Iteration", &sel, -1, static_cast<int>(r.history.size()) - 1,
-                       sel < 0 ? "input" : "%d"))
-    ctl.select_iteration(sel);
+  // Timeline: 0 is the input surface, k the k-th stored iteration.
+  int shown = r.selected + 1;
+  if (ImGui::SliderInt("Iteration", &shown, 0, static_cast<int>(r.history.size()),
+                       shown == 0 ? "input" : "%d"))
+    ctl.select_iteration(shown - 1);
   std::vector<float> uncovered, triangles;
   for (const auto& h : r.history) {
     uncovered.push_back(static_cast<float>(h->report.uncovered_triangles));
