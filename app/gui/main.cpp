@@ -284,6 +284,10 @@ int run_gui(int argc, char** argv) {
         std::cerr << "urbanvoro-gui: " << e.what() << "\n";
         code = kExitUsage;
       }
+      if (code == kExitOk && runner.refinement_failed()) {
+        std::cerr << "urbanvoro-gui: refinement failed: " << state.refinement.error << "\n";
+        code = kExitInternal;
+      }
       if (code == kExitOk && runner.failed_opens() > 0) {
         std::cerr << "urbanvoro-gui: " << runner.failed_opens()
                   << " open command(s) failed: " << state.status << "\n";

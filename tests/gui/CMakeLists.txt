@@ -76,7 +76,9 @@ add_test(NAME gui_without_display_exits_4
 set_tests_properties(gui_screenshot_single_building gui_script_session gui_script_refinement
   gui_missing_input_exits_3
   gui_bad_size_exits_2 gui_without_display_exits_4
-  PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120)
+  PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120
+  # `xvfb-run -a` picks a free display number racily: one Xvfb test at a time.
+  RESOURCE_LOCK xvfb)
 set_tests_properties(gui_without_display_exits_4 PROPERTIES
   PASS_REGULAR_EXPRESSION "xvfb-run")
 
@@ -88,4 +90,4 @@ target_link_libraries(gui_render_test PRIVATE urbanvoro_render glfw GTest::gtest
 set_target_properties(gui_render_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME gui_render_test
   COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:gui_render_test>)
-set_tests_properties(gui_render_test PROPERTIES LABELS gui TIMEOUT 120)
+set_tests_properties(gui_render_test PROPERTIES LABELS gui TIMEOUT 120 RESOURCE_LOCK xvfb)
