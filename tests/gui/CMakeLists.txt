@@ -65,6 +65,16 @@ add_test(NAME gui_script_refinement
           -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_rerun.png --size 800x500 --ui
           --patch 0:2000 --patch 1:300)
 
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/invalid_session.uvs.in ${GUI_TEST_OUT}/invalid_session.uvs
+  @ONLY)
+# A failed open exits 3 at the end of the script, but first: the previous scene
+# (Terrain, Buildings) is still drawn, then the open cube with its hole's faces highlighted.
+add_test(NAME gui_script_invalid_input
+  COMMAND ${GUI_DRIVER} expect 3 -- --script ${GUI_TEST_OUT}/invalid_session.uvs
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/invalid_kept.png --size 480x360 --patch 0:3000 --patch 1:200
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/invalid_shown.png --size 480x360 --colour kUncovered:300
+          --patch 0:1000 --background-fraction 0.2:0.95)
+
 add_test(NAME gui_missing_input_exits_3
   COMMAND ${GUI_DRIVER} expect 3 -- /nonexistent/city.obj --screenshot ${GUI_TEST_OUT}/none.png
           --size 64x64 -- test ! -e ${GUI_TEST_OUT}/none.png)
@@ -74,6 +84,7 @@ add_test(NAME gui_without_display_exits_4
   COMMAND ${GUI_DRIVER} nodisplay 4 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/nd.png
           --size 64x64)
 set_tests_properties(gui_screenshot_single_building gui_script_session gui_script_refinement
+  gui_script_invalid_input
   gui_missing_input_exits_3
   gui_bad_size_exits_2 gui_without_display_exits_4
   PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120
