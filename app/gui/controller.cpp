@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "core/config/case_file.h"
 
@@ -28,6 +30,127 @@ std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool
   scene->shift = scene->bbox.center();
   scene->surface = std::move(surface);
   return scene;
+}
+
+std::string PickInfo::describe() const {
+  if (!hit) return "nothing under the cursor";
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s %u on %s at (%.3f, %.3f, %.3f)",
+                sphere ? "sphere of triangle" : "triangle", triangle, patch.c_str(), point.x,
+                point.y, point.z);
+  std::string s = buf;
+  if (vertex >= 0) {
+    std::snprintf(buf, sizeof buf, "; vertex %lld", static_cast<long long>(vertex));
+    s += buf;
+    if (!condition.empty()) {
+      std::snprintf(buf, sizeof buf, ", radius %.4g limited by %s", radius, condition.c_str());
+      s += buf;
+    }
+  }
+  return s;
+}
+
+bool Controller::pick(float x, float y, int width, int height) {
+  state_.pick = PickInfo{};
+  if (!state_.scene || width <= 0 || height <= 0) return false;
+  const OrbitCamera& cam = state_.camera;
+  const glm::mat4 inv = glm::inverse(
+      cam.projection(static_cast<float>(width) / static_cast<float>(height)) * cam.view());
+  const float nx = 2.0f * x / static_cast<float>(width) - 1.0f;
+  const float ny = 1.0f - 2.0f * y / static_cast<float>(height);
+  glm::vec4 a = inv * glm::vec4(nx, ny, -1, 1), b = inv * glm::vec4(nx, ny, 1, 1);
+  a /= a.w;
+  b /= b.w;
+  const Vec3 origin{a.x, a.y, a.z};
+  const Vec3 dir = normalized(Vec3{b.x - a.x, b.y - a.y, b.z - a.z});
+  const Vec3 shift = state_.scene->shift;
+
+  const RefinementSnapshot* snap = state_.refinement.shown();
+  const auto& pts = snap ? snap->surface.vertices : state_.scene->surface.points;
+  const auto& tris = snap ? snap->surface.triangles : state_.scene->surface.triangles;
+  const auto& patch = snap ? snap->surface.triangle_patch : state_.scene->surface.triangle_patch;
+  const Layers& l = state_.layers;
+  double best = INFINITY;
+  std::int64_t best_tri = -1, best_sphere = -1;
+  if (l.surface) {
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      if (patch[t] < state_.patch_visible.size() && !state_.patch_visible[patch[t]]) continue;
+      // Möller–Trumbore, in the view's shifted coordinates.
+      const Vec3 p0 = pts[tris[t][0]] - shift, e1 = pts[tris[t][1]] - pts[tris[t][0]],
+                 e2 = pts[tris[t][2]] - pts[tris[t][0]];
+      if (l.cut_away && dot(cross(e1, e2), dir) < 0) continue;  // faces the eye: cut away
+      const Vec3 h = cross(dir, e2);
+      const double det = dot(e1, h);
+      if (std::abs(det) < 1e-300) continue;
+      const Vec3 s0 = origin - p0;
+      const double u = dot(s0, h) / det;
+      if (u < 0 || u > 1) continue;
+      const Vec3 q = cross(s0, e1);
+      const double v = dot(dir, q) / det;
+      if (v < 0 || u + v > 1) continue;
+      const double d = dot(e2, q) / det;
+      if (d > 0 && d < best) {
+        best = d;
+        best_tri = static_cast<std::int64_t>(t);
+      }
+    }
+  }
+  std::vector<Vec3> normals;
+  if (snap && l.spheres) {
+    normals.assign(pts.size(), Vec3{});
+    for (const auto& t : tris) {
+      const Vec3 n = cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]]);
+      for (auto v : t) normals[v] += n;
+    }
+    for (std::size_t v = 0; v < pts.size(); ++v) {
+      const Vec3 c = pts[v] - shift;
+      if (l.cut_away && dot(normals[v], origin - c) > 0) continue;  // hidden with its wall
+      const double r = snap->surface.radius[v];
+      const Vec3 oc = origin - c;
+      const double bq = dot(oc, dir), cq = dot(oc, oc) - r * r, disc = bq * bq - cq;
+      if (disc < 0) continue;
+      const double d = -bq - std::sqrt(disc);
+      if (d > 0 && d < best) {
+        best = d;
+        best_sphere = static_cast<std::int64_t>(v);
+        best_tri = -1;
+      }
+    }
+  }
+  if (best_tri < 0 && best_sphere < 0) return false;
+  PickInfo& p = state_.pick;
+  p.hit = true;
+  const Vec3 hit_local = origin + dir * best + shift;
+  const Vec3 user_origin = snap ? snap->surface.origin : state_.scene->surface.origin;
+  p.point = hit_local + user_origin;
+  const auto& names = state_.scene->surface.patch_names;
+  if (best_sphere >= 0) {
+    p.sphere = true;
+    p.vertex = best_sphere;
+    // The sphere's triangle: the first one using the vertex (for the patch name).
+    for (std::size_t t = 0; t < tris.size(); ++t)
+      if (tris[t][0] == best_sphere || tris[t][1] == best_sphere || tris[t][2] == best_sphere) {
+        p.triangle = static_cast<std::uint32_t>(t);
+        break;
+      }
+  } else {
+    p.triangle = static_cast<std::uint32_t>(best_tri);
+    if (snap) {
+      double dmin = INFINITY;
+      for (auto v : tris[p.triangle]) {
+        const double d = squared_distance(pts[v], hit_local);
+        if (d < dmin) dmin = d, p.vertex = v;
+      }
+    }
+  }
+  p.patch = patch[p.triangle] < names.size() ? names[patch[p.triangle]] : "?";
+  if (snap && p.vertex >= 0) {
+    p.radius = snap->surface.radius[static_cast<std::size_t>(p.vertex)];
+    if (static_cast<std::size_t>(p.vertex) < snap->condition.size())
+      p.condition = to_string(snap->condition[static_cast<std::size_t>(p.vertex)]);
+  }
+  state_.status = "picked " + p.describe();
+  return true;
 }
 
 Controller::Controller(AppState& state, Loader loader)

@@ -94,6 +94,11 @@ class Controller {
   void fit();
   void set_view_angles(float yaw_deg, float pitch_deg);
   void request_quit() { state_.quit_requested = true; }
+  /// Casts the ray under pixel (x, y) of a view width × height pixels (origin
+  /// top left) into what is drawn (cut-away faces, hidden patches and hidden
+  /// spheres are skipped as the renderer skips them) and fills AppState::pick.
+  /// Returns whether something was hit.
+  bool pick(float x, float y, int width, int height);
 
   /// Colour of every triangle of the scene for the current colouring mode.
   std::vector<render::Rgba8> triangle_colours() const;

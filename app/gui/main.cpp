@@ -48,6 +48,8 @@ void on_glfw_error(int code, const char* what) {
 struct Mouse {
   bool dragging_orbit = false, dragging_pan = false;
   double x = 0, y = 0;
+  bool was_left = false, click_candidate = false;
+  double press_x = 0, press_y = 0;
 };
 
 /// The window, its GL context and ImGui; torn down in reverse order.
@@ -185,6 +187,27 @@ class App : public ScriptHost {
     const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                        glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
     const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
+    // A click (press and release without moving) picks what is under the cursor.
+    if (left && !mouse_.was_left && !io.WantCaptureMouse) {
+      mouse_.press_x = x;
+      mouse_.press_y = y;
+      mouse_.click_candidate = true;
+    }
+    if (left && (std::abs(x - mouse_.press_x) > 3 || std::abs(y - mouse_.press_y) > 3))
+      mouse_.click_candidate = false;
+    if (!left && mouse_.was_left && mouse_.click_candidate) {
+      mouse_.click_candidate = false;
+      int fw = 0, fh = 0, ww = 0, wh = 0;
+      glfwGetFramebufferSize(window_, &fw, &fh);
+      glfwGetWindowSize(window_, &ww, &wh);
+      const double sx = ww > 0 ? static_cast<double>(fw) / ww : 1.0;
+      const double sy = wh > 0 ? static_cast<double>(fh) / wh : 1.0;
+      const int margin = panel_margin();
+      const render::View v = view_->make_view(controller_.state(), fw, fh, margin);
+      controller_.pick(static_cast<float>(x * sx - v.x), static_cast<float>(y * sy), v.width,
+                       v.height);
+    }
+    mouse_.was_left = left;
     if (!left) mouse_.dragging_orbit = false;
     if (!right && !(left && shift)) mouse_.dragging_pan = false;
     if (!io.WantCaptureMouse) {
@@ -284,6 +307,7 @@ int run_gui(int argc, char** argv) {
         std::cerr << "urbanvoro-gui: " << e.what() << "\n";
         code = kExitUsage;
       }
+      for (const auto& p : runner.picks()) std::cout << "pick: " << p << "\n";
       if (code == kExitOk && runner.refinement_failed()) {
         std::cerr << "urbanvoro-gui: refinement failed: " << state.refinement.error << "\n";
         code = kExitInternal;

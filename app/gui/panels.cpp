@@ -311,6 +311,8 @@ void draw_panels(Controller& ctl) {
     if (ImGui::CollapsingHeader("Refinement", ImGuiTreeNodeFlags_DefaultOpen))
       refinement_panel(ctl, st);
     if (ImGui::CollapsingHeader("Parameters")) parameters_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Pick (click in the view)", ImGuiTreeNodeFlags_DefaultOpen))
+      ImGui::TextWrapped("%s", st.pick.describe().c_str());
   }
   ImGui::End();
   diagnostics_window(ctl, st);

@@ -29,6 +29,7 @@ const std::map<std::string, VerbSpec>& verbs() {
       {"iteration", {1, 1, "iteration INDEX|last|input"}},
       {"sphere_alpha", {1, 1, "sphere_alpha A"}},
       {"show_invalid", {0, 0, "show_invalid"}},
+      {"pick", {2, 2, "pick X Y (pixels of a screenshot of the current size)"}},
   };
   return v;
 }
@@ -219,6 +220,12 @@ bool ScriptRunner::step() {
     const float v = parse_float(a[0], ok);
     if (!ok || !(v > 0 && v <= 1)) fail(c, "expected an opacity in (0, 1], got '" + a[0] + "'");
     controller_.set_sphere_alpha(v);
+  } else if (c.verb == "pick") {
+    bool ok2 = true;
+    const float x = parse_float(a[0], ok), y = parse_float(a[1], ok2);
+    if (!ok || !ok2) fail(c, "expected pick X Y in pixels");
+    controller_.pick(x, y, width_, height_);
+    picks_.push_back(controller_.state().pick.describe());
   } else if (c.verb == "show_invalid") {
     if (!controller_.show_rejected()) fail(c, "the last open did not reject an invalid surface");
   } else if (c.verb == "quit") {

@@ -14,6 +14,8 @@
 //   iteration INDEX|last|input     which iteration the view shows (timeline)
 //   sphere_alpha A                 sphere opacity
 //   show_invalid                   show the input the last open rejected, faces highlighted
+//   pick X Y                       what is under pixel (X, Y) of a screenshot of the current
+//                                  size (printed, and shown in the Pick panel)
 //   patch NAME on|off              show / hide one patch
 //   alpha A                        surface opacity in [0.05, 1]
 //   camera fit | camera orbit YAW PITCH | camera zoom FACTOR
@@ -68,6 +70,8 @@ class ScriptRunner {
   bool done() const { return next_ >= commands_.size(); }
   /// Number of `open` commands that failed (the exit status reports them).
   std::size_t failed_opens() const { return failed_opens_; }
+  /// What each `pick` hit, in order (the program prints them).
+  const std::vector<std::string>& picks() const { return picks_; }
   /// The refinement engine stopped with an error during the script.
   bool refinement_failed() const { return refinement_failed_; }
 
@@ -82,6 +86,7 @@ class ScriptRunner {
   std::size_t failed_opens_ = 0;
   bool waiting_ = false;  // for the engine after step / run / set
   bool refinement_failed_ = false;
+  std::vector<std::string> picks_;
   int width_ = 1280, height_ = 800;
 };
 

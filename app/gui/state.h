@@ -80,6 +80,20 @@ struct LoadFeedback {
   std::shared_ptr<const Scene> rejected;
 };
 
+/// What a click hit (issue 6, "picking a triangle, vertex or sphere shows its
+/// ids, patch, radius, the condition that limited the radius").
+struct PickInfo {
+  bool hit = false;
+  bool sphere = false;         // a sphere was hit (else a triangle)
+  std::uint32_t triangle = 0;  // of the shown surface (refined when an iteration is shown)
+  std::string patch;
+  Vec3 point;                // hit point, user coordinates
+  std::int64_t vertex = -1;  // the sphere's vertex, or the triangle's nearest corner
+  double radius = 0;         // that vertex's sphere radius (iterations only)
+  std::string condition;     // what limited it (iterations only)
+  std::string describe() const;
+};
+
 struct AppState {
   std::shared_ptr<const Scene> scene;  // null until something loaded
   /// Bumped when `scene` changes: the view re-uploads geometry.
@@ -99,6 +113,8 @@ struct AppState {
   /// Parameters the next refinement runs with: the scene's case, as edited in the panels.
   CaseConfig config;
   RefinementView refinement;
+
+  PickInfo pick;
 
   LoadFeedback last_load;
   bool show_diagnostics = false;

@@ -140,6 +140,28 @@ TEST(GuiController, AreaColouringSpansTheColourMap) {
   EXPECT_EQ(colours[2], render::sequential_colour(1.0));
 }
 
+TEST(GuiController, PickFindsTheTriangleUnderTheCursorAndHonoursTheCutAway) {
+  AppState st;
+  Controller c(st, fake_loader);
+  c.open("good.obj");
+  c.set_view_angles(0.0f, 89.0f);  // looking down on the unit square
+  // The square's outward normal (+z) faces the eye: cut away, as drawn.
+  EXPECT_FALSE(c.pick(320, 240, 640, 480));
+  EXPECT_FALSE(st.pick.hit);
+  c.set_layer("cut_away", false);
+  ASSERT_TRUE(c.pick(320, 240, 640, 480));
+  EXPECT_FALSE(st.pick.sphere);
+  EXPECT_EQ(st.pick.patch, "Terrain");
+  EXPECT_LT(st.pick.triangle, 2u);
+  EXPECT_NEAR(st.pick.point.x, 0.5, 0.02);
+  EXPECT_NEAR(st.pick.point.y, 0.5, 0.02);
+  EXPECT_NEAR(st.pick.point.z, 0.0, 1e-9);
+  EXPECT_NE(st.pick.describe().find("Terrain"), std::string::npos);
+  EXPECT_FALSE(c.pick(2, 2, 640, 480));  // the corner of the view shows background
+  c.set_patch_visible("Terrain", false);
+  EXPECT_FALSE(c.pick(320, 240, 640, 480));  // hidden patches cannot be picked
+}
+
 TEST(GuiCamera, OrbitClampsPitchAndZoomStaysPositive) {
   OrbitCamera cam;
   BoundingBox box;

@@ -89,6 +89,30 @@ TEST(GuiRefine, ASmallerMaximumAreaOnAPatchReRunsWithMoreTrianglesThere) {
   EXPECT_GT(after, before * 2) << "before " << before << ", after " << after;
 }
 
+TEST(GuiRefine, PickingASphereShowsItsVertexRadiusAndLimitingCondition) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.refine_run());
+  wait_idle(c);
+  ASSERT_TRUE(st.layers.spheres);
+  ASSERT_TRUE(c.pick(320, 240, 640, 480));
+  const PickInfo& p = st.pick;
+  EXPECT_TRUE(p.sphere);
+  ASSERT_GE(p.vertex, 0);
+  const RefinementSnapshot& snap = *st.refinement.shown();
+  EXPECT_DOUBLE_EQ(p.radius, snap.surface.radius[static_cast<std::size_t>(p.vertex)]);
+  EXPECT_EQ(p.condition, to_string(snap.condition[static_cast<std::size_t>(p.vertex)]));
+  // The hit lies on that sphere.
+  const Vec3 centre =
+      snap.surface.vertices[static_cast<std::size_t>(p.vertex)] + snap.surface.origin;
+  EXPECT_NEAR(distance(p.point, centre), p.radius, 1e-6 * (1 + p.radius));
+  c.set_layer("spheres", false);
+  ASSERT_TRUE(c.pick(320, 240, 640, 480));
+  EXPECT_FALSE(st.pick.sphere);
+  EXPECT_FALSE(st.pick.condition.empty());  // the nearest corner's condition
+}
+
 TEST(GuiRefine, AbsurdParametersAreRefusedWithTheReason) {
   AppState st;
   Controller c(st);
