@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/config/case_file.h"
+#include "core/io/read.h"
 
 namespace fs = std::filesystem;
 using namespace urbanvoro;
@@ -168,5 +169,24 @@ TEST(ConfigSample, EachSurfaceIsAClosedOrientedManifoldDomain) {
     const double box = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
     EXPECT_GT(roofs, 0);
     EXPECT_NEAR(volume, box - roofs, 1e-9 * box);
+  }
+}
+
+// The project's reader, with the options the case implies, sees the same
+// patches in the same order and the same faces as the generator wrote.
+TEST(ConfigSample, TheReaderReadsEachSampleWithItsPatches) {
+  for (const auto& case_path : sample_cases()) {
+    SCOPED_TRACE(case_path.string());
+    CaseConfig c = load_case_file(case_path);
+    Obj obj = read_obj(c.inputs[0]);
+    TriangleSoup soup = read_surface(c.inputs, read_options(c));
+    EXPECT_EQ(soup.patch_names, obj.group_order);
+    ASSERT_EQ(soup.triangles.size(), obj.f.size());
+    std::map<std::string, std::size_t> faces_read, faces_written;
+    for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
+      ++faces_read[soup.patch_names[soup.triangle_patch[t]]];
+      ++faces_written[obj.face_group[t]];
+    }
+    EXPECT_EQ(faces_read, faces_written);
   }
 }
