@@ -841,6 +841,17 @@ CaseConfig load_case_file(const std::filesystem::path& path) {
   return cfg;
 }
 
+CaseConfig load_case_or_input(const std::filesystem::path& path) {
+  std::string extension = lower(path.extension().string());
+  if (extension == ".json") return load_case_file(path);
+  CaseConfig cfg;
+  std::error_code ec;
+  std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  cfg.inputs = {(ec ? path : absolute).lexically_normal()};
+  cfg.case_dir = cfg.inputs.front().parent_path();
+  return cfg;
+}
+
 void validate(const CaseConfig& c) {
   if (c.inputs.empty())
     throw CaseError("/input", "no input given: name the surface file or folder to mesh");

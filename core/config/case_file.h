@@ -40,6 +40,12 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
 /// must exist. Throws CaseError (also when the file cannot be read).
 CaseConfig load_case_file(const std::filesystem::path& path);
 
+/// What `urbanvoro check|mesh INPUT|CASE.json` and the GUI's open dialog do
+/// with a path: a .json file (any case) is a case file (load_case_file);
+/// anything else is a surface or folder meshed with every default (its
+/// existence is left to the reader, whose InputError names it).
+CaseConfig load_case_or_input(const std::filesystem::path& path);
+
 /// Checks every value of a configuration (also one built or edited in code,
 /// e.g. by CLI overrides or the GUI) against the ranges the case file
 /// allows. Throws CaseError with the JSON path of the first bad value.

@@ -157,6 +157,20 @@ TEST(ConfigCaseFile, LoadCaseFileResolvesAgainstItsFolderNotTheWorkingDirectory)
   }
 }
 
+TEST(ConfigCaseFile, LoadCaseOrInputTellsCaseFilesFromSurfaces) {
+  TempDir tmp;
+  write(tmp.path / "s.obj", "v 0 0 0\n");
+  write(tmp.path / "Case.JSON", R"({"input": "s.obj", "threads": 3})");
+  CaseConfig from_case = load_case_or_input(tmp.path / "Case.JSON");
+  EXPECT_EQ(from_case.threads, 3);
+  EXPECT_EQ(from_case.inputs, std::vector<fs::path>{tmp.path / "s.obj"});
+  CaseConfig from_surface = load_case_or_input(tmp.path / "s.obj");
+  EXPECT_EQ(to_json(from_surface)["threads"], 0);  // every default
+  EXPECT_EQ(from_surface.inputs, std::vector<fs::path>{tmp.path / "s.obj"});
+  EXPECT_TRUE(from_surface.case_file.empty());
+  EXPECT_THROW(load_case_or_input(tmp.path / "missing.json"), CaseError);
+}
+
 TEST(ConfigCaseFile, UnreadableCaseFileIsACaseError) {
   TempDir tmp;
   EXPECT_THROW(load_case_file(tmp.path / "nope.json"), CaseError);
