@@ -578,3 +578,30 @@ TEST(ConfigWind, MistakesNameTheirPath) {
     EXPECT_CONTAINS(e.what(), c.expect);
   }
 }
+
+// A deterministic cousin of tests/fuzz/fuzz_case.cpp that runs without
+// clang: every truncation of default.json and byte substitutions throughout
+// it either parse or raise CaseError -- never another exception or a crash.
+TEST(ConfigDefaultJson, TruncationsAndByteFlipsAreRejectedCleanly) {
+  const std::string text = read_text(fs::path(URBANVORO_SOURCE_DIR) / "assets/cases/default.json");
+  std::size_t rejected = 0, accepted = 0;
+  auto attempt = [&](const std::string& t) {
+    try {
+      CaseConfig c = parse_case_text(t, "/case");
+      EXPECT_NO_THROW(validate(c));
+      ++accepted;
+    } catch (const CaseError& e) {
+      EXPECT_GT(std::string(e.what()).size(), 0u);
+      ++rejected;
+    }
+  };
+  for (std::size_t n = 0; n < text.size(); n += 5) attempt(text.substr(0, n));
+  const char replacements[] = {'"', '{', ']', ',', '-', '9', 'x', '\0', '\xff', '*'};
+  for (std::size_t i = 0; i < text.size(); i += 7) {
+    std::string t = text;
+    t[i] = replacements[i % sizeof replacements];
+    attempt(t);
+  }
+  EXPECT_GT(rejected, 0u);
+  EXPECT_GT(accepted, 0u);  // e.g. flips inside comments
+}
