@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/config/case_file.h"
+#include "core/domain/domain.h"
 #include "core/io/read.h"
 
 namespace fs = std::filesystem;
@@ -188,5 +189,26 @@ TEST(ConfigSample, TheReaderReadsEachSampleWithItsPatches) {
       ++faces_written[obj.face_group[t]];
     }
     EXPECT_EQ(faces_read, faces_written);
+  }
+}
+
+// The project's validation (issue 2's table) accepts each sample as it is:
+// no error and no warning -- a re-orientation or duplicate-face warning
+// would mean the generator got something wrong -- one shell, and the
+// volume the sample was built with.
+TEST(ConfigSample, ValidationAcceptsEachSampleWithoutWarnings) {
+  for (const auto& case_path : sample_cases()) {
+    SCOPED_TRACE(case_path.string());
+    CaseConfig c = load_case_file(case_path);
+    Obj obj = read_obj(c.inputs[0]);
+    double volume = 0;
+    for (const auto& t : obj.f) volume += dot(obj.v[t[0]], cross(obj.v[t[1]], obj.v[t[2]])) / 6.0;
+    ValidationResult r = validate(read_surface(c.inputs, read_options(c)));
+    for (const auto& d : r.diagnostics.items)
+      EXPECT_EQ(d.severity, Severity::info) << d.kind << ": " << d.message;
+    ASSERT_TRUE(r.valid());
+    EXPECT_EQ(r.domain.shell_count, 1u);
+    EXPECT_NEAR(r.domain.enclosed_volume, volume, 1e-9 * volume);
+    EXPECT_EQ(r.domain.surface.triangles.size(), obj.f.size());
   }
 }
