@@ -953,6 +953,68 @@ json to_json(const CaseConfig& c) {
   return j;
 }
 
+void check_scale(const CaseConfig& c, const BoundingBox& bbox,
+                 const std::map<std::string, double>& patch_area) {
+  auto count_text = [](double n) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3g", n);
+    return std::string(buffer);
+  };
+  const std::string limit = count_text(kMaxEstimatedElements);
+
+  // Surface: a refined patch has at least area / max_triangle_area triangles.
+  double triangles = 0;
+  std::string worst_patch;
+  double worst = 0;
+  for (const auto& [name, area] : patch_area) {
+    const double max_area = c.params_for(name).max_triangle_area;
+    if (max_area <= 0 || !(area > 0)) continue;  // 0 = automatic: the refiner sizes it
+    const double n = area / max_area;
+    triangles += n;
+    if (n > worst) worst = n, worst_patch = name;
+  }
+  if (triangles > kMaxEstimatedElements) {
+    // The JSON key that sets the worst patch's sizing.
+    std::string path = "/patch_defaults/max_triangle_area";
+    for (const auto& [key, params] : c.patches) {
+      if (&params == &c.params_for(worst_patch))
+        path = child("/patches", key) + "/max_triangle_area";
+    }
+    throw CaseError(path, "max_triangle_area asks for at least " + count_text(triangles) +
+                              " surface triangles (patch '" + worst_patch + "' alone " +
+                              count_text(worst) + ", area " +
+                              number_text(patch_area.at(worst_patch)) + "); at most " + limit +
+                              " fit in memory: raise max_triangle_area "
+                              "(0 = automatic)");
+  }
+
+  if (bbox.empty()) return;
+  const Vec3 e = bbox.extent();
+  const double volume = e.x * e.y * e.z;
+  if (!(volume > 0)) return;
+  if (c.interior.spacing > 0) {
+    const double sites = volume / (c.interior.spacing * c.interior.spacing * c.interior.spacing);
+    if (sites > kMaxEstimatedElements)
+      throw CaseError(
+          "/interior/spacing",
+          "spacing " + number_text(c.interior.spacing) + " would need about " + count_text(sites) +
+              " interior sites in the " + number_text(e.x) + " x " + number_text(e.y) + " x " +
+              number_text(e.z) + " domain; at most " + limit + " fit in memory: use spacing >= " +
+              count_text(std::cbrt(volume / kMaxEstimatedElements)) + " (0 = automatic)");
+  }
+  if (c.interior.density > 0 && c.interior.method != InteriorMethod::lattice) {
+    // Thesis 4.3.1: N = density x bounding-box volume.
+    const double sites = c.interior.density * volume;
+    if (sites > kMaxEstimatedElements)
+      throw CaseError("/interior/density",
+                      "density " + number_text(c.interior.density) + " would draw " +
+                          count_text(sites) + " random points in the bounding box (volume " +
+                          number_text(volume) + "); at most " + limit +
+                          " fit in memory: use density <= " +
+                          count_text(kMaxEstimatedElements / volume) + " (0 = automatic)");
+  }
+}
+
 std::vector<std::string> unmatched_patch_keys(const CaseConfig& config,
                                               const std::vector<std::string>& patch_names) {
   std::vector<std::string> warnings;

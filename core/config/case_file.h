@@ -22,6 +22,7 @@
 // Every mistake throws CaseError naming the JSON path (RFC 6901, e.g.
 // "/patches/Buildings/sharp_angle_deg") and what is allowed there.
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -54,6 +55,19 @@ void validate(const CaseConfig& config);
 /// The effective configuration in case-file layout (no comments): parsing
 /// it again gives the same configuration. The mesh report embeds it.
 nlohmann::json to_json(const CaseConfig& config);
+
+/// Largest number of surface triangles or interior sites a configuration
+/// may imply before check_scale refuses it (memory would run out first).
+constexpr double kMaxEstimatedElements = 1e8;
+
+/// Checks what the configuration implies for a concrete domain, once it is
+/// known (after validation): sizing, spacing or density that would need
+/// more than kMaxEstimatedElements triangles or sites (a typo like spacing
+/// 0.001 on a city block) throws CaseError naming the key and the smallest
+/// value that fits, instead of running out of memory hours later.
+/// `patch_area` maps each patch name to its area (input units squared).
+void check_scale(const CaseConfig& config, const BoundingBox& bbox,
+                 const std::map<std::string, double>& patch_area);
 
 /// Warnings for entries of "patches" that match none of the given patch
 /// names (a typo there would otherwise be silently ignored), each with the

@@ -605,3 +605,53 @@ TEST(ConfigDefaultJson, TruncationsAndByteFlipsAreRejectedCleanly) {
   EXPECT_GT(rejected, 0u);
   EXPECT_GT(accepted, 0u);  // e.g. flips inside comments
 }
+
+TEST(ConfigCaseFile, CheckScaleRefusesSizesThatCannotFitInMemory) {
+  BoundingBox box;
+  box.add(Vec3(0, 0, 0));
+  box.add(Vec3(120, 80, 40));
+  const std::map<std::string, double> areas = {{"Terrain", 9600}, {"Buildings", 5050}};
+
+  CaseConfig ok = parse_case_text(
+      with(R"("patch_defaults": {"max_triangle_area": 60}, "interior": {"spacing": 8})"), "");
+  EXPECT_NO_THROW(check_scale(ok, box, areas));
+  EXPECT_NO_THROW(check_scale(parse_case_text(with(R"("threads": 0)"), ""), box, areas));
+
+  // 5050 / 1e-5 = 5e8 triangles on the buildings alone.
+  CaseConfig fine =
+      parse_case_text(with(R"("patches": {"Build*": {"max_triangle_area": 1e-5}})"), "");
+  try {
+    check_scale(fine, box, areas);
+    FAIL() << "absurd sizing accepted";
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/patches/Build*/max_triangle_area");
+    EXPECT_CONTAINS(e.what(), "patch 'Buildings' alone 5.05e+08");
+    EXPECT_CONTAINS(e.what(), "raise max_triangle_area");
+  }
+  CaseConfig fine_default =
+      parse_case_text(with(R"("patch_defaults": {"max_triangle_area": 1e-5})"), "");
+  try {
+    check_scale(fine_default, box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/patch_defaults/max_triangle_area");
+  }
+
+  // 384000 m^3 / 0.01^3 = 3.8e11 lattice sites; the smallest spacing that fits is about 0.157.
+  try {
+    check_scale(parse_case_text(with(R"("interior": {"spacing": 0.01})"), ""), box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/interior/spacing");
+    EXPECT_CONTAINS(e.what(), "3.84e+11 interior sites in the 120 x 80 x 40 domain");
+    EXPECT_CONTAINS(e.what(), "use spacing >= 0.157");
+  }
+  try {
+    check_scale(parse_case_text(with(R"("interior": {"method": "random", "density": 1000})"), ""),
+                box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/interior/density");
+    EXPECT_CONTAINS(e.what(), "use density <= 260");
+  }
+}
