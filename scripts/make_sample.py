@@ -259,6 +259,16 @@ SAMPLES = {
                 "Top": {"max_triangle_area": 150.0},
             },
             "interior": {"method": "lattice", "spacing": 8.0},
+            "wind": {
+                "//": "The simpleFoam case (issue 8): set enabled, or run mesh --wind-case.",
+                "enabled": False,
+                "flow_direction": [1.0, 0.0, 0.0],
+                "reference_speed": 5.0,
+                "reference_height": 10.0,
+                "roughness_length": 0.1,
+                "iterations": 200,
+                "patches": {"Water": {"roughness_length": 0.0002}},
+            },
         },
     ),
     "single_block": dict(

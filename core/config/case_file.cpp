@@ -1018,22 +1018,17 @@ void check_scale(const CaseConfig& c, const BoundingBox& bbox,
 std::vector<std::string> unmatched_patch_keys(const CaseConfig& config,
                                               const std::vector<std::string>& patch_names) {
   std::vector<std::string> warnings;
-  for (const auto& [key, params] : config.patches) {
-    (void)params;
-    bool matched = false;
-    for (const auto& name : patch_names) {
-      if (is_glob_pattern(key) ? glob_match(key, name) : key == name) {
-        matched = true;
-        break;
-      }
-    }
-    if (matched) continue;
-    std::string message = child("/patches", key) +
+  auto check = [&](const std::string& section, const std::string& key) {
+    for (const auto& name : patch_names)
+      if (is_glob_pattern(key) ? glob_match(key, name) : key == name) return;
+    std::string message = child(section, key) +
                           ": matches no patch of the input (patches: " + join(patch_names) + ")";
     std::string suggestion = closest(key, patch_names);
     if (!suggestion.empty()) message += "; did you mean '" + suggestion + "'?";
     warnings.push_back(message);
-  }
+  };
+  for (const auto& entry : config.patches) check("/patches", entry.first);
+  for (const auto& entry : config.wind.patches) check("/wind/patches", entry.first);
   return warnings;
 }
 

@@ -69,7 +69,7 @@ constexpr double kMaxEstimatedElements = 1e8;
 void check_scale(const CaseConfig& config, const BoundingBox& bbox,
                  const std::map<std::string, double>& patch_area);
 
-/// Warnings for entries of "patches" that match none of the given patch
+/// Warnings for entries of "patches" and "wind/patches" that match none of the given patch
 /// names (a typo there would otherwise be silently ignored), each with the
 /// closest patch name when there is one.
 std::vector<std::string> unmatched_patch_keys(const CaseConfig& config,

@@ -430,10 +430,14 @@ TEST(ConfigCaseFile, ParamsForPrefersExactNamesThenTheMostSpecificPattern) {
 
 TEST(ConfigCaseFile, UnmatchedPatchKeysAreReportedWithASuggestion) {
   CaseConfig c = parse_case_text(
-      R"({"input": "a", "patches": {"Buidings": {}, "Side_*": {}, "Terrain": {}, "Roof*": {}}})",
+      R"({"input": "a", "patches": {"Buidings": {}, "Side_*": {}, "Terrain": {}, "Roof*": {}},
+          "wind": {"patches": {"Watr": {"roughness_length": 0.001}, "Top": {}}}})",
       "");
-  auto warnings = unmatched_patch_keys(c, {"Terrain", "Buildings", "Side_1", "Side_2", "Top"});
-  ASSERT_EQ(warnings.size(), 2u);
+  auto warnings =
+      unmatched_patch_keys(c, {"Terrain", "Buildings", "Side_1", "Side_2", "Top", "Water"});
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_CONTAINS(warnings[2], "/wind/patches/Watr: matches no patch");
+  EXPECT_CONTAINS(warnings[2], "did you mean 'Water'?");
   EXPECT_CONTAINS(warnings[0], "/patches/Buidings: matches no patch");
   EXPECT_CONTAINS(warnings[0], "did you mean 'Buildings'?");
   EXPECT_CONTAINS(warnings[1], "/patches/Roof*");
