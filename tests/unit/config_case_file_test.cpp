@@ -157,6 +157,20 @@ TEST(ConfigCaseFile, LoadCaseFileResolvesAgainstItsFolderNotTheWorkingDirectory)
   }
 }
 
+TEST(ConfigCaseFile, LoadCaseOrInputTellsCaseFilesFromSurfaces) {
+  TempDir tmp;
+  write(tmp.path / "s.obj", "v 0 0 0\n");
+  write(tmp.path / "Case.JSON", R"({"input": "s.obj", "threads": 3})");
+  CaseConfig from_case = load_case_or_input(tmp.path / "Case.JSON");
+  EXPECT_EQ(from_case.threads, 3);
+  EXPECT_EQ(from_case.inputs, std::vector<fs::path>{tmp.path / "s.obj"});
+  CaseConfig from_surface = load_case_or_input(tmp.path / "s.obj");
+  EXPECT_EQ(to_json(from_surface)["threads"], 0);  // every default
+  EXPECT_EQ(from_surface.inputs, std::vector<fs::path>{tmp.path / "s.obj"});
+  EXPECT_TRUE(from_surface.case_file.empty());
+  EXPECT_THROW(load_case_or_input(tmp.path / "missing.json"), CaseError);
+}
+
 TEST(ConfigCaseFile, UnreadableCaseFileIsACaseError) {
   TempDir tmp;
   EXPECT_THROW(load_case_file(tmp.path / "nope.json"), CaseError);
@@ -416,10 +430,14 @@ TEST(ConfigCaseFile, ParamsForPrefersExactNamesThenTheMostSpecificPattern) {
 
 TEST(ConfigCaseFile, UnmatchedPatchKeysAreReportedWithASuggestion) {
   CaseConfig c = parse_case_text(
-      R"({"input": "a", "patches": {"Buidings": {}, "Side_*": {}, "Terrain": {}, "Roof*": {}}})",
+      R"({"input": "a", "patches": {"Buidings": {}, "Side_*": {}, "Terrain": {}, "Roof*": {}},
+          "wind": {"patches": {"Watr": {"roughness_length": 0.001}, "Top": {}}}})",
       "");
-  auto warnings = unmatched_patch_keys(c, {"Terrain", "Buildings", "Side_1", "Side_2", "Top"});
-  ASSERT_EQ(warnings.size(), 2u);
+  auto warnings =
+      unmatched_patch_keys(c, {"Terrain", "Buildings", "Side_1", "Side_2", "Top", "Water"});
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_CONTAINS(warnings[2], "/wind/patches/Watr: matches no patch");
+  EXPECT_CONTAINS(warnings[2], "did you mean 'Water'?");
   EXPECT_CONTAINS(warnings[0], "/patches/Buidings: matches no patch");
   EXPECT_CONTAINS(warnings[0], "did you mean 'Buildings'?");
   EXPECT_CONTAINS(warnings[1], "/patches/Roof*");
@@ -562,5 +580,82 @@ TEST(ConfigWind, MistakesNameTheirPath) {
     CaseError e = error_of(with(c.member));
     EXPECT_EQ(e.json_path(), c.path) << c.member;
     EXPECT_CONTAINS(e.what(), c.expect);
+  }
+}
+
+// A deterministic cousin of tests/fuzz/fuzz_case.cpp that runs without
+// clang: every truncation of default.json and byte substitutions throughout
+// it either parse or raise CaseError -- never another exception or a crash.
+TEST(ConfigDefaultJson, TruncationsAndByteFlipsAreRejectedCleanly) {
+  const std::string text = read_text(fs::path(URBANVORO_SOURCE_DIR) / "assets/cases/default.json");
+  std::size_t rejected = 0, accepted = 0;
+  auto attempt = [&](const std::string& t) {
+    try {
+      CaseConfig c = parse_case_text(t, "/case");
+      EXPECT_NO_THROW(validate(c));
+      ++accepted;
+    } catch (const CaseError& e) {
+      EXPECT_GT(std::string(e.what()).size(), 0u);
+      ++rejected;
+    }
+  };
+  for (std::size_t n = 0; n < text.size(); n += 5) attempt(text.substr(0, n));
+  const char replacements[] = {'"', '{', ']', ',', '-', '9', 'x', '\0', '\xff', '*'};
+  for (std::size_t i = 0; i < text.size(); i += 7) {
+    std::string t = text;
+    t[i] = replacements[i % sizeof replacements];
+    attempt(t);
+  }
+  EXPECT_GT(rejected, 0u);
+  EXPECT_GT(accepted, 0u);  // e.g. flips inside comments
+}
+
+TEST(ConfigCaseFile, CheckScaleRefusesSizesThatCannotFitInMemory) {
+  BoundingBox box;
+  box.add(Vec3(0, 0, 0));
+  box.add(Vec3(120, 80, 40));
+  const std::map<std::string, double> areas = {{"Terrain", 9600}, {"Buildings", 5050}};
+
+  CaseConfig ok = parse_case_text(
+      with(R"("patch_defaults": {"max_triangle_area": 60}, "interior": {"spacing": 8})"), "");
+  EXPECT_NO_THROW(check_scale(ok, box, areas));
+  EXPECT_NO_THROW(check_scale(parse_case_text(with(R"("threads": 0)"), ""), box, areas));
+
+  // 5050 / 1e-5 = 5e8 triangles on the buildings alone.
+  CaseConfig fine =
+      parse_case_text(with(R"("patches": {"Build*": {"max_triangle_area": 1e-5}})"), "");
+  try {
+    check_scale(fine, box, areas);
+    FAIL() << "absurd sizing accepted";
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/patches/Build*/max_triangle_area");
+    EXPECT_CONTAINS(e.what(), "patch 'Buildings' alone 5.05e+08");
+    EXPECT_CONTAINS(e.what(), "raise max_triangle_area");
+  }
+  CaseConfig fine_default =
+      parse_case_text(with(R"("patch_defaults": {"max_triangle_area": 1e-5})"), "");
+  try {
+    check_scale(fine_default, box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/patch_defaults/max_triangle_area");
+  }
+
+  // 384000 m^3 / 0.01^3 = 3.8e11 lattice sites; the smallest spacing that fits is about 0.157.
+  try {
+    check_scale(parse_case_text(with(R"("interior": {"spacing": 0.01})"), ""), box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/interior/spacing");
+    EXPECT_CONTAINS(e.what(), "3.84e+11 interior sites in the 120 x 80 x 40 domain");
+    EXPECT_CONTAINS(e.what(), "use spacing >= 0.157");
+  }
+  try {
+    check_scale(parse_case_text(with(R"("interior": {"method": "random", "density": 1000})"), ""),
+                box, areas);
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_EQ(e.json_path(), "/interior/density");
+    EXPECT_CONTAINS(e.what(), "use density <= 260");
   }
 }
