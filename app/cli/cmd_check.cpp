@@ -212,9 +212,11 @@ int run_check(const CheckArgs& args) {
       inputs = config.inputs;
       options = read_options(config);
     } catch (const CaseError& e) {
-      return report_failure(args, "case_file",
-                            std::string("case file ") + args.inputs[0] + ": " + e.what(),
-                            args.inputs[0], kExitUsage);
+      // load_case_file's messages usually name the file already.
+      std::string what = e.what();
+      if (what.find(args.inputs[0]) == std::string::npos)
+        what = "case file " + args.inputs[0] + ": " + what;
+      return report_failure(args, "case_file", what, args.inputs[0], kExitUsage);
     }
   } else {
     for (const auto& in : args.inputs) {
