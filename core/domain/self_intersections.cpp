@@ -52,7 +52,39 @@ bool orient_certain(double px, double py, double qx, double qy, double wx, doubl
   return false;
 }
 
+// Sign of orient3d(a, b, c, d) when a float evaluation can certify it.
+bool orient3d_certain(const Point& a, const Point& b, const Point& c, const Point& d, int& sign) {
+  const double bx = b.x() - a.x(), by = b.y() - a.y(), bz = b.z() - a.z();
+  const double cx = c.x() - a.x(), cy = c.y() - a.y(), cz = c.z() - a.z();
+  const double dx = d.x() - a.x(), dy = d.y() - a.y(), dz = d.z() - a.z();
+  const double m1 = cy * dz - cz * dy, m2 = cz * dx - cx * dz, m3 = cx * dy - cy * dx;
+  const double det = bx * m1 + by * m2 + bz * m3;
+  const double perm = std::fabs(bx) * (std::fabs(cy * dz) + std::fabs(cz * dy)) +
+                      std::fabs(by) * (std::fabs(cz * dx) + std::fabs(cx * dz)) +
+                      std::fabs(bz) * (std::fabs(cx * dy) + std::fabs(cy * dx));
+  const double bound = 1e-12 * perm;
+  if (det > bound) return sign = 1, true;
+  if (det < -bound) return sign = -1, true;
+  return false;
+}
+
+// The non-shared corners of `y` lie strictly on one side of the plane of `x`:
+// then y meets that plane only in corners it shares with x.
+bool plane_separates(const std::vector<Point>& P, const Triangle& x, const Triangle& y) {
+  int side = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (y[k] == x[0] || y[k] == x[1] || y[k] == x[2]) continue;
+    int s;
+    if (!orient3d_certain(P[x[0]], P[x[1]], P[x[2]], P[y[k]], s)) return false;
+    if (side != 0 && s != side) return false;
+    side = s;
+  }
+  return side != 0;
+}
+
 bool certainly_disjoint(const std::vector<Point>& P, const Triangle& tf, const Triangle& tg) {
+  // Folded neighbours (a wall meeting the ground, the edges of the domain box).
+  if (plane_separates(P, tf, tg) || plane_separates(P, tg, tf)) return true;
   const Point &f0 = P[tf[0]], &f1 = P[tf[1]], &f2 = P[tf[2]];
   const double ux = f1.x() - f0.x(), uy = f1.y() - f0.y(), uz = f1.z() - f0.z();
   const double vx = f2.x() - f0.x(), vy = f2.y() - f0.y(), vz = f2.z() - f0.z();
@@ -90,7 +122,35 @@ bool certainly_disjoint(const std::vector<Point>& P, const Triangle& tf, const T
       if (separated) return true;
     }
   }
-  return false;
+  // Sharing one corner v, with the triangles in opposite directions from it
+  // (e.g. diagonal neighbours of a grid): no edge line separates them, but
+  // their angular sectors at v are disjoint when no boundary ray of either
+  // lies in the other's (closed) sector.
+  int fi = -1, gi = -1, shared = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (tf[i] == tg[j]) fi = i, gi = j, ++shared;
+  if (shared != 1) return false;
+  struct Sector {
+    double vx, vy, x1, y1, x2, y2;  // apex and the two other corners, counter-clockwise
+  };
+  auto sector = [](const Projected& t, int apex, Sector& out) {
+    out = {t.x[apex],           t.y[apex],           t.x[(apex + 1) % 3],
+           t.y[(apex + 1) % 3], t.x[(apex + 2) % 3], t.y[(apex + 2) % 3]};
+    int s;
+    if (!orient_certain(out.vx, out.vy, out.x1, out.y1, out.x2, out.y2, s)) return false;
+    if (s < 0) std::swap(out.x1, out.x2), std::swap(out.y1, out.y2);
+    return true;
+  };
+  auto outside = [](const Sector& a, double x, double y) {
+    int s1, s2;
+    return (orient_certain(a.vx, a.vy, a.x1, a.y1, x, y, s1) && s1 < 0) ||
+           (orient_certain(a.vx, a.vy, x, y, a.x2, a.y2, s2) && s2 < 0);
+  };
+  Sector a, b;
+  if (!sector(pr[0], fi, a) || !sector(pr[1], gi, b)) return false;
+  return outside(a, b.x1, b.y1) && outside(a, b.x2, b.y2) && outside(b, a.x1, a.y1) &&
+         outside(b, a.x2, a.y2);
 }
 
 struct StrictIntersection {

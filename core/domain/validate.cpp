@@ -791,8 +791,8 @@ class Validator {
     if (inconsistent_count > 0) {
       Diagnostic& d = add(Severity::warning, "inconsistent_orientation",
                           plural(inconsistent_count, "face was", "faces were") +
-                              " oriented against its neighbours and re-oriented, so that all "
-                              "normals point out of the fluid",
+                              " oriented against the neighbouring faces and re-oriented, so "
+                              "that all normals point out of the fluid",
                           inconsistent_count);
       for (std::uint32_t t : inconsistent) d.where.push_back(face_location(t));
     }
