@@ -23,9 +23,12 @@ struct IntersectingPair {
 /// collinear corners are skipped (validation reports them separately); pairs
 /// made of the same three vertices (coincident faces) are skipped as well.
 /// Runs the box-intersection sweep in parallel with TBB when `parallel`.
+/// `float_certificates` = false skips the float fast path and decides every
+/// pair with exact predicates (the tests compare both).
 std::vector<IntersectingPair> find_intersecting_pairs(const std::vector<Vec3>& points,
                                                       const std::vector<Triangle>& triangles,
-                                                      bool parallel = true);
+                                                      bool parallel = true,
+                                                      bool float_certificates = true);
 
 /// For each shell (closed, 2-manifold, not intersecting any other shell), how
 /// many other shells enclose it: 0 for the outer boundary of a fluid region,

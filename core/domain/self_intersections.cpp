@@ -157,6 +157,7 @@ struct StrictIntersection {
   const std::vector<Point>* points;
   const std::vector<Triangle>* triangles;
   tbb::concurrent_vector<IntersectingPair>* out;
+  bool float_certificates = true;
 
   void operator()(const Box* a, const Box* b) const {
     const std::uint32_t f = a->info(), g = b->info();
@@ -174,7 +175,7 @@ struct StrictIntersection {
           gi = j;
         }
     if (shared >= 3) return;  // coincident faces: reported by the duplicate check
-    if (certainly_disjoint(P, tf, tg)) return;
+    if (float_certificates && certainly_disjoint(P, tf, tg)) return;
     const IntersectingPair pair{std::min(f, g), std::max(f, g), false};
     if (shared == 2) {
       // Sharing an edge: they intersect only if they fold onto each other,
@@ -220,7 +221,7 @@ bool exactly_collinear(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 std::vector<IntersectingPair> find_intersecting_pairs(const std::vector<Vec3>& points,
                                                       const std::vector<Triangle>& triangles,
-                                                      bool parallel) {
+                                                      bool parallel, bool float_certificates) {
   std::vector<Point> P;
   P.reserve(points.size());
   for (const Vec3& v : points) P.push_back(to_point(v));
@@ -239,7 +240,7 @@ std::vector<IntersectingPair> find_intersecting_pairs(const std::vector<Vec3>& p
   for (const Box& b : boxes) ptrs.push_back(&b);
 
   tbb::concurrent_vector<IntersectingPair> found;
-  StrictIntersection callback{&P, &triangles, &found};
+  StrictIntersection callback{&P, &triangles, &found, float_certificates};
   const std::ptrdiff_t cutoff = 2000;
   if (parallel)
     CGAL::box_self_intersection_d<CGAL::Parallel_if_available_tag>(ptrs.begin(), ptrs.end(),
