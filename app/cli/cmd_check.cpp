@@ -21,6 +21,7 @@ struct CheckArgs {
   std::string stl_axes;         // empty: from the case file, else z_up
   std::size_t max_locations = 10;
   bool skip_self_intersections = false;
+  bool no_repair = false;
 };
 
 std::string num(double v) {
@@ -242,6 +243,7 @@ int run_check(const CheckArgs& args) {
   ValidationOptions vo;
   vo.max_locations = args.max_locations;
   vo.check_self_intersections = !args.skip_self_intersections;
+  vo.repair_degenerate = !args.no_repair;
   std::vector<std::string> names;
   for (const auto& p : inputs) names.push_back(p.string());
   // validate() takes its soup by value; keep the as-read counts for the summary.
@@ -280,6 +282,8 @@ void add_check_command(CLI::App& app, Runner& runner) {
       ->check(CLI::Range(1, 100000));
   cmd->add_flag("--no-self-intersections", args->skip_self_intersections,
                 "skip the face-pair intersection test (the slowest check)");
+  cmd->add_flag("--no-repair", args->no_repair,
+                "report zero-area triangles as errors instead of removing them");
   cmd->callback([&runner, args] { runner = [args] { return run_check(*args); }; });
 }
 

@@ -437,6 +437,10 @@ class Validator {
         pending.swap(still);
       }
     }
+    // With repair off, zero-length-edge faces are errors too (still left out
+    // of the topology below, where their self-loop edges would only add noise).
+    std::vector<std::uint32_t> unrepaired;
+    if (!opt_.repair_degenerate) unrepaired.swap(collapsed);
     if (!collapsed.empty() || !split.empty()) {
       Diagnostic& d =
           add(Severity::warning, "degenerate_triangle",
@@ -458,16 +462,16 @@ class Validator {
         d.where.push_back(std::move(l));
       }
     }
-    if (!pending.empty()) {
-      std::vector<std::uint32_t> left;
+    {
+      std::vector<std::uint32_t> left = unrepaired;
       for (std::uint32_t t : pending)
         if (!removed_[t]) left.push_back(t);
       if (!left.empty()) {
         Diagnostic& d =
             add(Severity::error, "degenerate_triangle",
                 plural(left.size(), "triangle has", "triangles have") +
-                    " zero area (collinear corners) and could not be removed without changing the "
-                    "surface" +
+                    " zero area (collinear corners or a zero-length edge) and could not be removed "
+                    "without changing the surface" +
                     std::string(opt_.repair_degenerate
                                     ? " (no single face across the longest edge to split)"
                                     : " (repair is switched off)") +

@@ -220,6 +220,23 @@ TEST(DomainValidate, ZeroLengthEdgeTriangleIsCollapsed) {
   EXPECT_EQ(r.domain.surface.triangles.size(), 12u);
 }
 
+TEST(DomainValidate, ZeroLengthEdgeIsAnErrorWhenRepairIsOff) {
+  TriangleSoup s = unit_cube();
+  const Triangle t0 = s.triangles[0];
+  add_triangle(s, t0[0], t0[0], t0[1]);
+  ValidationOptions o;
+  o.repair_degenerate = false;
+  const ValidationResult r = validate(s, o);
+  EXPECT_FALSE(r.valid());
+  const Diagnostic* d = r.diagnostics.find("degenerate_triangle", Severity::error);
+  ASSERT_NE(d, nullptr) << dump(r);
+  EXPECT_EQ(d->count, 1u);
+  EXPECT_EQ(d->where[0].face, 12);
+  EXPECT_EQ(r.diagnostics.find("degenerate_triangle", Severity::warning), nullptr);
+  // Nothing else is reported: the cube itself is fine.
+  EXPECT_EQ(r.diagnostics.items.size(), 1u) << dump(r);
+}
+
 TEST(DomainValidate, DuplicateFaceInOnePatchIsRemovedWithAWarning) {
   TriangleSoup s = unit_cube();
   const Triangle t = s.triangles[5];
