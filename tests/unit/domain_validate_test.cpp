@@ -332,6 +332,38 @@ TEST(DomainValidate, TwoMissingSquaresAreTwoHoles) {
   EXPECT_NE(d->where[0].detail.find("4 edges"), std::string::npos) << d->where[0].detail;
 }
 
+TEST(DomainValidate, MoebiusStripIsNonOrientable) {
+  // A band around the z axis with half a twist: it cannot be oriented, and
+  // its single boundary curve is one hole.
+  TriangleSoup s;
+  const int n = 24;
+  std::vector<std::uint32_t> top, bottom;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n, twist = a / 2;
+    const Vec3 centre{3 * std::cos(a), 3 * std::sin(a), 0};
+    const Vec3 radial{std::cos(a), std::sin(a), 0};
+    const Vec3 w = radial * std::cos(twist) + Vec3{0, 0, 1} * std::sin(twist);
+    top.push_back(add_point(s, centre + w * 0.5));
+    bottom.push_back(add_point(s, centre - w * 0.5));
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    // Across the seam the band comes back upside down.
+    const std::uint32_t tj = j == 0 ? bottom[0] : top[j], bj = j == 0 ? top[0] : bottom[j];
+    add_triangle(s, top[i], bottom[i], tj);
+    add_triangle(s, bottom[i], bj, tj);
+  }
+  const ValidationResult r = validate(s);
+  EXPECT_FALSE(r.valid());
+  const Diagnostic* d = find(r, "non_orientable");
+  ASSERT_NE(d, nullptr) << dump(r);
+  EXPECT_GE(d->count, 1u);
+  const Diagnostic* hole = find(r, "open_boundary");
+  ASSERT_NE(hole, nullptr);
+  EXPECT_EQ(hole->count, 1u);
+  EXPECT_EQ(find(r, "self_intersection"), nullptr) << dump(r);
+}
+
 TEST(DomainValidate, TwoCubesSharingAnEdgeHaveANonManifoldEdge) {
   TriangleSoup s;
   add_box(s, {0, 0, 0}, {1, 1, 1});
