@@ -181,8 +181,16 @@ class Validator {
   void merge_coincident_points() {
     const std::size_t np = soup_.points.size();
     pts_ = soup_.points;
-    std::vector<std::uint32_t> order(np);
-    std::iota(order.begin(), order.end(), std::uint32_t{0});
+    tris_ = soup_.triangles;
+    // Only referenced points take part: an unused vertex may be anything,
+    // even NaN, which would break the ordering.
+    std::vector<char> used(np, 0);
+    for (const Triangle& tr : tris_)
+      for (auto v : tr) used[v] = 1;
+    std::vector<std::uint32_t> order;
+    order.reserve(np);
+    for (std::uint32_t v = 0; v < np; ++v)
+      if (used[v]) order.push_back(v);
     const auto& P = soup_.points;
     tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
       if (P[a].x != P[b].x) return P[a].x < P[b].x;
@@ -191,16 +199,13 @@ class Validator {
       return a < b;
     });
     std::vector<std::uint32_t> rep(np);
-    for (std::size_t i = 0; i < np;) {
+    std::iota(rep.begin(), rep.end(), std::uint32_t{0});
+    for (std::size_t i = 0; i < order.size();) {
       std::size_t j = i;
-      while (j < np && P[order[j]] == P[order[i]]) ++j;
+      while (j < order.size() && P[order[j]] == P[order[i]]) ++j;
       for (std::size_t k = i; k < j; ++k) rep[order[k]] = order[i];  // smallest index of the group
       i = j;
     }
-    std::vector<char> used(np, 0);
-    tris_ = soup_.triangles;
-    for (const Triangle& tr : tris_)
-      for (auto v : tr) used[v] = 1;
     std::size_t merged = 0;
     std::vector<char> rep_used(np, 0);
     std::vector<std::uint32_t> example;

@@ -107,6 +107,16 @@ TEST(DomainValidate, NonFiniteCoordinateIsAnErrorNamingTheFaceLine) {
   EXPECT_NE(find(validate(s), "non_finite_coordinate"), nullptr);
 }
 
+TEST(DomainValidate, UnusedNonFiniteVertexIsHarmless) {
+  TriangleSoup s = unit_cube();
+  for (int i = 0; i < 50; ++i)
+    add_point(s, {std::numeric_limits<double>::quiet_NaN(), double(i), 0});
+  const ValidationResult r = validate(s);
+  EXPECT_TRUE(r.valid()) << dump(r);
+  EXPECT_EQ(r.domain.surface.points.size(), 8u);
+  EXPECT_NEAR(r.domain.enclosed_volume, 1.0, 1e-12);
+}
+
 TEST(DomainValidate, IndexOutOfRangeIsAnError) {
   TriangleSoup s = unit_cube();
   s.triangles[7][2] = 99;
