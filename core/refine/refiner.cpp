@@ -49,6 +49,8 @@ constexpr double kHalfGapRelative = 1e-3;
 constexpr double kCoverMargin = 1e-6;
 // Shrinking leaves twice the margin (on r, so four times on r²) behind.
 constexpr double kShrinkFactor = 1.0 - 2.0 * kCoverMargin;
+// Relative perturbation of the radii that makes co-circular configurations generic.
+constexpr double kTieBreak = 1e-4;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -264,8 +266,13 @@ class RefinerState {
   struct CoverEvent {
     std::uint32_t triangle, side, sphere;
   };
-  void evaluate_seeds(std::vector<CoverEvent>& events);
-  std::size_t shrink(const std::vector<CoverEvent>& events, std::vector<std::uint8_t>& shrunk);
+  /// Seeds and covering spheres of the triangles in `subset` (all when
+  /// null); `events` lists every covered seed of the whole surface after.
+  void evaluate_seeds(const std::vector<std::uint32_t>* subset, std::vector<CoverEvent>& events);
+  /// One shrinking round; returns the spheres shrunk in it (ascending).
+  std::vector<std::uint32_t> shrink(const std::vector<CoverEvent>& events,
+                                    std::vector<std::uint8_t>& shrunk, std::size_t& newly_shrunk);
+  std::vector<std::array<std::uint32_t, 2>> cover_;  // per triangle and side: covering sphere
   bool seeds_of(std::uint32_t t, SeedPair& s) const {
     const auto& tr = mesh_.tris[t];
     return triangle_seed_pair(mesh_.pos[tr[0]], radius_[tr[0]], mesh_.pos[tr[1]], radius_[tr[1]],
@@ -559,6 +566,24 @@ void RefinerState::compute_radii() {
     }
   });
   radius_.swap(r1);
+  // Tie-breaking: grids of equal spheres on a plane are co-circular (four
+  // vertices on one power circle), so a seed lies exactly on the fourth
+  // sphere and no flip can help; the shrinking then creeps through the whole
+  // grid in tiny steps (measured: 19 s of the first iteration on a 100 000-
+  // triangle box). Lowering each radius by a deterministic pseudo-random
+  // fraction below 1e-4 makes the weights generic: the power flips then pick
+  // the regular triangulation of the perturbed weights, whose seeds clear the
+  // fourth sphere by ~1e-5 r², well above the coverage margin μ = 1e-6.
+  const std::uint64_t seed = config_.random_seed;
+  // (Before C3, so that the envelope stays exactly L-Lipschitz.)
+  parallel(n, [&](std::size_t i) {
+    std::uint64_t z = (static_cast<std::uint64_t>(i) + 1) * 0x9E3779B97F4A7C15ull ^ seed;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    const double u = static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+    radius_[i] *= 1.0 - kTieBreak * u;
+  });
   // C3 for ALL pairs (the thesis checks only the nearest sphere, §3.2.3):
   // r_i = min_j (r_j + L·d_ij), the lower envelope of L-cones, is L-Lipschitz
   // and never larger than before, so C1, C2, C4 still hold.
@@ -634,14 +659,22 @@ std::size_t RefinerState::flip_to_regular() {
   return flips;
 }
 
-void RefinerState::evaluate_seeds(std::vector<CoverEvent>& events) {
+void RefinerState::evaluate_seeds(const std::vector<std::uint32_t>* subset,
+                                  std::vector<CoverEvent>& events) {
   const std::size_t nt = mesh_.tris.size();
-  seeds_.assign(nt, SeedPair{});
-  seed_valid_.assign(nt, 0);
-  std::vector<std::array<std::uint32_t, 2>> cover(nt, {kNone, kNone});
+  if (!subset) {
+    seeds_.assign(nt, SeedPair{});
+    seed_valid_.assign(nt, 0);
+    cover_.assign(nt, {kNone, kNone});
+  }
+  auto& cover = cover_;
   tree_.refit(radius_);
   const double pad = kCoverMargin * (*std::max_element(radius_.begin(), radius_.end()));
-  parallel(nt, [&](std::size_t t) {
+  const std::size_t count = subset ? subset->size() : nt;
+  parallel(count, [&](std::size_t k) {
+    const std::size_t t = subset ? (*subset)[k] : k;
+    seed_valid_[t] = 0;
+    cover[t] = {kNone, kNone};
     SeedPair sp;
     if (!seeds_of(static_cast<std::uint32_t>(t), sp)) return;
     sp.triangle = static_cast<std::uint32_t>(t);
@@ -675,9 +708,10 @@ void RefinerState::evaluate_seeds(std::vector<CoverEvent>& events) {
 // one sphere of the quartet that needs the least: q to |s − p_q|, or a triplet
 // vertex m to the distance from p_m to the nearer intersection point of the
 // other three spheres (where the moving seed leaves sphere q).
-std::size_t RefinerState::shrink(const std::vector<CoverEvent>& events,
-                                 std::vector<std::uint8_t>& shrunk) {
-  std::size_t count = 0;
+std::vector<std::uint32_t> RefinerState::shrink(const std::vector<CoverEvent>& events,
+                                                std::vector<std::uint8_t>& shrunk,
+                                                std::size_t& newly_shrunk) {
+  std::vector<std::uint32_t> changed;
   const double floor_r = config_.limits.min_radius_relative * diagonal_;
   for (const CoverEvent& ev : events) {
     SeedPair sp;
@@ -726,12 +760,15 @@ std::size_t RefinerState::shrink(const std::vector<CoverEvent>& events,
     }
     radius_[best] = best_new;
     condition_[best] = LimitingCondition::shrunk;
+    changed.push_back(best);
     if (!shrunk[best]) {
       shrunk[best] = 1;
-      ++count;
+      ++newly_shrunk;
     }
   }
-  return count;
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  return changed;
 }
 
 std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
@@ -925,11 +962,31 @@ IterationReport RefinerState::step() {
   t0 = Clock::now();
   std::vector<CoverEvent> events;
   std::vector<std::uint8_t> shrunk(mesh_.pos.size(), 0);
-  for (;;) {
-    evaluate_seeds(events);
-    if (events.empty() || rep.shrink_rounds >= config_.limits.max_shrink_iterations) break;
-    rep.shrunk_spheres += shrink(events, shrunk);
+  evaluate_seeds(nullptr, events);
+  while (!events.empty() && rep.shrink_rounds < config_.limits.max_shrink_iterations) {
+    const std::vector<std::uint32_t> changed = shrink(events, shrunk, rep.shrunk_spheres);
     ++rep.shrink_rounds;
+    if (changed.empty()) break;
+    // Shrinking only lowers radii, so the only seeds that can become covered
+    // are those that moved: the seeds of triangles at a shrunk sphere.
+    // The triangles of this round's events are re-evaluated too (shrinking
+    // their covering sphere resolved them without moving their seeds).
+    std::vector<std::uint32_t> touched;
+    for (const CoverEvent& ev : events) touched.push_back(ev.triangle);
+    for (std::uint32_t v : changed) {
+      const std::uint32_t t0 = mesh_.vtri[v];
+      std::uint32_t t = t0;
+      for (int guard = 0; guard < 100000; ++guard) {
+        touched.push_back(t);
+        const auto& tr = mesh_.tris[t];
+        const int i = tr[0] == v ? 0 : (tr[1] == v ? 1 : 2);
+        t = mesh_.adj[t * 3 + (i + 2) % 3] / 3;
+        if (t == t0) break;
+      }
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    evaluate_seeds(&touched, events);
   }
   rep.seconds_shrink = seconds_since(t0);
 

@@ -1,0 +1,107 @@
+// Refinement of the shared test geometry to convergence (issue 3 acceptance),
+// checked by the independent brute-force verifier of refine_fixtures.h.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "refine_fixtures.h"
+
+using namespace urbanvoro;
+using namespace urbanvoro::testing;
+
+namespace {
+
+std::filesystem::path data(const std::string& rel) {
+  return std::filesystem::path(URBANVORO_DATA_DIR) / rel;
+}
+
+struct Case {
+  std::string path;
+  double sizing_factor;  // 1 = automatic sizing, 0.5 = halved
+};
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string n = std::filesystem::path(info.param.path).stem().string();
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n + (info.param.sizing_factor < 1 ? "_halved" : "");
+}
+
+class RefineData : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RefineData, ConvergesWithoutCoveredSeeds) {
+  const Case& c = GetParam();
+  const std::filesystem::path p = c.path.rfind("assets/", 0) == 0
+                                      ? std::filesystem::path(URBANVORO_SOURCE_DIR) / c.path
+                                      : data(c.path);
+  if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " not present";
+  const Domain d = load_domain(p);
+  CaseConfig cfg;
+  if (c.sizing_factor != 1)
+    cfg.patch_defaults.max_triangle_area =
+        Refiner::automatic_max_triangle_area(d) * c.sizing_factor;
+  Refiner r(d, cfg);
+  const bool verbose = std::getenv("REFINE_VERBOSE") != nullptr;
+  r.run(-1, nullptr, [&](const IterationReport& it) {
+    if (verbose)
+      std::printf(
+          "it %3d  tri %7zu  uncov %6zu  covered %5zu  oversized %6zu  open %4zu  flips %6zu  "
+          "shrunk %5zu "
+          "rounds %3d  rmin %.3g  %.3fs\n",
+          it.iteration, it.triangles, it.uncovered_triangles, it.covered_seeds,
+          it.oversized_triangles, it.open_protected_edges, it.flips, it.shrunk_spheres,
+          it.shrink_rounds, it.min_radius, it.seconds);
+  });
+  const auto snap = r.snapshot();
+  if (verbose) {
+    std::printf("stop: %s\n", r.stop_reason().c_str());
+    for (const auto& reg : snap->non_converging)
+      std::printf("  region: %zu triangles at (%.4g, %.4g, %.4g) patch %s, limited by %s\n",
+                  reg.triangles, reg.center.x, reg.center.y, reg.center.z,
+                  snap->surface.patch_names[reg.patch].c_str(), to_string(reg.condition));
+  }
+  const auto& rep = snap->report;
+  ASSERT_TRUE(r.converged()) << r.stop_reason() << " after " << r.history().size()
+                             << " iterations: " << rep.triangles << " triangles, "
+                             << rep.uncovered_triangles << " uncovered, " << rep.covered_seeds
+                             << " covered seeds";
+  const Verdict v = verify_brute_force(*snap);
+  EXPECT_TRUE(v.ok()) << "missing pairs " << v.missing_pairs << ", covered " << v.covered
+                      << ", misplaced " << v.bad_seed_position << ", wrong side " << v.wrong_side
+                      << ", non-finite " << v.non_finite;
+  const double D = d.bbox.diagonal();
+  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * D);
+  EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shared, RefineData,
+    ::testing::Values(
+        Case{"plc/cube.off", 1}, Case{"plc/cube.off", 0.5}, Case{"plc/sphere966.off", 1},
+        Case{"plc/sphere966.off", 0.5}, Case{"city4cfd/single_building.obj", 1},
+        Case{"city4cfd/single_building.obj", 0.5}, Case{"city4cfd/box_building_water.obj", 1},
+        Case{"city4cfd/box_building_water.obj", 0.5}, Case{"city4cfd/block_3x3_water.obj", 1},
+        Case{"city4cfd/block_3x3_water.obj", 0.5},
+        Case{"assets/samples/two_buildings/two_buildings.obj", 1},
+        Case{"assets/samples/two_buildings/two_buildings.obj", 0.5}),
+    case_name);
+
+INSTANTIATE_TEST_SUITE_P(Parts, RefineData,
+                         ::testing::Values(Case{"plc/cube-meshed.off", 1},
+                                           Case{"plc/cube-meshed.off", 0.5},
+                                           Case{"plc/cross.off", 1}, Case{"plc/cross.off", 0.5}),
+                         case_name);
+
+// The hard stretch (issue 3): mechanical parts whose faceted curved patches
+// meet flat ones at small angles. They do not converge yet (see the report
+// in the branch's closing note); run them with
+//   REFINE_VERBOSE=1 refine_data_test --gtest_also_run_disabled_tests
+//   --gtest_filter='DISABLED_Stretch*'
+INSTANTIATE_TEST_SUITE_P(DISABLED_Stretch, RefineData,
+                         ::testing::Values(Case{"plc/part.off", 1}, Case{"plc/u.off", 1},
+                                           Case{"plc/oblong.off", 1}, Case{"plc/joint.off", 1},
+                                           Case{"plc/fandisk.off", 1}),
+                         case_name);
+
+}  // namespace
