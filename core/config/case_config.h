@@ -51,6 +51,9 @@ struct RefineLimits {
   /// Radius floor relative to the bounding-box diagonal; a sphere that would
   /// need a smaller radius marks its region as non-converging.
   double min_radius_relative = 1e-6;
+  /// Refinement stops (not converged) before the surface would exceed this
+  /// many triangles, so a region that cannot converge cannot exhaust memory.
+  std::size_t max_triangles = 5'000'000;
 };
 
 /// Role of a patch in the wind case (issue 8). automatic: from the City4CFD

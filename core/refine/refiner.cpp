@@ -1050,7 +1050,10 @@ IterationReport RefinerState::step() {
     } else {
       ++since_best_;
     }
-    if (splits == 0) {
+    if (mesh_.tris.size() >= config_.limits.max_triangles) {
+      finished = true;
+      stop_reason = "triangle limit";
+    } else if (splits == 0) {
       finished = true;
       stop_reason = "stagnation (nothing left to split above the radius floor)";
     } else if (since_best_ >= std::max(1, config_.limits.stagnation_iterations)) {

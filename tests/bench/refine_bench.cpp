@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "refine_fixtures.h"
+#include "../unit/refine_fixtures.h"
 
 using namespace urbanvoro;
 using namespace urbanvoro::testing;

@@ -309,67 +309,22 @@ inline std::size_t broken_feature_chains(const RefinementSnapshot& snap, const D
 
 // ------------------------------------------------------------ file domains
 #include <filesystem>
-#include <queue>
+#include <stdexcept>
 
 #include "core/io/read.h"
 
 namespace urbanvoro::testing {
 
-/// Reads a test surface and orients it like validate() will (consistent per
-/// shell, outward: positive enclosed volume). Until the domain branch's
-/// validate() is merged this stands in for it; the files used are single
-/// closed 2-manifold shells.
+/// Reads a test surface and validates it (closed, 2-manifold, oriented
+/// with normals out of the fluid); fails loudly when the file is not valid.
 inline Domain load_domain(const std::filesystem::path& path) {
-  TriangleSoup soup = read_surface({path});
-  auto& T = soup.triangles;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> edge_faces;
-  for (std::uint32_t t = 0; t < T.size(); ++t)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t a = T[t][i], b = T[t][(i + 1) % 3];
-      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(t);
-    }
-  auto has_directed = [&](std::uint32_t t, std::uint32_t a, std::uint32_t b) {
-    for (int i = 0; i < 3; ++i)
-      if (T[t][i] == a && T[t][(i + 1) % 3] == b) return true;
-    return false;
-  };
-  std::vector<int> shell(T.size(), -1);
-  int shells = 0;
-  for (std::uint32_t s0 = 0; s0 < T.size(); ++s0) {
-    if (shell[s0] >= 0) continue;
-    std::queue<std::uint32_t> q;
-    q.push(s0);
-    shell[s0] = shells;
-    std::vector<std::uint32_t> members;
-    while (!q.empty()) {
-      const std::uint32_t t = q.front();
-      q.pop();
-      members.push_back(t);
-      for (int i = 0; i < 3; ++i) {
-        const std::uint32_t a = T[t][i], b = T[t][(i + 1) % 3];
-        for (std::uint32_t n : edge_faces[{std::min(a, b), std::max(a, b)}]) {
-          if (n == t || shell[n] >= 0) continue;
-          if (has_directed(n, a, b)) std::swap(T[n][1], T[n][2]);  // make it run b→a
-          shell[n] = shells;
-          q.push(n);
-        }
-      }
-    }
-    double vol = 0;
-    for (std::uint32_t t : members)
-      vol += dot(soup.points[T[t][0]], cross(soup.points[T[t][1]], soup.points[T[t][2]]));
-    if (vol < 0)
-      for (std::uint32_t t : members) std::swap(T[t][1], T[t][2]);
-    ++shells;
+  ValidationResult res = validate(read_surface({path}));
+  if (!res.valid()) {
+    std::string what = "invalid domain " + path.string() + ":";
+    for (const auto& d : res.diagnostics.items) what += " " + d.kind;
+    throw std::runtime_error(what);
   }
-  Domain d;
-  d.surface = soup;
-  for (const Vec3& p : soup.points) d.bbox.add(p);
-  d.original_triangle.resize(T.size());
-  for (std::uint32_t t = 0; t < T.size(); ++t) d.original_triangle[t] = t;
-  d.triangle_shell.assign(shell.begin(), shell.end());
-  d.shell_count = static_cast<std::size_t>(shells);
-  return d;
+  return std::move(res.domain);
 }
 
 }  // namespace urbanvoro::testing
