@@ -4,5 +4,5 @@ add_library(urbanvoro_core STATIC ${URBANVORO_CORE_SOURCES})
 target_include_directories(urbanvoro_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(urbanvoro_core
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE CGAL::CGAL TBB::tbb OpenMeshCore)
+  PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc OpenMeshCore)
 target_compile_definitions(urbanvoro_core PRIVATE CGAL_LINKED_WITH_TBB)

@@ -1,0 +1,159 @@
+// The Voronoi dual on its own (no refinement): random sites, a lattice, and
+// the errors for sites that cannot give a bounded mesh.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/voronoi/build_voronoi.h"
+#include "tests/unit/voronoi_mesh_checks.h"
+
+namespace urbanvoro {
+namespace {
+
+bool in_box(const Vec3& p, double lo, double hi) {
+  return p.x > lo && p.x < hi && p.y > lo && p.y < hi && p.z > lo && p.z < hi;
+}
+
+// Random sites in the unit cube; the inside region is a smaller box and each
+// outside site names the patch of the box side it is nearest to.
+DualSites random_box_sites(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  DualSites s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 p{u(rng), u(rng), u(rng)};
+    s.points.push_back(p);
+    s.inside.push_back(in_box(p, 0.25, 0.75));
+    s.triangle.push_back(-1);
+    const Vec3 d = p - Vec3{0.5, 0.5, 0.5};
+    const int axis = std::fabs(d.x) >= std::fabs(d.y) && std::fabs(d.x) >= std::fabs(d.z) ? 0
+                     : std::fabs(d.y) >= std::fabs(d.z)                                   ? 1
+                                                                                          : 2;
+    s.patch.push_back(static_cast<std::uint32_t>(2 * axis + (d[axis] > 0)));
+  }
+  return s;
+}
+
+const std::vector<std::string> kBoxPatches = {"Side_1", "Side_2",  "Front",
+                                              "Back",   "Terrain", "Top"};
+
+TEST(VoronoiDual, RandomSitesGiveClosedValidCells) {
+  const DualSites s = random_box_sites(6000, 7);
+  VoronoiStats st;
+  const PolyMesh m = build_voronoi_dual(s, kBoxPatches, nullptr, {}, &st);
+  std::size_t inside = 0;
+  for (auto i : s.inside) inside += i;
+  EXPECT_EQ(m.cell_count, inside);
+  EXPECT_GT(m.cell_count, 500u);
+  EXPECT_TRUE(test::valid_polymesh(m));
+  EXPECT_EQ(st.short_edges, 0u);
+  EXPECT_EQ(st.tiny_faces, 0u);
+  EXPECT_EQ(st.pinched_faces, 0u);
+  ASSERT_EQ(m.patches.size(), 6u);
+  EXPECT_EQ(m.patches[4].name, "Terrain");
+  EXPECT_EQ(m.patches[4].type, "wall");
+  EXPECT_EQ(m.patches[5].type, "patch");
+  // Each side of the inner box is bounded by outside sites of its own patch.
+  const std::size_t nb = m.face_count() - m.internal_face_count();
+  for (const auto& p : m.patches) EXPECT_GT(p.size, nb / 10) << p.name;
+  // The union of cells is the Voronoi region of the inside sites: a site
+  // position is inside it, and every boundary face separates an inside from
+  // an outside site, so the volume lies near the inner box's 0.125.
+  const auto vols = test::divergence_volumes(m);
+  double total = 0;
+  for (double v : vols) total += v;
+  EXPECT_NEAR(total, 0.125, 0.02);
+}
+
+TEST(VoronoiDual, DeterministicAndThreadIndependent) {
+  const DualSites s = random_box_sites(24000, 11);
+  VoronoiOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const PolyMesh a = build_voronoi_dual(s, kBoxPatches, nullptr, one);
+  const PolyMesh b = build_voronoi_dual(s, kBoxPatches, nullptr, two);
+  EXPECT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(a.face_points, b.face_points);
+  EXPECT_EQ(a.owner, b.owner);
+  EXPECT_EQ(a.neighbour, b.neighbour);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i)
+    ASSERT_LT(distance(a.points[i], b.points[i]), 1e-12) << "point " << i;
+}
+
+// A lattice with a non-dyadic spacing: every interior Voronoi vertex is the
+// common circumcentre of 8 cospherical sites, which must merge exactly so
+// every face is a quadrilateral and every cell a cube.
+TEST(VoronoiDual, LatticeGivesHexahedra) {
+  const int n = 9;
+  const double h = 0.1, x0 = 0.3;
+  DualSites s;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        s.points.push_back({x0 + i * h, x0 + j * h, x0 + k * h});
+        const bool in = i > 0 && j > 0 && k > 0 && i < n - 1 && j < n - 1 && k < n - 1;
+        s.inside.push_back(in);
+        s.triangle.push_back(-1);
+        s.patch.push_back(0);
+      }
+  VoronoiStats st;
+  const PolyMesh m = build_voronoi_dual(s, {"walls"}, nullptr, {}, &st);
+  EXPECT_EQ(m.cell_count, 7u * 7u * 7u);
+  EXPECT_TRUE(test::valid_polymesh(m));
+  EXPECT_GT(st.cospherical_merges, 0u);
+  for (std::size_t f = 0; f < m.face_count(); ++f) ASSERT_EQ(m.face_size(f), 4u) << "face " << f;
+  EXPECT_EQ(m.internal_face_count(), 3u * 6u * 7u * 7u);
+  EXPECT_EQ(m.face_count() - m.internal_face_count(), 6u * 7u * 7u);
+  EXPECT_EQ(m.points.size(), 8u * 8u * 8u);
+  for (double v : test::divergence_volumes(m)) ASSERT_NEAR(v, h * h * h, 1e-12);
+  EXPECT_EQ(st.short_edges + st.tiny_faces + st.pinched_faces, 0u);
+}
+
+TEST(VoronoiDual, InsideSiteOnHullIsAnError) {
+  DualSites s = random_box_sites(500, 3);
+  s.inside[0] = 1;  // far beyond the others: a hull vertex
+  s.points[0] = {-1, -1, -1};
+  try {
+    build_voronoi_dual(s, kBoxPatches, nullptr);
+    FAIL() << "expected VoronoiError";
+  } catch (const VoronoiError& e) {
+    EXPECT_NE(std::string(e.what()).find("convex hull"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("site 0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VoronoiDual, DuplicateSiteIsAnError) {
+  DualSites s = random_box_sites(500, 4);
+  s.points[10] = s.points[20];
+  EXPECT_THROW(build_voronoi_dual(s, kBoxPatches, nullptr), VoronoiError);
+}
+
+TEST(VoronoiDual, PatchOverridesRenameRetypeAndMerge) {
+  const DualSites s = random_box_sites(3000, 5);
+  VoronoiOptions o;
+  o.patch_overrides["Side_1"] = {"symmetry", "Sides"};
+  o.patch_overrides["Side_2"] = {"", "Sides"};
+  o.patch_overrides["Top"] = {"wall", ""};
+  const PolyMesh m = build_voronoi_dual(s, kBoxPatches, nullptr, o);
+  ASSERT_EQ(m.patches.size(), 5u);
+  EXPECT_EQ(m.patches[0].name, "Sides");
+  EXPECT_EQ(m.patches[0].type, "symmetry");
+  EXPECT_EQ(m.patches[4].name, "Top");
+  EXPECT_EQ(m.patches[4].type, "wall");
+  EXPECT_TRUE(test::valid_polymesh(m));
+}
+
+TEST(VoronoiDual, DefaultPatchTypesFollowCity4CFDNames) {
+  EXPECT_EQ(default_patch_type("Terrain"), "wall");
+  EXPECT_EQ(default_patch_type("Buildings"), "wall");
+  EXPECT_EQ(default_patch_type("Buildings_2"), "wall");
+  EXPECT_EQ(default_patch_type("Water"), "wall");
+  EXPECT_EQ(default_patch_type("Vegetation"), "wall");
+  EXPECT_EQ(default_patch_type("Front"), "patch");
+  EXPECT_EQ(default_patch_type("Side_1"), "patch");
+  EXPECT_EQ(default_patch_type("Top"), "patch");
+}
+
+}  // namespace
+}  // namespace urbanvoro
