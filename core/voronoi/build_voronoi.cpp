@@ -169,6 +169,7 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
 
   std::vector<Vec3> centre(nc);
   std::vector<std::uint32_t> snap(nc, kNone);  // surface vertex the circumcentre is, if any
+  std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> circle_keys;
   auto circumcentre = K().construct_circumcenter_3_object();
   for (std::size_t k = 0; k < nc; ++k) {
     Cell_handle c = cells[k];
@@ -176,37 +177,57 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
                                     c->vertex(2)->point(), c->vertex(3)->point()));
     if (!surface) continue;
     std::array<std::int32_t, 4> tri;
-    bool all_seeds = true;
+    int seeds = 0;
     for (int i = 0; i < 4; ++i) {
       tri[i] = sites.triangle[c->vertex(i)->info()];
-      all_seeds = all_seeds && tri[i] >= 0;
+      seeds += tri[i] >= 0;
     }
-    if (!all_seeds) continue;
-    // The common vertices of the four generating triangles: the four sites
-    // lie on each such vertex's sphere, so its centre is their circumcentre.
-    std::uint32_t common[3];
-    int ncommon = 0;
-    for (std::uint32_t v : surface->triangles[tri[0]]) {
-      bool in_all = true;
-      for (int i = 1; i < 4 && in_all; ++i) {
-        const auto& t = surface->triangles[tri[i]];
-        in_all = t[0] == v || t[1] == v || t[2] == v;
+    if (seeds < 3) continue;
+    // Vertices common to the generating triangles of the sites other than
+    // `skip`: every such site lies on those vertices' spheres.
+    auto common_vertices = [&](int skip, std::uint32_t* out) {
+      int n = 0;
+      const int first = skip == 0 ? 1 : 0;
+      for (std::uint32_t v : surface->triangles[tri[first]]) {
+        bool in_all = true;
+        for (int i = 0; i < 4 && in_all; ++i) {
+          if (i == skip || i == first) continue;
+          const auto& t = surface->triangles[tri[i]];
+          in_all = t[0] == v || t[1] == v || t[2] == v;
+        }
+        if (in_all) out[n++] = v;
       }
-      if (in_all) common[ncommon++] = v;
+      return n;
+    };
+    std::uint32_t common[3];
+    const int ncommon = seeds == 4 ? common_vertices(-1, common) : 0;
+    if (ncommon > 0) {
+      // The four sites lie on v's sphere, so p_v is their circumcentre. Two
+      // (or three) common vertices: a flat sliver around edge uv whose
+      // computed circumcentre is ill-conditioned; the nearer vertex is the
+      // one the neighbouring well-shaped tets snap to.
+      std::uint32_t best = common[0];
+      double best_d = squared_distance(centre[k], surface->vertices[best]);
+      for (int i = 1; i < ncommon; ++i) {
+        const double d = squared_distance(centre[k], surface->vertices[common[i]]);
+        if (d < best_d) best = common[i], best_d = d;
+      }
+      snap[k] = best;
+      centre[k] = surface->vertices[best];
+      ++st.snapped_to_surface_vertex;
+      continue;
     }
-    if (ncommon == 0) continue;
-    // Two (or three) common vertices: a flat sliver around edge uv whose
-    // computed circumcentre is ill-conditioned; the nearer vertex is the one
-    // the neighbouring well-shaped tets snap to.
-    std::uint32_t best = common[0];
-    double best_d = squared_distance(centre[k], surface->vertices[best]);
-    for (int i = 1; i < ncommon; ++i) {
-      const double d = squared_distance(centre[k], surface->vertices[common[i]]);
-      if (d < best_d) best = common[i], best_d = d;
+    // Rule (a'): three sites on the circle where the spheres of u and v meet
+    // (seeds of the two triangles of edge uv) fix that circle, so the
+    // circumsphere depends only on (uv, fourth site): all tets with the same
+    // key share one circumcentre, though rounding makes them differ.
+    for (int o = 0; o < 4; ++o) {
+      if (seeds == 3 && tri[o] >= 0) continue;
+      std::uint32_t uv[3];
+      if (common_vertices(o, uv) != 2) continue;
+      circle_keys.push_back({{std::min(uv[0], uv[1]), std::max(uv[0], uv[1]), c->vertex(o)->info()},
+                             static_cast<std::uint32_t>(k)});
     }
-    snap[k] = best;
-    centre[k] = surface->vertices[best];
-    ++st.snapped_to_surface_vertex;
   }
   report(0.55);
 
@@ -235,6 +256,11 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
       if (!fresh) uf.unite(it->second, static_cast<std::uint32_t>(k));
     }
   }
+  std::sort(circle_keys.begin(), circle_keys.end());
+  for (std::size_t i = 1; i < circle_keys.size(); ++i)
+    if (circle_keys[i].first == circle_keys[i - 1].first &&
+        uf.unite(circle_keys[i - 1].second, circle_keys[i].second))
+      ++st.circle_merges;
   // The class point: its surface vertex if it has one, else the circumcentre
   // of its lowest-index tet (all members share it up to rounding).
   std::vector<std::uint32_t> root(nc);

@@ -49,8 +49,9 @@ struct VoronoiStats {
   std::size_t snapped_to_surface_vertex =
       0;                               // tets whose circumcentre is a surface vertex (rule a)
   std::size_t cospherical_merges = 0;  // adjacent tets merged by the exact in-sphere test (rule b)
-  std::size_t snap_conflicts = 0;      // classes that touched two different surface vertices
-  std::size_t vanished_faces = 0;      // dual faces with < 3 distinct points (dropped)
+  std::size_t circle_merges = 0;   // tets merged by a shared edge circle and fourth site (rule a')
+  std::size_t snap_conflicts = 0;  // classes that touched two different surface vertices
+  std::size_t vanished_faces = 0;  // dual faces with < 3 distinct points (dropped)
   std::size_t vanished_foreign_faces =
       0;  // inside–outside edges of different triangles that vanished
   /// Inside–outside edges that do not belong to one seed pair but still bound

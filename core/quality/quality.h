@@ -1,0 +1,57 @@
+#pragma once
+// Cell quality with OpenFOAM's definitions (so the figures match checkMesh)
+// and conformity of the mesh boundary with the refined surface (thesis §2.3.1:
+// boundary faces must coincide with the domain boundary).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/geometry/vec3.h"
+#include "core/seeds/sites.h"
+#include "core/voronoi/polymesh.h"
+
+namespace urbanvoro {
+
+/// Face centres and area vectors by triangle decomposition about the face's
+/// average point; cell centroids and volumes by pyramid decomposition about
+/// the average of the cell's face centres (OpenFOAM primitiveMesh).
+struct MeshGeometry {
+  std::vector<Vec3> face_centre, face_area;  // area vector: owner → neighbour / outward
+  std::vector<Vec3> cell_centre;
+  std::vector<double> cell_volume;
+};
+MeshGeometry compute_geometry(const PolyMesh& mesh);
+
+struct QualityReport {
+  double max_non_orthogonality_deg = 0;           // internal faces, as checkMesh
+  double mean_non_orthogonality_deg = 0;          // internal faces
+  double max_boundary_non_orthogonality_deg = 0;  // face centre − cell centre vs face normal
+  double max_skewness = 0;                        // all faces, as checkMesh
+  double min_cell_volume = 0, max_cell_volume = 0;
+  double total_volume = 0;
+  double max_neighbour_volume_ratio = 1;      // largest V_a/V_b over internal faces
+  std::vector<double> non_orthogonality_deg;  // per internal face
+  std::vector<double> skewness;               // per face
+};
+QualityReport measure_quality(const PolyMesh& mesh, const MeshGeometry& geometry);
+QualityReport measure_quality(const PolyMesh& mesh);
+
+struct ConformityReport {
+  double mesh_volume = 0, surface_volume = 0;
+  double volume_relative_error = 0;  // |V_mesh − V_surface| / V_surface
+  /// Keyed by mesh patch name: |A_mesh − A_surface| / A_surface.
+  std::map<std::string, double> patch_area_relative_error;
+  /// Symmetric Hausdorff distance (sampled at vertices, edge midpoints and
+  /// face centres) between the boundary faces and the surface, over the
+  /// surface's bounding-box diagonal.
+  double hausdorff_relative = 0;
+};
+/// `mesh_patch_of` maps a surface patch name to the mesh patch it became
+/// (when renamed by the case file); absent names map to themselves.
+ConformityReport measure_conformity(const PolyMesh& mesh, const RefinedSurface& surface,
+                                    const std::map<std::string, std::string>& mesh_patch_of = {});
+
+/// Volume enclosed by a closed, consistently oriented triangulation.
+double enclosed_volume(const RefinedSurface& surface);
+
+}  // namespace urbanvoro

@@ -1,0 +1,86 @@
+// Quality measures against known geometry and against OpenFOAM's checkMesh.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/quality/quality.h"
+#include "core/voronoi/build_voronoi.h"
+#include "tests/unit/voronoi_foam.h"
+#include "tests/unit/voronoi_mesh_checks.h"
+
+namespace urbanvoro {
+namespace {
+
+DualSites lattice(int n, double h, bool jitter, std::uint64_t seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.25 * h, 0.25 * h);
+  DualSites s;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        Vec3 p{i * h, j * h, k * h};
+        if (jitter) p += Vec3{u(rng), u(rng), u(rng)};
+        s.points.push_back(p);
+        s.inside.push_back(i > 0 && j > 0 && k > 0 && i < n - 1 && j < n - 1 && k < n - 1);
+        s.triangle.push_back(-1);
+        s.patch.push_back(0);
+      }
+  return s;
+}
+
+TEST(VoronoiQuality, UnitHexLatticeIsOrthogonalWithExactVolumes) {
+  const PolyMesh m = build_voronoi_dual(lattice(8, 1.0, false), {"walls"}, nullptr);
+  const MeshGeometry g = compute_geometry(m);
+  for (std::size_t c = 0; c < m.cell_count; ++c) {
+    ASSERT_NEAR(g.cell_volume[c], 1.0, 1e-12);
+    ASSERT_LT(distance(g.cell_centre[c], m.cell_site[c]), 1e-12);
+  }
+  const QualityReport q = measure_quality(m, g);
+  EXPECT_NEAR(q.max_non_orthogonality_deg, 0.0, 1e-6);
+  EXPECT_NEAR(q.mean_non_orthogonality_deg, 0.0, 1e-6);
+  EXPECT_NEAR(q.max_boundary_non_orthogonality_deg, 0.0, 1e-6);
+  EXPECT_NEAR(q.max_skewness, 0.0, 1e-9);
+  EXPECT_NEAR(q.min_cell_volume, 1.0, 1e-12);
+  EXPECT_NEAR(q.max_cell_volume, 1.0, 1e-12);
+  EXPECT_NEAR(q.total_volume, 216.0, 1e-9);
+  EXPECT_NEAR(q.max_neighbour_volume_ratio, 1.0, 1e-12);
+}
+
+TEST(VoronoiQuality, VolumesMatchDivergenceTheoremOnJitteredLattice) {
+  const PolyMesh m = build_voronoi_dual(lattice(12, 0.5, true), {"walls"}, nullptr);
+  ASSERT_TRUE(test::valid_polymesh(m));
+  const MeshGeometry g = compute_geometry(m);
+  const auto div = test::divergence_volumes(m);
+  for (std::size_t c = 0; c < m.cell_count; ++c)
+    ASSERT_NEAR(g.cell_volume[c], div[c], 1e-12 * div[c]);
+  const QualityReport q = measure_quality(m, g);
+  EXPECT_GT(q.max_non_orthogonality_deg, 1.0);  // jitter makes faces non-orthogonal
+  EXPECT_LT(q.max_non_orthogonality_deg, 90.0);
+  EXPECT_GT(q.max_neighbour_volume_ratio, 1.0);
+}
+
+// The figures a user compares: ours must be checkMesh's on the same mesh.
+TEST(VoronoiQuality, AgreesWithCheckMesh) {
+  const PolyMesh m = build_voronoi_dual(lattice(10, 0.5, true, 3), {"walls"}, nullptr);
+  const std::filesystem::path dir =
+      std::filesystem::path(URBANVORO_BIN_DIR).parent_path() / "tests" / "voronoi_quality_case";
+  test::write_test_case(m, dir);
+  const test::CheckMeshResult r = test::run_check_mesh(dir);
+  if (!r.ran) GTEST_SKIP() << "checkMesh not installed";
+  EXPECT_TRUE(r.ok) << r.log;
+  const QualityReport q = measure_quality(m);
+  // checkMesh prints 6 significant digits.
+  EXPECT_NEAR(q.max_non_orthogonality_deg, r.max_non_orthogonality,
+              1e-4 * r.max_non_orthogonality + 1e-6)
+      << r.log;
+  EXPECT_NEAR(q.mean_non_orthogonality_deg, r.mean_non_orthogonality,
+              1e-4 * r.mean_non_orthogonality + 1e-6)
+      << r.log;
+  EXPECT_NEAR(q.max_skewness, r.max_skewness, 1e-4 * r.max_skewness + 1e-6) << r.log;
+  EXPECT_NEAR(q.min_cell_volume, r.min_volume, 1e-5 * r.min_volume) << r.log;
+  EXPECT_NEAR(q.max_cell_volume, r.max_volume, 1e-5 * r.max_volume) << r.log;
+  EXPECT_NEAR(q.total_volume, r.total_volume, 1e-5 * r.total_volume) << r.log;
+}
+
+}  // namespace
+}  // namespace urbanvoro
