@@ -1,0 +1,359 @@
+// Interior sampling (thesis §4.3). CGAL (point-in-domain, kd-tree) stays here.
+#include "core/seeds/interior.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/property_map.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <tuple>
+#include <unordered_map>
+
+#include "core/util/errors.h"
+
+namespace urbanvoro {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+Point to_point(const Vec3& v) {
+  return {v.x, v.y, v.z};
+}
+
+/// Points with an influence radius, bucketed per power-of-two radius level
+/// so a query touches 27 cells per level whatever the spread of radii (the
+/// spacing varies by orders of magnitude between surface and far field).
+class RadiusGrid {
+ public:
+  explicit RadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
+
+  void add(const Vec3& p, double radius) {
+    int l = 0;
+    while (base_ * std::ldexp(1.0, l) < radius && l < 62) ++l;
+    if (static_cast<int>(levels_.size()) <= l) levels_.resize(l + 1);
+    Level& lv = levels_[l];
+    lv.cell = base_ * std::ldexp(1.0, l);
+    const std::uint32_t id = static_cast<std::uint32_t>(points_.size());
+    points_.push_back(p);
+    radius_.push_back(radius);
+    const std::uint64_t key = key_of(p, lv.cell, 0, 0, 0);
+    auto [it, fresh] = lv.head.emplace(key, id);
+    next_.push_back(fresh ? kEnd : it->second);
+    if (!fresh) it->second = id;
+  }
+
+  /// Is some item within min(its radius, limit) of x?
+  bool conflicts(const Vec3& x, double limit) const {
+    for (const Level& lv : levels_) {
+      if (lv.head.empty()) continue;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = lv.head.find(key_of(x, lv.cell, dx, dy, dz));
+            if (it == lv.head.end()) continue;
+            for (std::uint32_t i = it->second; i != kEnd; i = next_[i]) {
+              const double r = std::min(radius_[i], limit);
+              if (squared_distance(x, points_[i]) < r * r) return true;
+            }
+          }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint32_t kEnd = 0xffffffffu;
+  struct Level {
+    double cell = 1;
+    std::unordered_map<std::uint64_t, std::uint32_t> head;
+  };
+  // Hash collisions only merge buckets; distances are always checked.
+  static std::uint64_t key_of(const Vec3& p, double cell, int dx, int dy, int dz) {
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x / cell)) + dx;
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y / cell)) + dy;
+    const auto iz = static_cast<std::int64_t>(std::floor(p.z / cell)) + dz;
+    return static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ull ^
+           static_cast<std::uint64_t>(iy) * 0xC2B2AE3D27D4EB4Full ^
+           static_cast<std::uint64_t>(iz) * 0x165667B19E3779F9ull;
+  }
+  double base_;
+  std::vector<Level> levels_;
+  std::vector<Vec3> points_;
+  std::vector<double> radius_;
+  std::vector<std::uint32_t> next_;
+};
+
+/// h(x) = min(H, min_s h_s + g·|x − s|): a Lipschitz sizing field grown
+/// from the spacing of the surface cells (the lower envelope over the k
+/// nearest sources). The sources are the inside seeds — the first interior
+/// cells border theirs, so their size is what the interior must match.
+class SizingField {
+ public:
+  SizingField(const std::vector<Vec3>& sources, const std::vector<double>& hs, double far,
+              double gradient)
+      : far_(far), gradient_(gradient) {
+    std::vector<std::tuple<Point, double>> pts;
+    pts.reserve(sources.size());
+    for (std::size_t i = 0; i < sources.size(); ++i) pts.emplace_back(to_point(sources[i]), hs[i]);
+    tree_.insert(pts.begin(), pts.end());
+  }
+  double operator()(const Vec3& x) const {
+    Search search(tree_, to_point(x), 8, 0, true, Distance(), true);
+    double h = far_;
+    for (auto it = search.begin(); it != search.end(); ++it)
+      h = std::min(h, std::get<1>(it->first) + gradient_ * std::sqrt(it->second));
+    return h;
+  }
+
+ private:
+  using Traits =
+      CGAL::Search_traits_adapter<std::tuple<Point, double>,
+                                  CGAL::Nth_of_tuple_property_map<0, std::tuple<Point, double>>,
+                                  CGAL::Search_traits_3<K>>;
+  using Search = CGAL::Orthogonal_k_neighbor_search<Traits>;
+  using Distance = typename Search::Distance;
+  typename Search::Tree tree_;
+  double far_, gradient_;
+};
+
+struct Leaf {
+  Vec3 lo;
+  double size, h;
+};
+
+}  // namespace
+
+std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
+                                  const InteriorParams& params, std::uint64_t random_seed,
+                                  const InteriorTuning& tuning, InteriorStats* stats_out,
+                                  const std::function<void(double)>& progress) {
+  InteriorStats st;
+  if (surface.triangles.empty() || surface.vertices.empty())
+    throw CaseError("interior", "the refined surface is empty; nothing to fill");
+  if (surface.radius.size() != surface.vertices.size())
+    throw CaseError("interior", "the refined surface has no sphere radius per vertex");
+  if (!(params.spacing >= 0) || !std::isfinite(params.spacing))
+    throw CaseError("interior.spacing", "must be a finite number >= 0 (0 = automatic)");
+  if (!(params.density >= 0) || !std::isfinite(params.density))
+    throw CaseError("interior.density", "must be a finite number >= 0 (0 = automatic)");
+  if (!(params.growth > 1.0) || params.growth > 4.0)
+    throw CaseError("interior.growth",
+                    "must lie in (1, 4]; 1.5 grows cell sizes by half per layer");
+  if (params.method == InteriorMethod::graded &&
+      (params.graded_iterations < 1 || params.graded_iterations > 64))
+    throw CaseError("interior.graded_iterations", "must lie in [1, 64]");
+
+  // Surface spacing h_v: mean incident edge length.
+  const std::size_t nv = surface.vertices.size();
+  std::vector<double> hv(nv, 0.0);
+  std::vector<int> deg(nv, 0);
+  for (const auto& t : surface.triangles)
+    for (int i = 0; i < 3; ++i) {
+      const double l = distance(surface.vertices[t[i]], surface.vertices[t[(i + 1) % 3]]);
+      hv[t[i]] += l, hv[t[(i + 1) % 3]] += l;
+      ++deg[t[i]], ++deg[t[(i + 1) % 3]];
+    }
+  for (std::size_t v = 0; v < nv; ++v) hv[v] = deg[v] ? hv[v] / deg[v] : 0.0;
+  BoundingBox box;
+  for (const Vec3& p : surface.vertices) box.add(p);
+  const Vec3 ext = box.extent();
+  const double volume_bbox = ext.x * ext.y * ext.z;
+  std::vector<double> sorted_h(hv);
+  std::sort(sorted_h.begin(), sorted_h.end());
+  const double h_median = sorted_h[sorted_h.size() / 2];
+  st.surface_spacing_min = sorted_h.front();
+  if (!(h_median > 0)) throw CaseError("interior", "the refined surface has zero-length edges");
+
+  double far = params.spacing;
+  if (far == 0) {
+    // Automatic: a few surface cells wide, at most a quarter of the smallest
+    // extent, and no more sites than max_sites/4 in the far field.
+    far = std::min(6.0 * h_median, 0.25 * std::min({ext.x, ext.y, ext.z}));
+    far = std::max({far, h_median, std::cbrt(4.0 * volume_bbox / double(tuning.max_sites))});
+  } else if (volume_bbox / (far * far * far) > double(tuning.max_sites)) {
+    throw CaseError("interior.spacing", "spacing " + std::to_string(far) + " would make about " +
+                                            std::to_string(volume_bbox / (far * far * far)) +
+                                            " interior sites; use a larger spacing");
+  }
+  // Slope of the sizing field. Measured on the icosphere samples
+  // (voronoi_interior_test): 0.6·(growth − 1) keeps face-neighbour volume
+  // ratios under 4 with the default growth 1.5; the full (growth − 1) gave
+  // 5–7, because dart-thrown cells vary in volume by ~3 even at constant h.
+  const double gradient = 0.6 * (params.growth - 1.0);
+  st.far_spacing = far;
+  st.gradient = gradient;
+  double random_spacing = far;
+  if (params.method == InteriorMethod::random) {
+    const double density = params.density > 0 ? params.density : 1.0 / (far * far * far);
+    if (density * volume_bbox > double(tuning.max_sites))
+      throw CaseError("interior.density", "density " + std::to_string(density) + " would draw " +
+                                              std::to_string(density * volume_bbox) +
+                                              " points; use a smaller density");
+    random_spacing = std::cbrt(1.0 / density);
+  }
+  std::vector<Vec3> sources;
+  std::vector<double> hs;
+  for (const SeedPair& sp : seeds) {
+    if (sp.triangle >= surface.triangles.size())
+      throw CaseError("interior", "a seed pair names triangle " + std::to_string(sp.triangle) +
+                                      " beyond the refined surface");
+    const auto& t = surface.triangles[sp.triangle];
+    sources.push_back(sp.inside);
+    hs.push_back((hv[t[0]] + hv[t[1]] + hv[t[2]]) / 3.0);
+  }
+  if (sources.empty()) sources = surface.vertices, hs = hv;
+  const SizingField h_at(sources, hs, far, gradient);
+
+  // Point-in-domain: exact side-of-mesh test on the refined surface.
+  Mesh mesh;
+  {
+    std::vector<Mesh::Vertex_index> vi;
+    vi.reserve(nv);
+    for (const Vec3& p : surface.vertices) vi.push_back(mesh.add_vertex(to_point(p)));
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+      const auto& tri = surface.triangles[t];
+      if (mesh.add_face(vi[tri[0]], vi[tri[1]], vi[tri[2]]) == Mesh::null_face())
+        throw CaseError("interior", "refined surface triangle " + std::to_string(t) +
+                                        " is non-manifold; cannot tell inside from outside");
+    }
+  }
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+
+  // Exclusion: spheres (with margin) and sites placed so far (seeds first).
+  RadiusGrid spheres(st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median);
+  for (std::size_t v = 0; v < nv; ++v)
+    spheres.add(surface.vertices[v], (1.0 + tuning.sphere_margin) * surface.radius[v]);
+  RadiusGrid placed(tuning.min_spacing_fraction *
+                    (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
+  for (const SeedPair& s : seeds) {
+    placed.add(s.inside, tuning.min_spacing_fraction * h_at(s.inside));
+    placed.add(s.outside, tuning.min_spacing_fraction * h_at(s.outside));
+  }
+
+  std::vector<Vec3> out;
+  std::mt19937_64 rng(random_seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto try_add = [&](const Vec3& x, double spacing) {
+    ++st.candidates;
+    // Cheapest test first: the exact side-of-mesh query is the costly one.
+    const double r = tuning.min_spacing_fraction * spacing;
+    if (x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z || x.x >= box.max.x ||
+        x.y >= box.max.y || x.z >= box.max.z) {
+      ++st.rejected_outside_domain;
+      return false;
+    }
+    if (placed.conflicts(x, r)) {
+      ++st.rejected_too_close;
+      return false;
+    }
+    if (spheres.conflicts(x, std::numeric_limits<double>::infinity())) {
+      ++st.rejected_in_sphere;
+      return false;
+    }
+    if (side(to_point(x)) != CGAL::ON_BOUNDED_SIDE) {
+      ++st.rejected_outside_domain;
+      return false;
+    }
+    if (out.size() >= tuning.max_sites)
+      throw CaseError("interior", "more than " + std::to_string(tuning.max_sites) +
+                                      " interior sites; use a larger interior.spacing");
+    placed.add(x, r);
+    out.push_back(x);
+    return true;
+  };
+
+  if (params.method == InteriorMethod::random) {
+    // §4.3.1: N = ρ·V_bbox uniform draws; the domain test removes the rest.
+    const auto n =
+        static_cast<std::size_t>(std::llround(volume_bbox / std::pow(random_spacing, 3)));
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 x{box.min.x + unit(rng) * ext.x, box.min.y + unit(rng) * ext.y,
+                   box.min.z + unit(rng) * ext.z};
+      if (try_add(x, std::min(random_spacing, h_at(x)))) ++st.transition_sites;
+      if (progress && (i & 0xffff) == 0) progress(double(i) / double(n));
+    }
+    if (stats_out) *stats_out = st;
+    return out;
+  }
+
+  // Octree leaves whose size matches the sizing field (size ≤ h(centre)).
+  std::vector<Leaf> leaves;
+  {
+    const double side_len = std::max({ext.x, ext.y, ext.z});
+    std::vector<Leaf> stack{{box.min, side_len, 0.0}};
+    while (!stack.empty()) {
+      Leaf c = stack.back();
+      stack.pop_back();
+      if (c.lo.x >= box.max.x || c.lo.y >= box.max.y || c.lo.z >= box.max.z) continue;
+      const Vec3 centre = c.lo + Vec3{0.5, 0.5, 0.5} * c.size;
+      c.h = h_at(centre);
+      if (c.size <= c.h || c.size < 0.5 * st.surface_spacing_min) {
+        leaves.push_back(c);
+        continue;
+      }
+      const double half = 0.5 * c.size;
+      for (int k = 7; k >= 0; --k)
+        stack.push_back(
+            {c.lo + Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)} * half, half,
+             0.0});
+      if (leaves.size() + stack.size() > 8 * tuning.max_sites)
+        throw CaseError("interior",
+                        "the sizing field needs too many cells; use a larger interior.spacing");
+    }
+  }
+  // §4.3.2: iterations from coarse to fine — a shrinking distance band, so
+  // each band's sites are placed before the denser ones nearer the surface.
+  const int bands = params.method == InteriorMethod::graded ? params.graded_iterations : 64;
+  const double h_floor =
+      params.method == InteriorMethod::graded ? far / std::pow(params.growth, bands) : 0.0;
+  auto band_of = [&](double h) {
+    return std::min(bands,
+                    static_cast<int>(std::floor(std::log(far / h) / std::log(params.growth))));
+  };
+  std::stable_sort(leaves.begin(), leaves.end(),
+                   [&](const Leaf& a, const Leaf& b) { return band_of(a.h) < band_of(b.h); });
+  const bool lattice = params.method == InteriorMethod::lattice;
+  for (std::size_t li = 0; li < leaves.size(); ++li) {
+    const Leaf& c = leaves[li];
+    if (progress && (li & 0xfff) == 0) progress(0.8 * double(li) / double(leaves.size()));
+    // The lattice fills what the transition does not reach (§4.3.3).
+    if (lattice && c.h >= 0.999 * far) continue;
+    const double h = std::max(c.h, h_floor);
+    // Dart throwing: enough tries per leaf to reach near-maximal density
+    // for the exclusion radius fraction·h.
+    const double ratio = c.size / (tuning.min_spacing_fraction * h);
+    const int tries = std::max(1, static_cast<int>(std::ceil(6.0 * ratio * ratio * ratio)));
+    for (int t = 0; t < tries; ++t) {
+      const Vec3 x = c.lo + Vec3{unit(rng), unit(rng), unit(rng)} * c.size;
+      if (try_add(x, std::max(h_at(x), h_floor))) ++st.transition_sites;
+    }
+  }
+  if (lattice) {
+    const auto nx = static_cast<long>(std::floor(ext.x / far)),
+               ny = static_cast<long>(std::floor(ext.y / far)),
+               nz = static_cast<long>(std::floor(ext.z / far));
+    // Centred in the box so the lattice keeps its distance from the sides.
+    const Vec3 o = box.min + 0.5 * Vec3{ext.x - (nx - 1) * far, ext.y - (ny - 1) * far,
+                                        ext.z - (nz - 1) * far};
+    for (long i = 0; i < nx; ++i) {
+      if (progress) progress(0.8 + 0.2 * double(i) / double(nx));
+      for (long j = 0; j < ny; ++j)
+        for (long k = 0; k < nz; ++k)
+          if (try_add(o + Vec3{double(i), double(j), double(k)} * far, far)) ++st.lattice_sites;
+    }
+  }
+  if (progress) progress(1.0);
+  if (stats_out) *stats_out = st;
+  return out;
+}
+
+}  // namespace urbanvoro
