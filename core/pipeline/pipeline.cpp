@@ -1,0 +1,373 @@
+#include "core/pipeline/pipeline.h"
+
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "core/export/surface_writers.h"
+#include "core/export/vtk_writer.h"
+#include "core/io/read.h"
+#include "core/pipeline/report.h"
+#include "core/util/atomic_file.h"
+#include "core/util/errors.h"
+
+// Stages land in main one by one (issue 4: "wire it as soon as it lands");
+// a build without one says so instead of pretending to run it.
+#if __has_include("core/config/case_file.h")
+#include "core/config/case_file.h"
+#define URBANVORO_HAVE_CASE_FILE 1
+#endif
+#if __has_include("core/refine/refiner.h")
+#include "core/refine/refiner.h"
+#define URBANVORO_HAVE_REFINER 1
+#endif
+#if __has_include("core/seeds/interior.h")
+#include "core/seeds/interior.h"
+#define URBANVORO_HAVE_INTERIOR 1
+#endif
+#if __has_include("core/voronoi/build_voronoi.h") && __has_include("core/quality/quality.h")
+#include "core/quality/quality.h"
+#include "core/voronoi/build_voronoi.h"
+#define URBANVORO_HAVE_VORONOI 1
+#endif
+
+namespace urbanvoro {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void check_cancel(const MeshJob& job) {
+  if (job.cancel && job.cancel->load()) throw Cancelled();
+}
+
+// Stage bookkeeping: progress begin/end and the timing entry.
+class StageScope {
+ public:
+  StageScope(const MeshJob& job, StageTimings& timings, const char* name)
+      : job_(job), timings_(timings), name_(name), t0_(Clock::now()) {
+    check_cancel(job_);
+    if (job_.progress) job_.progress->stage_begin(name_);
+  }
+  void progress(double fraction, std::string_view detail) {
+    if (job_.progress) job_.progress->stage_progress(fraction, detail);
+  }
+  void done() {
+    const double s = seconds_since(t0_);
+    timings_.seconds[name_] += s;
+    if (job_.progress) job_.progress->stage_end(name_, s);
+  }
+
+ private:
+  const MeshJob& job_;
+  StageTimings& timings_;
+  const char* name_;
+  Clock::time_point t0_;
+};
+
+#ifdef URBANVORO_HAVE_VORONOI
+std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
+  return {{"sites", double(s.sites)},
+          {"inside_sites", double(s.inside_sites)},
+          {"delaunay_cells", double(s.delaunay_cells)},
+          {"voronoi_vertices", double(s.voronoi_vertices)},
+          {"snapped_to_surface_vertex", double(s.snapped_to_surface_vertex)},
+          {"cospherical_merges", double(s.cospherical_merges)},
+          {"snap_conflicts", double(s.snap_conflicts)},
+          {"vanished_faces", double(s.vanished_faces)},
+          {"foreign_boundary_faces", double(s.foreign_boundary_faces)},
+          {"pinched_faces", double(s.pinched_faces)},
+          {"short_edges", double(s.short_edges)},
+          {"tiny_faces", double(s.tiny_faces)},
+          {"delaunay_seconds", s.delaunay_seconds},
+          {"dual_seconds", s.dual_seconds}};
+}
+
+// Per-cell arrays for ParaView: volume, the worst non-orthogonality of the
+// cell's internal faces, and its face count.
+std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh, const MeshGeometry& geometry,
+                                           const QualityReport& quality) {
+  const std::size_t nc = mesh.cell_count;
+  std::vector<double> non_orth(nc, 0.0), faces(nc, 0.0);
+  for (std::size_t f = 0; f < mesh.face_count(); ++f) {
+    faces[mesh.owner[f]] += 1;
+    if (f < mesh.internal_face_count()) {
+      faces[mesh.neighbour[f]] += 1;
+      if (f < quality.non_orthogonality_deg.size()) {
+        const double a = quality.non_orthogonality_deg[f];
+        non_orth[mesh.owner[f]] = std::max(non_orth[mesh.owner[f]], a);
+        non_orth[mesh.neighbour[f]] = std::max(non_orth[mesh.neighbour[f]], a);
+      }
+    }
+  }
+  return {{"volume", geometry.cell_volume},
+          {"non_orthogonality_max_deg", non_orth},
+          {"faces_per_cell", faces}};
+}
+#endif
+
+[[noreturn]] void missing_stage(const char* what) {
+  throw std::runtime_error(std::string("this build of UrbanVoro has no ") + what +
+                           " stage yet; rebuild from a checkout that includes it");
+}
+
+}  // namespace
+
+double peak_memory_mb() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+TriangleSoup load_stage(const CaseConfig& config) {
+  if (config.inputs.empty()) throw CaseError("/input", "no input file given");
+#ifdef URBANVORO_HAVE_CASE_FILE
+  return read_surface(config.inputs, read_options(config));
+#else
+  ReadOptions options;
+  options.merge_tolerance = config.merge_tolerance;
+  return read_surface(config.inputs, options);
+#endif
+}
+
+BoundaryNaming boundary_naming(const CaseConfig& config, const std::string& patch) {
+  const PatchParams& p = config.params_for(patch);
+  BoundaryNaming n;
+  n.name = p.boundary_name.empty() ? patch : p.boundary_name;
+  if (!p.boundary_type.empty()) {
+    n.type = p.boundary_type;
+  } else {
+    // City4CFD's names (issue 4, "Export"): solid surfaces are walls.
+    const bool wall = patch == "Terrain" || patch.rfind("Buildings", 0) == 0 || patch == "Water" ||
+                      patch == "Vegetation";
+    n.type = wall ? "wall" : "patch";
+  }
+  return n;
+}
+
+MeshOutcome run_mesh_job(const MeshJob& job) {
+  const auto t_total = Clock::now();
+  (void)t_total;  // unused only in builds without the refinement stage
+  MeshOutcome outcome;
+  StageTimings timings;
+  ReportData data;
+  data.config = &job.config;
+  data.stopped_after = job.stop_after == StopAfter::refine  ? "refine"
+                       : job.stop_after == StopAfter::seeds ? "seeds"
+                                                            : "mesh";
+
+  // Thread count for every TBB loop of the run (0 = all cores).
+  std::optional<tbb::global_control> threads;
+  if (job.config.threads > 0)
+    threads.emplace(tbb::global_control::max_allowed_parallelism,
+                    static_cast<std::size_t>(job.config.threads));
+
+  // --- load
+  TriangleSoup soup;
+  {
+    StageScope stage(job, timings, "load");
+    soup = load_stage(job.config);
+    stage.done();
+  }
+  data.input_files = soup.source_files;
+  data.input_triangles = soup.triangles.size();
+  for (const auto& name : soup.patch_names) data.input_patches[name] = 0;
+  for (auto p : soup.triangle_patch) ++data.input_patches[soup.patch_names[p]];
+
+  // --- validate
+  Domain domain;
+  {
+    StageScope stage(job, timings, "validate");
+    ValidationResult result = validate(std::move(soup));
+    stage.done();
+    outcome.diagnostics = result.diagnostics;
+    if (!result.valid()) {
+      outcome.input_valid = false;
+      return outcome;
+    }
+    domain = std::move(result.domain);
+  }
+  outcome.input_valid = true;
+  data.domain = &domain;
+#ifdef URBANVORO_HAVE_CASE_FILE
+  if (job.progress)
+    for (const auto& w : unmatched_patch_keys(job.config, domain.surface.patch_names))
+      job.progress->note("warning: " + w);
+#endif
+
+  StagingDirectory staging(job.output_dir);
+
+  // --- refine
+#ifndef URBANVORO_HAVE_REFINER
+  missing_stage("refinement");
+#else
+  Refiner refiner(domain, job.config);
+  {
+    StageScope stage(job, timings, "refine");
+    refiner.run(job.config.limits.max_iterations, job.cancel, [&](const IterationReport& r) {
+      stage.progress(-1.0, "iteration " + std::to_string(r.iteration) + ": " +
+                               std::to_string(r.uncovered_triangles) + " uncovered of " +
+                               std::to_string(r.triangles) + " triangles");
+    });
+    stage.done();
+  }
+  const auto snapshot = refiner.snapshot();
+  const RefinedSurface& surface = snapshot->surface;
+  data.refinement.ran = true;
+  data.refinement.converged = refiner.converged();
+  data.refinement.stop_reason = refiner.stop_reason();
+  data.refinement.surface_triangles = surface.triangles.size();
+  data.refinement.uncovered_triangles = snapshot->uncovered_triangles.size();
+  for (const auto& r : refiner.history())
+    data.refinement.history.push_back(
+        {r.iteration, r.triangles, r.uncovered_triangles, r.covered_seeds, r.seconds});
+  for (const auto& region : snapshot->non_converging) {
+    ReportData::Region out;
+    out.triangles = region.triangles;
+    out.center = region.center + surface.origin;
+    out.patch = region.patch < surface.patch_names.size() ? surface.patch_names[region.patch] : "";
+    out.condition = to_string(region.condition);
+    data.refinement.non_converging.push_back(out);
+  }
+  data.refinement.surface_volume = enclosed_volume(surface.vertices, surface.triangles);
+  outcome.converged = data.refinement.converged;
+  if (!outcome.converged && job.progress)
+    job.progress->note(
+        "warning: refinement did not converge (" + data.refinement.stop_reason +
+        "): " + std::to_string(data.refinement.uncovered_triangles) + " uncovered triangles in " +
+        std::to_string(data.refinement.non_converging.size()) + " regions; the report lists them");
+
+  Sites sites;
+  sites.seed_pairs = snapshot->seed_pairs;
+  data.seeds_surface = sites.seed_pairs.size() * 2;  // inside and outside of each pair
+  std::vector<std::string> conditions;
+  conditions.reserve(snapshot->condition.size());
+  for (auto c : snapshot->condition) conditions.push_back(to_string(c));
+
+  auto write_refinement_outputs = [&] {
+    write_surface_obj(surface, staging.file("refined_surface.obj"));
+    write_spheres_csv(surface, conditions, staging.file("spheres.csv"));
+    write_seed_pairs_csv(surface, sites.seed_pairs, staging.file("seed_pairs.csv"));
+    outcome.files.insert(outcome.files.end(),
+                         {"refined_surface.obj", "spheres.csv", "seed_pairs.csv"});
+  };
+
+  auto finish = [&] {
+    timings.seconds["total"] = seconds_since(t_total);
+    data.timings = timings.seconds;
+    data.peak_memory_mb = peak_memory_mb();
+    outcome.report = make_report(data);
+    write_file_atomic(staging.file("report.json"), outcome.report.dump(2) + "\n");
+    outcome.files.push_back("report.json");
+    check_cancel(job);
+    staging.commit();
+    return outcome;
+  };
+
+  if (job.stop_after == StopAfter::refine) {
+    StageScope stage(job, timings, "export");
+    write_refinement_outputs();
+    stage.done();
+    return finish();
+  }
+
+  // --- interior seeds (thesis §4.3)
+  {
+    StageScope stage(job, timings, "seeds");
+#ifndef URBANVORO_HAVE_INTERIOR
+    missing_stage("interior seeding");
+#else
+    sites.interior = sample_interior(domain, surface, sites.seed_pairs, job.config);
+#endif
+    stage.done();
+  }
+  data.seeds_interior = sites.interior.size();
+  if (job.stop_after == StopAfter::seeds) {
+    StageScope stage(job, timings, "export");
+    write_refinement_outputs();
+    write_sites_csv(surface, sites, staging.file("sites.csv"));
+    outcome.files.push_back("sites.csv");
+    stage.done();
+    return finish();
+  }
+
+#ifndef URBANVORO_HAVE_VORONOI
+  missing_stage("Voronoi");
+#else
+  // --- Voronoi (thesis §5.1.3)
+  VoronoiOptions voronoi_options;
+  voronoi_options.threads = job.config.threads;
+  std::map<std::string, std::string> mesh_patch_of;
+  for (const auto& name : surface.patch_names) {
+    const BoundaryNaming n = boundary_naming(job.config, name);
+    voronoi_options.patch_overrides[name] = PatchOverride{n.type, n.name};
+    mesh_patch_of[name] = n.name;
+  }
+  VoronoiStats voronoi_stats;
+  PolyMesh mesh;
+  {
+    StageScope stage(job, timings, "voronoi");
+    mesh = build_voronoi(surface, sites, voronoi_options, &voronoi_stats, [&](double f) {
+      check_cancel(job);
+      stage.progress(f, "");
+    });
+    stage.done();
+  }
+  data.mesh = &mesh;
+  data.voronoi_stats = voronoi_stats_map(voronoi_stats);
+
+  // --- quality and conformity
+  MeshGeometry geometry;
+  QualityReport quality;
+  ConformityReport conformity;
+  {
+    StageScope stage(job, timings, "quality");
+    geometry = compute_geometry(mesh);
+    quality = measure_quality(mesh, geometry);
+    conformity = measure_conformity(mesh, surface, mesh_patch_of);
+    stage.done();
+  }
+  data.quality = ReportData::Quality{quality.max_non_orthogonality_deg,
+                                     quality.mean_non_orthogonality_deg,
+                                     quality.max_skewness,
+                                     quality.min_cell_volume,
+                                     quality.max_cell_volume,
+                                     quality.max_neighbour_volume_ratio,
+                                     quality.total_volume};
+  data.conformity = ReportData::Conformity{
+      conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
+      conformity.surface_volume, conformity.patch_area_relative_error};
+
+  // --- export
+  {
+    StageScope stage(job, timings, "export");
+    write_polymesh(mesh, staging.path(), job.format);
+    write_foam_system_files(staging.path());
+    outcome.files.insert(
+        outcome.files.end(),
+        {"constant/polyMesh/points", "constant/polyMesh/faces", "constant/polyMesh/owner",
+         "constant/polyMesh/neighbour", "constant/polyMesh/boundary", "system/controlDict",
+         "system/fvSchemes", "system/fvSolution"});
+    write_refinement_outputs();
+    if (job.write_vtk) {
+      write_vtu(mesh, mesh_cell_arrays(mesh, geometry, quality), staging.file("mesh.vtu"),
+                job.format == FoamFormat::binary ? VtkEncoding::base64 : VtkEncoding::ascii);
+      outcome.files.push_back("mesh.vtu");
+    }
+    stage.done();
+  }
+  return finish();
+#endif
+#endif
+}
+
+}  // namespace urbanvoro

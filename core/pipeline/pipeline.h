@@ -1,0 +1,78 @@
+#pragma once
+// The one walk from a case to a mesh (DESIGN.md, "Data flow"): load →
+// validate → refine → interior seeds → Voronoi → quality → export. The CLI
+// (`urbanvoro mesh`) runs it whole; the GUI calls the same stage functions in
+// the same order from its worker thread, stepping refinement itself.
+#include <atomic>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/config/case_config.h"
+#include "core/domain/domain.h"
+#include "core/export/polymesh_writer.h"
+#include "core/seeds/sites.h"
+#include "core/util/progress.h"
+#include "core/voronoi/polymesh.h"
+
+namespace urbanvoro {
+
+enum class StopAfter {
+  mesh,    // everything: polyMesh, system/, report (and mesh.vtu with write_vtk)
+  refine,  // refined surface OBJ, spheres and seed pairs CSV, report
+  seeds,   // as refine, plus all Voronoi sites CSV
+};
+
+struct MeshJob {
+  CaseConfig config;
+  std::filesystem::path output_dir;
+  StopAfter stop_after = StopAfter::mesh;
+  bool write_vtk = false;
+  FoamFormat format = FoamFormat::ascii;
+  /// Checked between stages and inside refinement and Voronoi; set it to stop
+  /// with Cancelled (nothing is written then).
+  const std::atomic<bool>* cancel = nullptr;
+  ProgressSink* progress = nullptr;  // null: no progress
+};
+
+struct StageTimings {
+  /// Seconds per stage, keyed "load", "validate", "refine", "seeds",
+  /// "voronoi", "quality", "export", "total".
+  std::map<std::string, double> seconds;
+};
+
+struct MeshOutcome {
+  bool input_valid = false;
+  Diagnostics diagnostics;  // from validation (errors when !input_valid, else warnings)
+  bool converged = false;   // refinement reached zero uncovered triangles
+  /// The report as written to OUTDIR/report.json (empty when the input was
+  /// invalid: then nothing is written).
+  nlohmann::json report;
+  std::vector<std::filesystem::path> files;  // written, relative to output_dir
+};
+
+/// Runs the whole job. An invalid input returns input_valid = false with the
+/// diagnostics and writes nothing. Outputs go through a StagingDirectory, so
+/// OUTDIR gets all files or none. Throws InputError (unreadable file),
+/// CaseError (bad parameter), Cancelled, or std::runtime_error (I/O, bugs).
+MeshOutcome run_mesh_job(const MeshJob& job);
+
+// --- Stages (also what the GUI calls) --------------------------------------
+
+/// Reads the case's inputs with the reader options it implies.
+TriangleSoup load_stage(const CaseConfig& config);
+
+/// The patch type and name each input patch gets in constant/polyMesh/boundary
+/// (case file's boundary_type / boundary_name, else City4CFD defaults).
+struct BoundaryNaming {
+  std::string name;
+  std::string type;
+};
+BoundaryNaming boundary_naming(const CaseConfig& config, const std::string& patch);
+
+/// Peak resident memory of this process so far, in MiB (getrusage ru_maxrss).
+double peak_memory_mb();
+
+}  // namespace urbanvoro
