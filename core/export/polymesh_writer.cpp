@@ -218,7 +218,7 @@ void write_polymesh(const PolyMesh& m, const fs::path& case_dir, FoamFormat form
   const fs::path dir = case_dir / "constant" / "polyMesh";
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create folder '" + dir.string() + "': " + ec.message());
+  if (ec) throw OutputError("cannot create folder '" + dir.string() + "': " + ec.message());
   const std::string loc = "constant/polyMesh";
   const std::size_t nf = m.face_count();
 
@@ -321,7 +321,7 @@ void write_foam_system_files(const fs::path& case_dir) {
   const fs::path dir = case_dir / "system";
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create folder '" + dir.string() + "': " + ec.message());
+  if (ec) throw OutputError("cannot create folder '" + dir.string() + "': " + ec.message());
   const char* end =
       "\n// ************************************************************************* //\n";
   write_file_atomic(dir / "controlDict",

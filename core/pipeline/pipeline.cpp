@@ -122,12 +122,6 @@ std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh, const MeshGeome
 
 }  // namespace
 
-double peak_memory_mb() {
-  struct rusage usage {};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
 TriangleSoup load_stage(const CaseConfig& config) {
   if (config.inputs.empty()) throw CaseError("/input", "no input file given");
 #ifdef URBANVORO_HAVE_CASE_FILE
@@ -137,21 +131,6 @@ TriangleSoup load_stage(const CaseConfig& config) {
   options.merge_tolerance = config.merge_tolerance;
   return read_surface(config.inputs, options);
 #endif
-}
-
-BoundaryNaming boundary_naming(const CaseConfig& config, const std::string& patch) {
-  const PatchParams& p = config.params_for(patch);
-  BoundaryNaming n;
-  n.name = p.boundary_name.empty() ? patch : p.boundary_name;
-  if (!p.boundary_type.empty()) {
-    n.type = p.boundary_type;
-  } else {
-    // City4CFD's names (issue 4, "Export"): solid surfaces are walls.
-    const bool wall = patch == "Terrain" || patch.rfind("Buildings", 0) == 0 || patch == "Water" ||
-                      patch == "Vegetation";
-    n.type = wall ? "wall" : "patch";
-  }
-  return n;
 }
 
 MeshOutcome run_mesh_job(const MeshJob& job) {
@@ -170,6 +149,10 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   if (job.config.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism,
                     static_cast<std::size_t>(job.config.threads));
+
+  // Output problems (a file where the folder should be, no permission)
+  // surface before any work is done.
+  StagingDirectory staging(job.output_dir);
 
   // --- load
   TriangleSoup soup;
@@ -204,9 +187,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
       job.progress->note("warning: " + w);
 #endif
 
-  StagingDirectory staging(job.output_dir);
-
-  // --- refine
+      // --- refine
 #ifndef URBANVORO_HAVE_REFINER
   missing_stage("refinement");
 #else

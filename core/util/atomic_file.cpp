@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 [[noreturn]] void fail(const std::string& what, const fs::path& path, int err) {
-  throw std::runtime_error(what + " '" + path.string() + "': " + std::strerror(err));
+  throw OutputError(what + " '" + path.string() + "': " + std::strerror(err));
 }
 
 fs::path normalized_target(const fs::path& p) {
@@ -153,12 +153,12 @@ void AtomicFileWriter::commit() {
 StagingDirectory::StagingDirectory(fs::path target) : target_(normalized_target(target)) {
   std::error_code ec;
   if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
-    throw std::runtime_error("output '" + target_.string() +
-                             "' exists and is not a folder; choose another -o");
+    throw OutputError("output '" + target_.string() +
+                      "' exists and is not a folder; choose another -o");
   fs::create_directories(target_.parent_path(), ec);
   if (ec)
-    throw std::runtime_error("cannot create output folder '" + target_.parent_path().string() +
-                             "': " + ec.message());
+    throw OutputError("cannot create output folder '" + target_.parent_path().string() +
+                      "': " + ec.message());
   staging_ = make_sibling_temp_dir(target_);
   ::chmod(staging_.c_str(), 0755);
 }
@@ -172,8 +172,7 @@ fs::path StagingDirectory::file(const fs::path& relative) const {
   std::error_code ec;
   fs::create_directories(p.parent_path(), ec);
   if (ec)
-    throw std::runtime_error("cannot create folder '" + p.parent_path().string() +
-                             "': " + ec.message());
+    throw OutputError("cannot create folder '" + p.parent_path().string() + "': " + ec.message());
   return p;
 }
 

@@ -3,20 +3,29 @@
 // or an exception half-way through never leaves half a mesh behind, and a
 // previous good result is only replaced once the new one is complete.
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
 namespace urbanvoro {
 
+/// An output that cannot be written (permissions, full disk, a file where a
+/// folder should be): the user's environment, not a bug. Names the path and
+/// the OS reason.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Writes `content` to `path` through a temporary file in the same folder and
 /// a rename, so readers see either the old file or the new one. Throws
-/// std::runtime_error naming the path and the OS reason on failure; no
+/// OutputError naming the path and the OS reason on failure; no
 /// temporary file is left behind.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
 /// Streams a large file through a temporary sibling; `commit()` renames it
 /// into place. Without commit (exception), the destructor removes the
-/// temporary. Errors (disk full, permissions) throw std::runtime_error naming
+/// temporary. Errors (disk full, permissions) throw OutputError naming
 /// the path.
 class AtomicFileWriter {
  public:

@@ -27,21 +27,23 @@ void ConsoleProgress::stage_progress(double fraction, std::string_view detail) {
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_).count();
   if (terminal_) {
-    if (bar_drawn_ && since < 0.1) return;
+    // Redraw at most 10 times a second, unless the bar moved visibly.
+    if (bar_drawn_ && since < 0.1 && std::abs(fraction - last_fraction_) < 0.05) return;
     last_ = now;
+    last_fraction_ = fraction;
     constexpr int kWidth = 30;
-    std::string bar;
+    std::string bar, percent;
     if (fraction >= 0) {
       const int filled = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * kWidth));
       bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
-      bar += " " + std::to_string(static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100)) + "%";
+      percent = std::to_string(static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100)) + "% ";
     } else {
       // Unknown length: a marker that moves with each update.
       static int tick = 0;
       bar = std::string(kWidth, '.');
       bar[tick++ % kWidth] = '#';
     }
-    std::fprintf(out_, "\r\033[K%-8s [%s] %.*s", stage_.c_str(), bar.c_str(),
+    std::fprintf(out_, "\r\033[K%-8s [%s] %s%.*s", stage_.c_str(), bar.c_str(), percent.c_str(),
                  static_cast<int>(detail.size()), detail.data());
     bar_drawn_ = true;
     std::fflush(out_);

@@ -48,6 +48,7 @@ class ConsoleProgress final : public ProgressSink {
   bool terminal_;
   std::string stage_;
   bool bar_drawn_ = false;
+  double last_fraction_ = 0;
   std::chrono::steady_clock::time_point last_{};
 };
 
