@@ -8,6 +8,7 @@
 #include <cmath>
 #include <optional>
 
+#include "core/export/surface_distance.h"
 #include "core/export/surface_writers.h"
 #include "core/export/vtk_writer.h"
 #include "core/io/read.h"
@@ -29,10 +30,13 @@
 #include "core/seeds/interior.h"
 #define URBANVORO_HAVE_INTERIOR 1
 #endif
-#if __has_include("core/voronoi/build_voronoi.h") && __has_include("core/quality/quality.h")
-#include "core/quality/quality.h"
+#if __has_include("core/voronoi/build_voronoi.h")
 #include "core/voronoi/build_voronoi.h"
 #define URBANVORO_HAVE_VORONOI 1
+#endif
+#if __has_include("core/quality/quality.h")
+#include "core/quality/quality.h"
+#define URBANVORO_HAVE_QUALITY 1
 #endif
 
 namespace urbanvoro {
@@ -93,25 +97,30 @@ std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
 }
 
 // Per-cell arrays for ParaView: volume, the worst non-orthogonality of the
-// cell's internal faces, and its face count.
-std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh, const MeshGeometry& geometry,
-                                           const QualityReport& quality) {
+// cell's internal faces, its face count and how far its centroid is from the
+// surface (grading, thesis §4.3).
+std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh,
+                                           const std::vector<double>& cell_volume,
+                                           const std::vector<Vec3>& cell_centre,
+                                           const std::vector<double>& face_non_orthogonality,
+                                           const RefinedSurface& surface) {
   const std::size_t nc = mesh.cell_count;
   std::vector<double> non_orth(nc, 0.0), faces(nc, 0.0);
   for (std::size_t f = 0; f < mesh.face_count(); ++f) {
     faces[mesh.owner[f]] += 1;
     if (f < mesh.internal_face_count()) {
       faces[mesh.neighbour[f]] += 1;
-      if (f < quality.non_orthogonality_deg.size()) {
-        const double a = quality.non_orthogonality_deg[f];
+      if (f < face_non_orthogonality.size()) {
+        const double a = face_non_orthogonality[f];
         non_orth[mesh.owner[f]] = std::max(non_orth[mesh.owner[f]], a);
         non_orth[mesh.neighbour[f]] = std::max(non_orth[mesh.neighbour[f]], a);
       }
     }
   }
-  return {{"volume", geometry.cell_volume},
-          {"non_orthogonality_max_deg", non_orth},
-          {"faces_per_cell", faces}};
+  std::vector<VtkCellArray> arrays{{"volume", cell_volume}, {"faces_per_cell", faces}};
+  if (!face_non_orthogonality.empty()) arrays.push_back({"non_orthogonality_max_deg", non_orth});
+  arrays.push_back({"distance_to_surface", distance_to_surface(surface, cell_centre)});
+  return arrays;
 }
 #endif
 
@@ -307,26 +316,40 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   data.voronoi_stats = voronoi_stats_map(voronoi_stats);
 
   // --- quality and conformity
-  MeshGeometry geometry;
-  QualityReport quality;
-  ConformityReport conformity;
+  std::vector<double> cell_volume;
+  std::vector<Vec3> cell_centre;
+  std::vector<double> face_non_orthogonality;
+#ifdef URBANVORO_HAVE_QUALITY
   {
     StageScope stage(job, timings, "quality");
-    geometry = compute_geometry(mesh);
-    quality = measure_quality(mesh, geometry);
-    conformity = measure_conformity(mesh, surface, mesh_patch_of);
+    MeshGeometry geometry = compute_geometry(mesh);
+    const QualityReport quality = measure_quality(mesh, geometry);
+    const ConformityReport conformity = measure_conformity(mesh, surface, mesh_patch_of);
     stage.done();
+    data.quality = ReportData::Quality{quality.max_non_orthogonality_deg,
+                                       quality.mean_non_orthogonality_deg,
+                                       quality.max_skewness,
+                                       quality.min_cell_volume,
+                                       quality.max_cell_volume,
+                                       quality.max_neighbour_volume_ratio,
+                                       quality.total_volume};
+    data.conformity = ReportData::Conformity{
+        conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
+        conformity.surface_volume, conformity.patch_area_relative_error};
+    cell_volume = std::move(geometry.cell_volume);
+    cell_centre = std::move(geometry.cell_centre);
+    face_non_orthogonality = quality.non_orthogonality_deg;
   }
-  data.quality = ReportData::Quality{quality.max_non_orthogonality_deg,
-                                     quality.mean_non_orthogonality_deg,
-                                     quality.max_skewness,
-                                     quality.min_cell_volume,
-                                     quality.max_cell_volume,
-                                     quality.max_neighbour_volume_ratio,
-                                     quality.total_volume};
-  data.conformity = ReportData::Conformity{
-      conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
-      conformity.surface_volume, conformity.patch_area_relative_error};
+#else
+  // Without core/quality the report's quality and conformity stay null; the
+  // VTK file still gets volumes (divergence theorem) and the Voronoi sites
+  // stand in for the centroids.
+  if (job.write_vtk) {
+    cell_volume = polymesh_cell_volumes(mesh);
+    cell_centre = mesh.cell_site;
+    cell_centre.resize(mesh.cell_count);
+  }
+#endif
 
   // --- export
   {
@@ -340,7 +363,9 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
          "system/fvSchemes", "system/fvSolution"});
     write_refinement_outputs();
     if (job.write_vtk) {
-      write_vtu(mesh, mesh_cell_arrays(mesh, geometry, quality), staging.file("mesh.vtu"),
+      write_vtu(mesh,
+                mesh_cell_arrays(mesh, cell_volume, cell_centre, face_non_orthogonality, surface),
+                staging.file("mesh.vtu"),
                 job.format == FoamFormat::binary ? VtkEncoding::base64 : VtkEncoding::ascii);
       outcome.files.push_back("mesh.vtu");
     }

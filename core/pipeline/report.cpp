@@ -129,7 +129,11 @@ json make_report(const ReportData& d) {
     r["conformity"] = nullptr;
   }
 
-  r["timings_s"] = d.timings;
+  // Issue 4's six stages always appear; null when the stage did not run.
+  json timings = d.timings;
+  for (const char* k : {"load", "refine", "seeds", "voronoi", "export", "total"})
+    if (!timings.contains(k)) timings[k] = nullptr;
+  r["timings_s"] = timings;
   r["peak_memory_mb"] = d.peak_memory_mb;
   r["config"] = d.config ? config_json(*d.config) : json(nullptr);
   return r;

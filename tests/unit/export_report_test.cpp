@@ -90,6 +90,8 @@ TEST(ExportReport, StagesThatDidNotRunAreNull) {
   EXPECT_TRUE(r["seeds"]["interior"].is_null());
   EXPECT_EQ(r["seeds"]["surface"], 10);
   EXPECT_EQ(r["stopped_after"], "refine");
+  EXPECT_TRUE(r["timings_s"]["voronoi"].is_null());
+  EXPECT_TRUE(r["timings_s"].contains("total"));
 }
 
 TEST(ExportReport, BoundaryNamingFollowsCaseFileThenCity4cfd) {

@@ -1,0 +1,30 @@
+# End-to-end tests: run the built `urbanvoro` as a user would, then check the
+# result with OpenFOAM's checkMesh (label e2e).
+if(NOT URBANVORO_BUILD_TESTS)
+  return()
+endif()
+
+foreach(name e2e_cli_test e2e_mesh_test)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE urbanvoro_core GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    URBANVORO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    URBANVORO_DATA_DIR="${URBANVORO_DATA_DIR}"
+    URBANVORO_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_dependencies(${name} urbanvoro)
+endforeach()
+
+gtest_discover_tests(e2e_cli_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 120)
+
+# One ctest test per meshed surface (see e2e_mesh_test.cpp for the list).
+# Cases not listed here are built but not run by ctest; run them with
+# build/tests/e2e_mesh_test --gtest_filter='*<name>'.
+set(URBANVORO_E2E_MESH_CASES
+  plc_cube)
+foreach(case ${URBANVORO_E2E_MESH_CASES})
+  add_test(NAME e2e_mesh.${case}
+    COMMAND e2e_mesh_test --gtest_filter=Surfaces/E2eMesh.MeshPassesCheckMeshAndFillsTheSurface/${case})
+  set_tests_properties(e2e_mesh.${case} PROPERTIES LABELS e2e TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endforeach()

@@ -1,0 +1,126 @@
+// `urbanvoro mesh` as a user meets it when something is wrong: the exit
+// status says what kind of problem, the message says where, and nothing is
+// left half-written.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "e2e_util.h"
+
+namespace fs = std::filesystem;
+using namespace urbanvoro;
+
+namespace {
+
+std::size_t entries(const fs::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
+  return n;
+}
+
+const fs::path kData = URBANVORO_DATA_DIR;
+
+}  // namespace
+
+TEST(E2eCli, InvalidInputExitsThreeWithDiagnosticsAndWritesNothing) {
+  const fs::path scratch = e2e::fresh_dir("cli_invalid");
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "bad/open_cube.off") +
+                              " -o " + e2e::quote(scratch / "case"),
+                          scratch);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("open_cube.off"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("error:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch / "case"));
+  EXPECT_EQ(entries(scratch), 2u) << "only the captured stdout/stderr";
+  fs::remove_all(scratch);
+}
+
+TEST(E2eCli, MissingInputFileExitsThree) {
+  const fs::path scratch = e2e::fresh_dir("cli_missing");
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "nope.obj") + " -o " +
+                              e2e::quote(scratch / "case"),
+                          scratch);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("nope.obj"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch / "case"));
+  fs::remove_all(scratch);
+}
+
+TEST(E2eCli, UsageErrorsExitTwo) {
+  const fs::path scratch = e2e::fresh_dir("cli_usage");
+  const std::string cube = e2e::quote(kData / "plc/cube.off");
+  auto r = e2e::run(e2e::urbanvoro() + " mesh " + cube, scratch);  // no -o
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--output"), std::string::npos) << r.err;
+  r = e2e::run(e2e::urbanvoro() + " mesh " + cube + " -o x --stop-after voronoi", scratch);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = e2e::run(e2e::urbanvoro() + " mesh " + cube + " -o x --threads -3", scratch);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(fs::exists("x"));
+  fs::remove_all(scratch);
+}
+
+TEST(E2eCli, BadCaseFileExitsTwoNamingTheKey) {
+  const fs::path scratch = e2e::fresh_dir("cli_case");
+  {
+    std::ofstream f(scratch / "case.json");
+    f << "{ \"input\": \"" << (kData / "plc/cube.off").string()
+      << "\", \"refinement\": { \"lipschitz\": 7 } }\n";
+  }
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
+                              e2e::quote(scratch / "out"),
+                          scratch);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("lipschitz"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch / "out"));
+  fs::remove_all(scratch);
+}
+
+TEST(E2eCli, UnwritableOutputExitsTwoBeforeAnyWork) {
+  const fs::path scratch = e2e::fresh_dir("cli_output");
+  { std::ofstream(scratch / "a_file") << "x"; }
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "plc/cube.off") +
+                              " -o " + e2e::quote(scratch / "a_file" / "case"),
+                          scratch);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("a_file"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("bug"), std::string::npos) << "an output problem is not a bug: " << r.err;
+  EXPECT_EQ(entries(scratch), 3u);
+  fs::remove_all(scratch);
+}
+
+TEST(E2eCli, StopAfterRefineWritesSurfaceSpheresSeedPairsAndReport) {
+  const fs::path scratch = e2e::fresh_dir("cli_stop_refine");
+  const fs::path out = scratch / "case";
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "plc/cube.off") +
+                              " -o " + e2e::quote(out) + " --stop-after refine",
+                          scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"refined_surface.obj", "spheres.csv", "seed_pairs.csv", "report.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "constant"));
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_EQ(report["stopped_after"], "refine");
+  EXPECT_TRUE(report["mesh"].is_null());
+  const auto& history = report["refinement"]["history"];
+  ASSERT_FALSE(history.empty());
+  EXPECT_EQ(history.back()["iteration"], report["refinement"]["iterations"]);
+  // One sphere line per refined vertex, one seed-pair line per valid triangle.
+  const std::string spheres = e2e::slurp(out / "spheres.csv");
+  const std::string obj = e2e::slurp(out / "refined_surface.obj");
+  std::size_t vertices = 0;
+  for (std::size_t p = obj.find("\nv "); p != std::string::npos; p = obj.find("\nv ", p + 1))
+    ++vertices;
+  EXPECT_EQ(static_cast<std::size_t>(std::count(spheres.begin(), spheres.end(), '\n')),
+            vertices + 1);
+  const std::string pairs = e2e::slurp(out / "seed_pairs.csv");
+  EXPECT_EQ(report["seeds"]["surface"].get<std::size_t>(),
+            2 * static_cast<std::size_t>(std::count(pairs.begin(), pairs.end(), '\n') - 1));
+  // Plain progress lines when stdout is not a terminal.
+  EXPECT_NE(r.out.find("refine"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find('\r'), std::string::npos) << "no bar redraws in a log";
+  fs::remove_all(scratch);
+}

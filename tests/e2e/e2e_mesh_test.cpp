@@ -1,0 +1,126 @@
+// End-to-end acceptance of issue 4: `urbanvoro mesh` on every test surface
+// and sample gives a mesh OpenFOAM's checkMesh accepts, with the input's
+// patch names, filling exactly the volume its boundary encloses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <set>
+
+#include "core/config/case_file.h"
+#include "core/domain/domain.h"
+#include "core/export/polymesh_writer.h"
+#include "core/export/surface_writers.h"
+#include "core/io/read.h"
+#include "core/pipeline/pipeline.h"
+#include "e2e_util.h"
+
+namespace fs = std::filesystem;
+using namespace urbanvoro;
+
+namespace {
+
+struct MeshCase {
+  std::string name;
+  std::string input;  // relative to the source tree (assets/...) or the data dir (plc/...)
+  bool planar;        // piecewise-planar City4CFD-style domain: volume equals the input's
+};
+
+fs::path resolve(const std::string& input) {
+  if (input.rfind("assets/", 0) == 0) return fs::path(URBANVORO_SOURCE_DIR) / input;
+  return fs::path(URBANVORO_DATA_DIR) / input;
+}
+
+class E2eMesh : public ::testing::TestWithParam<MeshCase> {};
+
+TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
+  const MeshCase& c = GetParam();
+  const fs::path input = resolve(c.input);
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path scratch = e2e::fresh_dir(c.name);
+  const fs::path out = scratch / "case";
+
+  const auto r = e2e::run(
+      e2e::urbanvoro() + " mesh " + e2e::quote(input) + " -o " + e2e::quote(out) + " --vtk --quiet",
+      scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
+
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_TRUE(report["refinement"]["converged"].get<bool>()) << report["refinement"].dump(1);
+  for (const char* key : {"input", "refinement", "seeds", "mesh", "quality", "conformity",
+                          "timings_s", "peak_memory_mb", "config"})
+    EXPECT_TRUE(report.contains(key)) << key;
+
+  // OpenFOAM's own verdict.
+  const auto check =
+      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out << check.err;
+
+  // Patch names: the input's groups (renamed where the case file says so).
+  CaseConfig config;
+  if (input.extension() == ".json")
+    config = load_case_file(input);
+  else
+    config.inputs = {input};
+  const TriangleSoup soup = load_stage(config);
+  std::set<std::string> expected;
+  for (const auto& name : soup.patch_names) expected.insert(boundary_naming(config, name).name);
+  const PolyMesh mesh = read_polymesh(out);
+  std::set<std::string> written;
+  for (const auto& p : mesh.patches) written.insert(p.name);
+  EXPECT_EQ(written, expected);
+  EXPECT_EQ(report["mesh"]["cells"].get<std::size_t>(), mesh.cell_count);
+
+  // The cells fill exactly what the refined surface encloses.
+  const auto volumes = polymesh_cell_volumes(mesh);
+  for (std::size_t i = 0; i < volumes.size(); ++i)
+    ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
+  const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
+  ReadOptions raw;
+  raw.local_origin = false;
+  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
+  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
+                                                 refined.triangles.end());
+  const double refined_volume = enclosed_volume(refined.points, tris);
+  EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9)
+      << "mesh " << mesh_volume << " refined surface " << refined_volume;
+
+  ValidationResult domain = validate(soup);
+  ASSERT_TRUE(domain.valid());
+  const double input_volume = domain.domain.enclosed_volume;
+  const double deviation = std::abs(mesh_volume - input_volume) / input_volume;
+  RecordProperty("input_volume_relative_deviation", std::to_string(deviation));
+  if (c.planar) {
+    EXPECT_LT(deviation, 1e-6) << "mesh " << mesh_volume << " input " << input_volume;
+  }
+  std::printf("[ %s ] cells %zu, input volume deviation %.3g, max non-orthogonality %s deg\n",
+              c.name.c_str(), mesh.cell_count, deviation,
+              report["quality"]["max_non_orthogonality_deg"].dump().c_str());
+  fs::remove_all(scratch);
+}
+
+std::string case_name(const ::testing::TestParamInfo<MeshCase>& info) {
+  return info.param.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Surfaces, E2eMesh,
+    ::testing::Values(
+        MeshCase{"plc_cube", "plc/cube.off", true},
+        MeshCase{"plc_cube_meshed", "plc/cube-meshed.off", true},
+        MeshCase{"plc_cross", "plc/cross.off", true}, MeshCase{"plc_u", "plc/u.off", true},
+        MeshCase{"plc_oblong", "plc/oblong.off", false},
+        MeshCase{"plc_part", "plc/part.off", false}, MeshCase{"plc_joint", "plc/joint.off", false},
+        MeshCase{"plc_sphere966", "plc/sphere966.off", false},
+        MeshCase{"plc_fandisk", "plc/fandisk.off", false},
+        MeshCase{"city4cfd_single_building", "city4cfd/single_building.obj", true},
+        MeshCase{"city4cfd_box_building_water", "city4cfd/box_building_water.obj", true},
+        MeshCase{"city4cfd_block_3x3_water", "city4cfd/block_3x3_water.obj", true},
+        MeshCase{"sample_single_block", "assets/samples/single_block/case.json", true},
+        MeshCase{"sample_two_buildings", "assets/samples/two_buildings/case.json", true}),
+    case_name);
+
+}  // namespace
