@@ -26,7 +26,7 @@ constexpr double kSideInletCos = 0.5;
 constexpr double kSideMaxNz = 0.70710678118654752;
 // Below this |sum of area vectors| / area a patch faces all ways (a round
 // domain's Sides): it has no single inflow direction and must be split.
-constexpr double kMinAlignment = 0.5;
+constexpr double kMinAlignment = 0.1;
 
 bool starts_with(const std::string& s, const char* prefix) {
   return s.rfind(prefix, 0) == 0;
