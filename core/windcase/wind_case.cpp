@@ -386,11 +386,35 @@ std::string fv_solution(const WindCaseInputs& in) {
   return s.str();
 }
 
+// Horizontal subdomain counts a x b = N whose cells are closest to square
+// for the domain's horizontal extent (urban domains are flat: no split in z).
+std::pair<int, int> horizontal_split(int n, const Vec3& extent) {
+  const double ex = extent.x > 0 ? extent.x : 1.0, ey = extent.y > 0 ? extent.y : 1.0;
+  std::pair<int, int> best{n, 1};
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int b = 1; b <= n; ++b) {
+    if (n % b) continue;
+    const int a = n / b;
+    const double cost = std::abs(std::log((ex / a) / (ey / b)));
+    if (cost < best_cost - 1e-12) {
+      best_cost = cost;
+      best = {a, b};
+    }
+  }
+  return best;
+}
+
 std::string decompose_par_dict(const WindCaseInputs& in) {
+  const auto [a, b] = horizontal_split(in.wind.processors, in.domain_extent);
   std::ostringstream s;
   s << header("dictionary", "system", "decomposeParDict") << "// decomposePar, then mpirun -np "
     << in.wind.processors << " simpleFoam -parallel\n"
-    << "numberOfSubdomains " << in.wind.processors << ";\n\nmethod          scotch;\n"
+    << "numberOfSubdomains " << in.wind.processors << ";\n\n"
+    << "// hierarchical, not scotch: Debian 12's openfoam (v1912) ships only a\n"
+    << "// dummy libscotchDecomp, so decomposePar fails with scotch there. Where\n"
+    << "// OpenFOAM is built with scotch, `method scotch;` balances better.\n"
+    << "method          hierarchical;\n\ncoeffs\n{\n    n               (" << a << " " << b
+    << " 1);\n    order           xyz;\n}\n"
     << kFooter;
   return s.str();
 }
@@ -737,6 +761,9 @@ WindCaseInputs wind_case_inputs(const PolyMesh& mesh, const WindParams& wind) {
   double zmin = std::numeric_limits<double>::infinity();
   for (const Vec3& p : mesh.points) zmin = std::min(zmin, p.z);
   in.ground_height = mesh.points.empty() ? 0.0 : zmin + mesh.origin.z;
+  BoundingBox box;
+  for (const Vec3& p : mesh.points) box.add(p);
+  in.domain_extent = box.extent();
   in.wind = wind;
   return in;
 }

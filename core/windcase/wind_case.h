@@ -92,6 +92,9 @@ struct WindCaseInputs {
   /// Height of the ground (zGround of the inlet profile), in the coordinates
   /// the polyMesh is written in.
   double ground_height = 0.0;
+  /// Size of the domain's bounding box: the parallel decomposition splits
+  /// the longer horizontal side into more subdomains. Zero = square.
+  Vec3 domain_extent{0, 0, 0};
   WindParams wind;
   /// Time steps between writes; 0 = only the last iteration.
   int write_interval = 0;

@@ -257,7 +257,10 @@ TEST_F(WindFiles, FieldsCarryTheAtmosphericInletAndWallFunctions) {
   w.roughness_length = 0.2;
   w.patches["Water*"].roughness_length = 0.001;
   w.patches["Terrain"].roughness_length = 0.3;
+  w.processors = 6;
   write_wind_case(dir_, wind_case_inputs(mesh, w));
+  // 200 m x 100 m: 3 x 2 subdomains of 67 m x 50 m.
+  EXPECT_EQ(read("system/decomposeParDict").at("coeffs/n"), "(3 2 1)");
 
   const auto U = read("0/U");
   EXPECT_EQ(U.at("FoamFile/class"), "volVectorField");
@@ -341,7 +344,7 @@ TEST_F(WindFiles, SystemFilesFollowTheSettingsAndTheMesh) {
   EXPECT_EQ(schemes.at("gradSchemes/grad(U)"), "cellLimited Gauss linear 1");
   const auto decompose = read("system/decomposeParDict");
   EXPECT_EQ(decompose.at("numberOfSubdomains"), "6");
-  EXPECT_EQ(decompose.at("method"), "scotch");
+  EXPECT_EQ(decompose.at("method"), "hierarchical");
   const auto transport = read("constant/transportProperties");
   EXPECT_EQ(transport.at("nu"), "1.6e-05");
   const auto turbulence = read("constant/turbulenceProperties");

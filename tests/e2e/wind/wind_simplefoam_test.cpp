@@ -1,0 +1,185 @@
+// End to end (issue 8): a City4CFD-named box with a building, the wind case
+// written by write_wind_case(), and OpenFOAM's simpleFoam run on it for a
+// fixed number of iterations. Asserts what a user looks at in the log: no
+// fatal error, no NaN, bounded continuity errors, falling residuals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/windcase/wind_case.h"
+#include "tests/unit/wind_box_mesh.h"
+
+namespace urbanvoro {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kIterations = 30;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Values of `name` in the log, one per match, in order.
+std::vector<double> values_after(const std::string& log, const std::string& pattern) {
+  std::vector<double> out;
+  const std::regex re(pattern + R"(\s*([-+0-9.eE]+|nan|-?inf))");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), re); it != std::sregex_iterator();
+       ++it)
+    out.push_back(std::strtod((*it)[1].str().c_str(), nullptr));
+  return out;
+}
+
+// The first value of `pattern` after each "Time = N" line: one per iteration.
+std::vector<double> per_iteration(const std::string& log, const std::string& pattern) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while ((pos = log.find("\nTime = ", pos)) != std::string::npos) {
+    const std::size_t next = log.find("\nTime = ", pos + 1);
+    const std::string block =
+        log.substr(pos, next == std::string::npos ? std::string::npos : next - pos);
+    const auto v = values_after(block, pattern);
+    if (!v.empty()) out.push_back(v.front());
+    pos += 1;
+  }
+  return out;
+}
+
+bool contains_nan(const std::string& text) {
+  static const std::regex re(R"((^|[^A-Za-z_])(nan|NaN|-nan)([^A-Za-z_]|$))");
+  return std::regex_search(text, re);
+}
+
+class WindSimpleFoam : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("wind_e2e_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure() && !std::getenv("URBANVORO_KEEP_E2E")) fs::remove_all(dir_);
+  }
+
+  // Meshes, writes the case, runs simpleFoam, checks the run.
+  void run_and_check(PolyMesh mesh, const WindParams& wind, bool decompose = false) {
+    prepare_wind_mesh(mesh, wind);
+    windtest::write_polymesh_ascii(mesh, dir_);
+    WindCaseInputs inputs = wind_case_inputs(mesh, wind);
+    inputs.wind.iterations = kIterations;
+    write_wind_case(dir_, inputs);
+
+    // Our measure of non-orthogonality (which picks the correctors) is
+    // OpenFOAM's: compare with checkMesh on the written mesh.
+    const std::string check = "cd '" + dir_.string() +
+                              "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_CHECKMESH
+                              " > log.checkMesh 2>&1";
+    ASSERT_EQ(std::system(check.c_str()), 0) << slurp(dir_ / "log.checkMesh");
+    const std::string check_log = slurp(dir_ / "log.checkMesh");
+    EXPECT_NE(check_log.find("Mesh OK."), std::string::npos) << check_log;
+    const auto non_ortho = values_after(check_log, R"(Mesh non-orthogonality Max:)");
+    ASSERT_EQ(non_ortho.size(), 1u) << check_log;
+    EXPECT_NEAR(inputs.max_non_orthogonality_deg, non_ortho[0], 1e-3);
+
+    const std::string cmd = "cd '" + dir_.string() +
+                            "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_SIMPLEFOAM
+                            " > log.simpleFoam 2>&1";
+    const int rc = std::system(cmd.c_str());
+    const std::string log = slurp(dir_ / "log.simpleFoam");
+    ASSERT_EQ(rc, 0) << "simpleFoam failed; log in " << dir_ << "\n"
+                     << log.substr(log.size() > 4000 ? log.size() - 4000 : 0);
+    EXPECT_EQ(log.find("FOAM FATAL"), std::string::npos) << log;
+    EXPECT_FALSE(contains_nan(log)) << "NaN in the log";
+    EXPECT_NE(log.find("End"), std::string::npos);
+
+    // Continuity errors: finite and small (a diverging run grows them by
+    // orders of magnitude within a few iterations).
+    const auto continuity = values_after(log, R"(time step continuity errors : sum local =)");
+    ASSERT_GE(continuity.size(), 10u) << "fewer than 10 iterations ran";
+    for (double c : continuity) {
+      ASSERT_TRUE(std::isfinite(c));
+      EXPECT_LT(c, 1e-2);
+    }
+
+    // Initial residuals fall: the last iteration's below the third's.
+    for (const char* field : {"Ux", "p"}) {
+      const auto r =
+          per_iteration(log, std::string("Solving for ") + field + R"(, Initial residual =)");
+      ASSERT_GE(r.size(), 10u) << field;
+      EXPECT_LT(r.back(), r[2]) << field << ": initial residual " << r[2] << " after 3 iterations, "
+                                << r.back() << " after " << r.size();
+      std::cout << "[ wind e2e ] " << field << " initial residual: iteration 3 " << r[2]
+                << ", iteration " << r.size() << " " << r.back() << "\n";
+    }
+    std::cout << "[ wind e2e ] cells " << mesh.cell_count << ", max continuity sum local "
+              << *std::max_element(continuity.begin(), continuity.end()) << "\n";
+
+    if (decompose) {
+      // The parallel set-up the case promises: decomposePar splits it.
+      const std::string dec = "cd '" + dir_.string() +
+                              "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_DECOMPOSEPAR
+                              " -force > log.decomposePar 2>&1";
+      ASSERT_EQ(std::system(dec.c_str()), 0) << slurp(dir_ / "log.decomposePar");
+      for (int i = 0; i < wind.processors; ++i)
+        EXPECT_TRUE(fs::exists(dir_ / ("processor" + std::to_string(i)) / "constant" / "polyMesh"));
+    }
+
+    // The last written time holds finite fields.
+    fs::path last;
+    double last_time = 0;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      char* end = nullptr;
+      const std::string name = e.path().filename().string();
+      const double t = std::strtod(name.c_str(), &end);
+      if (e.is_directory() && end != name.c_str() && *end == '\0' && t > last_time) {
+        last_time = t;
+        last = e.path();
+      }
+    }
+    ASSERT_FALSE(last.empty()) << "simpleFoam wrote no time directory";
+    for (const char* f : {"U", "p", "k", "epsilon", "nut"}) {
+      ASSERT_TRUE(fs::exists(last / f)) << (last / f);
+      EXPECT_FALSE(contains_nan(slurp(last / f))) << "NaN in " << (last / f);
+    }
+  }
+
+  fs::path dir_;
+};
+
+windtest::BoxSpec city_box() {
+  windtest::BoxSpec s;  // 20 x 10 x 10 cells of 10 m
+  s.b0 = {6, 4, 0};
+  s.b1 = {8, 6, 3};  // a 20 m x 20 m x 30 m building
+  return s;
+}
+
+TEST_F(WindSimpleFoam, BoxWithBuildingFlowPlusX) {
+  run_and_check(windtest::make_box_mesh(city_box()), WindParams{});
+}
+
+// A round-domain style single Sides patch, split by the flow, with oblique
+// wind and non-orthogonal cells (so the corrector and limiter paths run).
+TEST_F(WindSimpleFoam, SingleSidesPatchObliqueFlowShearedCells) {
+  windtest::BoxSpec s = city_box();
+  s.single_sides = true;
+  s.map = [](const Vec3& p) { return Vec3{p.x + 0.9 * p.y, p.y, p.z}; };  // 42° non-orthogonal
+  WindParams w;
+  w.flow_direction = {1, 0.3, 0};
+  w.processors = 2;
+  run_and_check(windtest::make_box_mesh(s), w, /*decompose=*/true);
+}
+
+}  // namespace
+}  // namespace urbanvoro
