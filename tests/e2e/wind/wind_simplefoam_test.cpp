@@ -4,10 +4,12 @@
 // fatal error, no NaN, bounded continuity errors, falling residuals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -108,10 +110,9 @@ class WindSimpleFoam : public ::testing::Test {
     // orders of magnitude within a few iterations).
     const auto continuity = values_after(log, R"(time step continuity errors : sum local =)");
     ASSERT_GE(continuity.size(), 10u) << "fewer than 10 iterations ran";
-    for (double c : continuity) {
-      ASSERT_TRUE(std::isfinite(c));
-      EXPECT_LT(c, 1e-2);
-    }
+    const double worst = *std::max_element(continuity.begin(), continuity.end());
+    ASSERT_TRUE(std::isfinite(worst));
+    EXPECT_LT(worst, 1e-2) << "continuity errors grew: the run diverges";
 
     // Initial residuals fall: the last iteration's below the third's.
     for (const char* field : {"Ux", "p"}) {
@@ -123,8 +124,8 @@ class WindSimpleFoam : public ::testing::Test {
       std::cout << "[ wind e2e ] " << field << " initial residual: iteration 3 " << r[2]
                 << ", iteration " << r.size() << " " << r.back() << "\n";
     }
-    std::cout << "[ wind e2e ] cells " << mesh.cell_count << ", max continuity sum local "
-              << *std::max_element(continuity.begin(), continuity.end()) << "\n";
+    std::cout << "[ wind e2e ] cells " << mesh.cell_count << ", max continuity sum local " << worst
+              << "\n";
 
     if (decompose) {
       // The parallel set-up the case promises: decomposePar splits it.
