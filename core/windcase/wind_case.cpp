@@ -678,12 +678,14 @@ void split_patch_by_normal(PolyMesh& mesh, std::size_t patch_index, const Vec3& 
 std::vector<std::string> prepare_wind_mesh(PolyMesh& mesh, const WindParams& wind) {
   std::vector<std::string> notes;
   const Vec3 flow = wind.flow_unit();
-  // Split first: roles of the halves follow from their normals.
-  for (std::size_t i = 0; i < mesh.patches.size(); ++i) {
-    const std::string name = mesh.patches[i].name;
+  // Split first: roles of the halves follow from their normals. Splitting
+  // patch i only inserts a patch after it, so the infos stay valid with a shift.
+  const auto infos = wind_patch_infos(mesh);
+  std::size_t shift = 0;
+  for (const WindPatchInfo& info : infos) {
+    const std::size_t i = &info - infos.data() + shift;
+    const std::string& name = info.name;
     if (wind.params_for(name).role != WindRole::automatic) continue;
-    const auto infos = wind_patch_infos(mesh);
-    const WindPatchInfo& info = infos[i];
     std::string reason;
     const bool side = role_by_name(name, reason) == WindRole::automatic && info.type != "wall" &&
                       !is_constraint_type(info.type) && info.face_count > 0 &&
@@ -693,7 +695,7 @@ std::vector<std::string> prepare_wind_mesh(PolyMesh& mesh, const WindParams& win
     notes.push_back("split patch " + name + " by the flow direction into " + name + "_inlet (" +
                     std::to_string(mesh.patches[i].size) + " faces) and " + name + "_outlet (" +
                     std::to_string(mesh.patches[i + 1].size) + " faces)");
-    ++i;
+    ++shift;
   }
   const auto roles = assign_roles_unchecked(wind_patch_infos(mesh), wind);
   for (std::size_t i = 0; i < roles.size(); ++i) {
