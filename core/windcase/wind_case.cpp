@@ -770,6 +770,20 @@ WindCaseInputs wind_case_inputs(const PolyMesh& mesh, const WindParams& wind) {
   return in;
 }
 
+std::vector<std::filesystem::path> wind_case_file_names() {
+  return {"0/U",
+          "0/p",
+          "0/k",
+          "0/epsilon",
+          "0/nut",
+          "constant/transportProperties",
+          "constant/turbulenceProperties",
+          "system/controlDict",
+          "system/fvSchemes",
+          "system/fvSolution",
+          "system/decomposeParDict"};
+}
+
 void write_wind_case(const std::filesystem::path& case_dir, const WindCaseInputs& inputs) {
   check_inputs(inputs);
   const auto roles = assign_wind_roles(inputs.patches, inputs.wind);
@@ -782,21 +796,32 @@ void write_wind_case(const std::filesystem::path& case_dir, const WindCaseInputs
     }
   const AblState abl = abl_state(inputs.wind, z0);
 
-  // Everything is composed before the first byte is written.
-  const std::vector<std::pair<std::filesystem::path, std::string>> files = {
-      {"0/U", field_file(Field::U, roles, inputs, abl)},
-      {"0/p", field_file(Field::p, roles, inputs, abl)},
-      {"0/k", field_file(Field::k, roles, inputs, abl)},
-      {"0/epsilon", field_file(Field::epsilon, roles, inputs, abl)},
-      {"0/nut", field_file(Field::nut, roles, inputs, abl)},
-      {"constant/transportProperties", transport_properties(inputs)},
-      {"constant/turbulenceProperties", turbulence_properties()},
-      {"system/controlDict", control_dict(inputs)},
-      {"system/fvSchemes", fv_schemes(inputs)},
-      {"system/fvSolution", fv_solution(inputs)},
-      {"system/decomposeParDict", decompose_par_dict(inputs)},
+  // Everything is composed before the first byte is written, in the order
+  // of wind_case_file_names().
+  const std::vector<std::string> texts = {
+      field_file(Field::U, roles, inputs, abl),
+      field_file(Field::p, roles, inputs, abl),
+      field_file(Field::k, roles, inputs, abl),
+      field_file(Field::epsilon, roles, inputs, abl),
+      field_file(Field::nut, roles, inputs, abl),
+      transport_properties(inputs),
+      turbulence_properties(),
+      control_dict(inputs),
+      fv_schemes(inputs),
+      fv_solution(inputs),
+      decompose_par_dict(inputs),
   };
-  for (const auto& [rel, text] : files) write_file(case_dir / rel, text);
+  const auto names = wind_case_file_names();
+  // Folders first: a folder that cannot be made stops the write before any
+  // file exists, so the case is never half there.
+  for (const char* sub : {"0", "constant", "system"}) {
+    std::error_code ec;
+    std::filesystem::create_directories(case_dir / sub, ec);
+    if (ec || !std::filesystem::is_directory(case_dir / sub))
+      throw std::runtime_error((case_dir / sub).string() + ": cannot create folder" +
+                               (ec ? " (" + ec.message() + ")" : " (a file of that name exists)"));
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) write_file(case_dir / names[i], texts[i]);
 }
 
 }  // namespace urbanvoro

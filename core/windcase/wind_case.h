@@ -113,6 +113,10 @@ WindCaseInputs wind_case_inputs(const PolyMesh& mesh, const WindParams& wind);
 /// cannot be written.
 void write_wind_case(const std::filesystem::path& case_dir, const WindCaseInputs& inputs);
 
+/// The files write_wind_case() writes, relative to the case folder (for a
+/// job's list of outputs).
+std::vector<std::filesystem::path> wind_case_file_names();
+
 /// Name of a role as written in the case file ("inlet", "rough_wall", ...).
 const char* wind_role_name(WindRole role);
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "core/config/case_file.h"
@@ -210,7 +211,9 @@ TEST(WindSplit, PrepareSplitsSidesIntoInletAndOutlet) {
   EXPECT_EQ(r.at("Sides_inlet").role, WindRole::inlet);
   EXPECT_EQ(r.at("Sides_outlet").role, WindRole::outlet);
   for (const auto& p : mesh.patches)
-    if (p.name == "Sides_inlet") EXPECT_EQ(p.size, static_cast<std::size_t>(s.ny * s.nz));
+    if (p.name == "Sides_inlet") {
+      EXPECT_EQ(p.size, static_cast<std::size_t>(s.ny * s.nz));
+    }
 }
 
 TEST(WindNonOrthogonality, ShearedBoxHasTheShearAngle) {
@@ -350,6 +353,34 @@ TEST_F(WindFiles, SystemFilesFollowTheSettingsAndTheMesh) {
   const auto turbulence = read("constant/turbulenceProperties");
   EXPECT_EQ(turbulence.at("simulationType"), "RAS");
   EXPECT_EQ(turbulence.at("RAS/RASModel"), "kEpsilon");
+}
+
+TEST_F(WindFiles, WritesExactlyTheListedFilesAndOverwritesThem) {
+  const PolyMesh mesh = make_box_mesh(city_box());
+  WindParams w;
+  w.iterations = 10;
+  write_wind_case(dir_, wind_case_inputs(mesh, w));
+  w.iterations = 20;  // a second write replaces the first
+  write_wind_case(dir_, wind_case_inputs(mesh, w));
+  std::set<std::string> expected, found;
+  for (const auto& f : wind_case_file_names()) expected.insert(f.generic_string());
+  for (const auto& e : fs::recursive_directory_iterator(dir_))
+    if (e.is_regular_file()) found.insert(fs::relative(e.path(), dir_).generic_string());
+  EXPECT_EQ(found, expected);  // no temporaries left behind
+  EXPECT_EQ(read("system/controlDict").at("endTime"), "20");
+}
+
+TEST_F(WindFiles, UnwritableFolderNamesTheFile) {
+  const PolyMesh mesh = make_box_mesh(city_box());
+  fs::create_directories(dir_);
+  std::ofstream(dir_ / "0") << "a file where the 0 folder should be";
+  try {
+    write_wind_case(dir_, wind_case_inputs(mesh, WindParams{}));
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(WindFiles, BadSettingsWriteNothing) {
