@@ -155,6 +155,9 @@ std::string abl_entries(const WindCaseInputs& in, double z0) {
 
 enum class Field { U, p, k, epsilon, nut };
 
+// Every non-basic condition also carries a `value`: utilities that do not
+// load the turbulence libraries (foamToVTK, polyDualMesh, mapFields) read it
+// as a generic patch field, which needs one; the solver recomputes it.
 std::string patch_entry(Field field, const WindPatchRole& r, const WindCaseInputs& in,
                         const AblState& abl) {
   std::ostringstream s;
@@ -175,14 +178,17 @@ std::string patch_entry(Field field, const WindPatchRole& r, const WindCaseInput
         case Field::U:
           type("atmBoundaryLayerInletVelocity");
           s << abl_entries(in, in.wind.roughness_for(r.name));
+          value(fmt(abl.flow * in.wind.reference_speed));
           break;
         case Field::k:
           type("atmBoundaryLayerInletK");
           s << abl_entries(in, in.wind.roughness_for(r.name));
+          value(fmt(abl.k));
           break;
         case Field::epsilon:
           type("atmBoundaryLayerInletEpsilon");
           s << abl_entries(in, in.wind.roughness_for(r.name));
+          value(fmt(abl.epsilon));
           break;
         case Field::p:
           type("zeroGradient");

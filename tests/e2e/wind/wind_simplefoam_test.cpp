@@ -62,6 +62,12 @@ bool contains_nan(const std::string& text) {
   return std::regex_search(text, re);
 }
 
+struct Options {
+  bool decompose = false;  // also run decomposePar on the case
+  bool dual = false;       // replace the hex cells by polyDualMesh's polyhedra
+  bool to_vtk = false;     // also convert the result with foamToVTK
+};
+
 class WindSimpleFoam : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -75,30 +81,49 @@ class WindSimpleFoam : public ::testing::Test {
     if (!HasFailure() && !std::getenv("URBANVORO_KEEP_E2E")) fs::remove_all(dir_);
   }
 
+  // Runs an OpenFOAM tool in the case folder with its output in `log`.
+  int foam(const std::string& tool_and_args, const std::string& log) {
+    const std::string cmd = "cd '" + dir_.string() +
+                            "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_FOAM_BIN_DIR "/" +
+                            tool_and_args + " > " + log + " 2>&1";
+    return std::system(cmd.c_str());
+  }
+
   // Meshes, writes the case, runs simpleFoam, checks the run.
-  void run_and_check(PolyMesh mesh, const WindParams& wind, bool decompose = false) {
+  void run_and_check(PolyMesh mesh, const WindParams& wind, Options opt = Options()) {
     prepare_wind_mesh(mesh, wind);
     windtest::write_polymesh_ascii(mesh, dir_);
     WindCaseInputs inputs = wind_case_inputs(mesh, wind);
     inputs.wind.iterations = kIterations;
-    write_wind_case(dir_, inputs);
+    write_wind_case(dir_, inputs);  // also the system/ files the tools need
+    if (opt.dual) {
+      // The dual keeps the boundary surface and its patches (so the patch
+      // summaries of `mesh` still hold) but its cells are polyhedra.
+      ASSERT_EQ(foam("polyDualMesh 60 -overwrite -concaveMultiCells", "log.polyDualMesh"), 0)
+          << slurp(dir_ / "log.polyDualMesh");
+    }
 
     // Our measure of non-orthogonality (which picks the correctors) is
     // OpenFOAM's: compare with checkMesh on the written mesh.
-    const std::string check = "cd '" + dir_.string() +
-                              "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_CHECKMESH
-                              " > log.checkMesh 2>&1";
-    ASSERT_EQ(std::system(check.c_str()), 0) << slurp(dir_ / "log.checkMesh");
+    ASSERT_EQ(foam("checkMesh", "log.checkMesh"), 0) << slurp(dir_ / "log.checkMesh");
     const std::string check_log = slurp(dir_ / "log.checkMesh");
     EXPECT_NE(check_log.find("Mesh OK."), std::string::npos) << check_log;
     const auto non_ortho = values_after(check_log, R"(Mesh non-orthogonality Max:)");
     ASSERT_EQ(non_ortho.size(), 1u) << check_log;
-    EXPECT_NEAR(inputs.max_non_orthogonality_deg, non_ortho[0], 1e-3);
+    const auto cells = values_after(check_log, R"(\n\s+cells:)");
+    ASSERT_FALSE(cells.empty()) << check_log;
+    if (opt.dual) {
+      const auto polyhedra = values_after(check_log, R"(polyhedra:)");
+      ASSERT_EQ(polyhedra.size(), 1u);
+      EXPECT_GT(polyhedra[0], 100) << "polyDualMesh made too few polyhedra to matter";
+      // Written again for the dual's cells (replacing the fields polyDualMesh mapped).
+      inputs.max_non_orthogonality_deg = non_ortho[0];
+      write_wind_case(dir_, inputs);
+    } else {
+      EXPECT_NEAR(inputs.max_non_orthogonality_deg, non_ortho[0], 1e-3);
+    }
 
-    const std::string cmd = "cd '" + dir_.string() +
-                            "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_SIMPLEFOAM
-                            " > log.simpleFoam 2>&1";
-    const int rc = std::system(cmd.c_str());
+    const int rc = foam("simpleFoam", "log.simpleFoam");
     const std::string log = slurp(dir_ / "log.simpleFoam");
     ASSERT_EQ(rc, 0) << "simpleFoam failed; log in " << dir_ << "\n"
                      << log.substr(log.size() > 4000 ? log.size() - 4000 : 0);
@@ -124,15 +149,18 @@ class WindSimpleFoam : public ::testing::Test {
       std::cout << "[ wind e2e ] " << field << " initial residual: iteration 3 " << r[2]
                 << ", iteration " << r.size() << " " << r.back() << "\n";
     }
-    std::cout << "[ wind e2e ] cells " << mesh.cell_count << ", max continuity sum local " << worst
+    std::cout << "[ wind e2e ] cells " << cells[0] << ", max continuity sum local " << worst
               << "\n";
 
-    if (decompose) {
+    if (opt.to_vtk) {
+      // What the README tells users to run to look at the result in ParaView.
+      ASSERT_EQ(foam("foamToVTK", "log.foamToVTK"), 0) << slurp(dir_ / "log.foamToVTK");
+      EXPECT_TRUE(fs::is_directory(dir_ / "VTK"));
+    }
+    if (opt.decompose) {
       // The parallel set-up the case promises: decomposePar splits it.
-      const std::string dec = "cd '" + dir_.string() +
-                              "' && WM_PROJECT_DIR=/usr/share/openfoam " URBANVORO_DECOMPOSEPAR
-                              " -force > log.decomposePar 2>&1";
-      ASSERT_EQ(std::system(dec.c_str()), 0) << slurp(dir_ / "log.decomposePar");
+      ASSERT_EQ(foam("decomposePar -force", "log.decomposePar"), 0)
+          << slurp(dir_ / "log.decomposePar");
       for (int i = 0; i < wind.processors; ++i)
         EXPECT_TRUE(fs::exists(dir_ / ("processor" + std::to_string(i)) / "constant" / "polyMesh"));
     }
@@ -167,7 +195,15 @@ windtest::BoxSpec city_box() {
 }
 
 TEST_F(WindSimpleFoam, BoxWithBuildingFlowPlusX) {
-  run_and_check(windtest::make_box_mesh(city_box()), WindParams{});
+  run_and_check(windtest::make_box_mesh(city_box()), WindParams{}, {false, false, /*to_vtk=*/true});
+}
+
+// Polyhedral cells (polyDualMesh of the box: hundreds of polyhedra around
+// the building and the domain edges), the cell shape UrbanVoro writes.
+TEST_F(WindSimpleFoam, PolyhedralDualMeshFlowMinusY) {
+  WindParams w;
+  w.flow_direction = {0, -1, 0};
+  run_and_check(windtest::make_box_mesh(city_box()), w, {false, /*dual=*/true, false});
 }
 
 // A round-domain style single Sides patch, split by the flow, with oblique
@@ -179,7 +215,7 @@ TEST_F(WindSimpleFoam, SingleSidesPatchObliqueFlowShearedCells) {
   WindParams w;
   w.flow_direction = {1, 0.3, 0};
   w.processors = 2;
-  run_and_check(windtest::make_box_mesh(s), w, /*decompose=*/true);
+  run_and_check(windtest::make_box_mesh(s), w, {/*decompose=*/true, false, false});
 }
 
 }  // namespace
