@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "core/config/case_file.h"
+#include "core/domain/domain.h"
+#include "core/io/read.h"
 
 namespace fs = std::filesystem;
 using namespace urbanvoro;
@@ -168,5 +170,45 @@ TEST(ConfigSample, EachSurfaceIsAClosedOrientedManifoldDomain) {
     const double box = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
     EXPECT_GT(roofs, 0);
     EXPECT_NEAR(volume, box - roofs, 1e-9 * box);
+  }
+}
+
+// The project's reader, with the options the case implies, sees the same
+// patches in the same order and the same faces as the generator wrote.
+TEST(ConfigSample, TheReaderReadsEachSampleWithItsPatches) {
+  for (const auto& case_path : sample_cases()) {
+    SCOPED_TRACE(case_path.string());
+    CaseConfig c = load_case_file(case_path);
+    Obj obj = read_obj(c.inputs[0]);
+    TriangleSoup soup = read_surface(c.inputs, read_options(c));
+    EXPECT_EQ(soup.patch_names, obj.group_order);
+    ASSERT_EQ(soup.triangles.size(), obj.f.size());
+    std::map<std::string, std::size_t> faces_read, faces_written;
+    for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
+      ++faces_read[soup.patch_names[soup.triangle_patch[t]]];
+      ++faces_written[obj.face_group[t]];
+    }
+    EXPECT_EQ(faces_read, faces_written);
+  }
+}
+
+// The project's validation (issue 2's table) accepts each sample as it is:
+// no error and no warning -- a re-orientation or duplicate-face warning
+// would mean the generator got something wrong -- one shell, and the
+// volume the sample was built with.
+TEST(ConfigSample, ValidationAcceptsEachSampleWithoutWarnings) {
+  for (const auto& case_path : sample_cases()) {
+    SCOPED_TRACE(case_path.string());
+    CaseConfig c = load_case_file(case_path);
+    Obj obj = read_obj(c.inputs[0]);
+    double volume = 0;
+    for (const auto& t : obj.f) volume += dot(obj.v[t[0]], cross(obj.v[t[1]], obj.v[t[2]])) / 6.0;
+    ValidationResult r = validate(read_surface(c.inputs, read_options(c)));
+    for (const auto& d : r.diagnostics.items)
+      EXPECT_EQ(d.severity, Severity::info) << d.kind << ": " << d.message;
+    ASSERT_TRUE(r.valid());
+    EXPECT_EQ(r.domain.shell_count, 1u);
+    EXPECT_NEAR(r.domain.enclosed_volume, volume, 1e-9 * volume);
+    EXPECT_EQ(r.domain.surface.triangles.size(), obj.f.size());
   }
 }
