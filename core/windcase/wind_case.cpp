@@ -642,6 +642,43 @@ std::vector<WindPatchRole> assign_wind_roles(const std::vector<WindPatchInfo>& p
   return roles;
 }
 
+std::vector<WindPatchRole> preview_wind_roles(const Domain& domain, const WindParams& wind) {
+  const TriangleSoup& s = domain.surface;
+  const Vec3 flow = wind.flow_unit();
+  // Per patch, and for Sides per half: summed area vectors and areas.
+  const std::size_t np = s.patch_names.size();
+  std::vector<Vec3> sum(2 * np);
+  std::vector<double> area(2 * np, 0.0);
+  std::vector<std::size_t> count(2 * np, 0);
+  std::vector<bool> split(np, false);
+  for (std::size_t i = 0; i < np; ++i)
+    split[i] = s.patch_names[i] == "Sides" &&
+               wind.params_for(s.patch_names[i]).role == WindRole::automatic;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const auto& tri = s.triangles[t];
+    const Vec3 a =
+        0.5 * cross(s.points[tri[1]] - s.points[tri[0]], s.points[tri[2]] - s.points[tri[0]]);
+    const std::size_t p = s.triangle_patch[t];
+    const std::size_t slot = 2 * p + (split[p] && dot(a, flow) >= 0 ? 1 : 0);
+    sum[slot] += a;
+    area[slot] += length(a);
+    ++count[slot];
+  }
+  std::vector<WindPatchInfo> infos;
+  for (std::size_t p = 0; p < np; ++p)
+    for (int half = 0; half < (split[p] ? 2 : 1); ++half) {
+      const std::size_t slot = 2 * p + half;
+      WindPatchInfo info;
+      info.name = split[p] ? s.patch_names[p] + (half ? "_outlet" : "_inlet") : s.patch_names[p];
+      info.face_count = count[slot];
+      info.area = area[slot];
+      info.mean_normal = normalized(sum[slot]);
+      info.alignment = area[slot] > 0 ? length(sum[slot]) / area[slot] : 0.0;
+      infos.push_back(std::move(info));
+    }
+  return assign_roles_unchecked(infos, wind);
+}
+
 void split_patch_by_normal(PolyMesh& mesh, std::size_t patch_index, const Vec3& direction,
                            const std::string& against_name, const std::string& along_name) {
   if (patch_index >= mesh.patches.size())

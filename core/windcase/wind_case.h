@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/config/case_config.h"
+#include "core/domain/domain.h"
 #include "core/geometry/vec3.h"
 #include "core/voronoi/polymesh.h"
 
@@ -57,6 +58,13 @@ struct WindPatchRole {
 /// symmetry condition a `symmetry` patch; prepare_wind_mesh() sets them).
 std::vector<WindPatchRole> assign_wind_roles(const std::vector<WindPatchInfo>& patches,
                                              const WindParams& wind);
+
+/// Roles the wind case of `domain`'s mesh will give its patches, known before
+/// meshing (for the GUI and reports): the same rules on the input surface's
+/// patches (outward normals), a `Sides` patch shown as its two halves
+/// `Sides_inlet` / `Sides_outlet`. Patch types are not known yet, so they are
+/// not checked; `type` is left empty. Throws CaseError like assign_wind_roles.
+std::vector<WindPatchRole> preview_wind_roles(const Domain& domain, const WindParams& wind);
 
 /// Replaces patch `patch_index` by two patches: first the faces whose outward
 /// normal points against `direction` (normal·direction < 0) named

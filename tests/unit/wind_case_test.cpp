@@ -11,6 +11,8 @@
 #include <set>
 
 #include "core/config/case_file.h"
+#include "core/domain/domain.h"
+#include "core/io/read.h"
 #include "core/util/errors.h"
 #include "tests/unit/wind_box_mesh.h"
 #include "tests/unit/wind_foam_dict.h"
@@ -151,6 +153,37 @@ TEST(WindRoles, UnsplitSidesIsRefused) {
   s.single_sides = true;
   const PolyMesh mesh = make_box_mesh(s);
   EXPECT_THROW(assign_wind_roles(wind_patch_infos(mesh), WindParams{}), CaseError);
+}
+
+// The bundled urban sample (assets/samples/two_buildings), before meshing:
+// its City4CFD patches and the case file's wind section give these roles.
+TEST(WindRoles, BundledSampleGetsCity4CfdRoles) {
+  const CaseConfig cfg =
+      load_case_file(fs::path(URBANVORO_SOURCE_DIR) / "assets/samples/two_buildings/case.json");
+  ReadOptions options;
+  options.merge_tolerance = cfg.merge_tolerance;
+  options.stl_axes = cfg.stl_axes;
+  ValidationResult v = validate(read_surface(cfg.inputs, options));
+  ASSERT_TRUE(v.valid());
+  std::map<std::string, WindPatchRole> r;
+  for (auto& role : preview_wind_roles(v.domain, cfg.wind)) r[role.name] = role;
+  ASSERT_EQ(r.size(), 8u);
+  EXPECT_EQ(r.at("Front").role, WindRole::inlet);  // flow +x in the case file
+  EXPECT_EQ(r.at("Back").role, WindRole::outlet);
+  EXPECT_EQ(r.at("Side_1").role, WindRole::slip);
+  EXPECT_EQ(r.at("Side_2").role, WindRole::slip);
+  EXPECT_EQ(r.at("Top").role, WindRole::slip);
+  EXPECT_EQ(r.at("Terrain").role, WindRole::rough_wall);
+  EXPECT_DOUBLE_EQ(r.at("Terrain").roughness_length, cfg.wind.roughness_length);
+  EXPECT_EQ(r.at("Water").role, WindRole::rough_wall);
+  EXPECT_DOUBLE_EQ(r.at("Water").roughness_length, 0.0002);  // the case file's Water entry
+  EXPECT_EQ(r.at("Buildings").role, WindRole::smooth_wall);
+
+  WindParams west = cfg.wind;
+  west.flow_direction = {-1, 0, 0};
+  for (auto& role : preview_wind_roles(v.domain, west)) r[role.name] = role;
+  EXPECT_EQ(r.at("Back").role, WindRole::inlet);
+  EXPECT_EQ(r.at("Front").role, WindRole::outlet);
 }
 
 TEST(WindSplit, SplitByNormalKeepsTheMeshValidAndGroupsFacesBySign) {
