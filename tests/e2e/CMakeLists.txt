@@ -28,3 +28,6 @@ foreach(case ${URBANVORO_E2E_MESH_CASES})
   set_tests_properties(e2e_mesh.${case} PROPERTIES LABELS e2e TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
+
+# The wind case (issue 8) keeps its own folder.
+add_subdirectory(wind)
