@@ -1,0 +1,386 @@
+#include "app/gui/controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/config/case_file.h"
+
+namespace urbanvoro::gui {
+
+std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool validated) {
+  auto scene = std::make_shared<Scene>();
+  scene->source = std::move(source);
+  scene->validated = validated;
+  scene->patches.resize(surface.patch_names.size());
+  for (std::size_t p = 0; p < surface.patch_names.size(); ++p)
+    scene->patches[p].name = surface.patch_names[p];
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const auto& tri = surface.triangles[t];
+    const Vec3 &a = surface.points[tri[0]], &b = surface.points[tri[1]],
+               &c = surface.points[tri[2]];
+    auto& patch = scene->patches[surface.triangle_patch[t]];
+    patch.faces += 1;
+    patch.area += 0.5 * length(cross(b - a, c - a));
+    scene->bbox.add(a);
+    scene->bbox.add(b);
+    scene->bbox.add(c);
+  }
+  scene->shift = scene->bbox.center();
+  scene->surface = std::move(surface);
+  return scene;
+}
+
+Controller::Controller(AppState& state, Loader loader)
+    : state_(state), loader_(std::move(loader)) {}
+
+Controller::~Controller() {
+  if (worker_) worker_->request_stop();
+  for (auto& w : retiring_) w->request_stop();
+  // Destruction joins: at exit we wait for at most one iteration per worker.
+}
+
+void Controller::adopt_scene(std::shared_ptr<const Scene> scene) {
+  refine_reset();
+  state_.scene = std::move(scene);
+  state_.config = state_.scene->config;
+  ++state_.scene_version;
+  ++state_.style_version;
+  state_.patch_visible.assign(state_.scene->patches.size(), 1);
+  fit();
+}
+
+bool Controller::show_rejected() {
+  if (!state_.last_load.rejected) return false;
+  adopt_scene(state_.last_load.rejected);
+  state_.status = "showing the invalid surface " + state_.scene->source + " (" +
+                  std::to_string(state_.scene->highlight_faces.size()) +
+                  " offending faces highlighted); it cannot be refined";
+  return true;
+}
+
+void Controller::fly_to(const Vec3& user_point) {
+  if (!state_.scene) return;
+  const Vec3 p = user_point - state_.scene->surface.origin - state_.scene->shift;
+  state_.camera.target =
+      glm::vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  state_.camera.distance = std::max(state_.camera.scene_radius * 0.15f, 1e-3f);
+}
+
+bool Controller::ensure_worker() {
+  if (worker_) return true;
+  if (!state_.scene || !state_.scene->domain) {
+    state_.status = state_.scene ? "this surface is not a valid domain; it cannot be refined"
+                                 : "open a surface or case file first";
+    return false;
+  }
+  // The worker gets its own copies: the domain is immutable and shared, the
+  // configuration is copied, so edits in the panels never race with it.
+  auto domain = state_.scene->domain;
+  CaseConfig config = state_.config;
+  worker_ = std::make_unique<Worker>([domain, config](const std::atomic<bool>&) {
+    return std::make_unique<RefineSession>(domain, config);
+  });
+  state_.refinement.error.clear();
+  state_.refinement.finished = false;
+  return true;
+}
+
+void Controller::retire_worker() {
+  if (!worker_) return;
+  poll();  // keep what it published already
+  worker_->request_stop();
+  retiring_.push_back(std::move(worker_));
+  state_.refinement.running = false;
+}
+
+bool Controller::refine_step(long n) {
+  if (!ensure_worker()) return false;
+  last_was_run_ = false;
+  worker_->step(n);
+  state_.refinement.running = true;
+  state_.refinement.follow_latest = true;
+  return true;
+}
+
+bool Controller::refine_run() {
+  if (!ensure_worker()) return false;
+  last_was_run_ = true;
+  worker_->run();
+  state_.refinement.running = true;
+  state_.refinement.follow_latest = true;
+  return true;
+}
+
+void Controller::refine_pause() {
+  if (worker_) worker_->pause();
+}
+
+void Controller::refine_cancel() {
+  retire_worker();
+  state_.status = "refinement cancelled after " + std::to_string(state_.refinement.history.size()) +
+                  " iteration(s)";
+}
+
+void Controller::refine_reset() {
+  retire_worker();
+  auto& r = state_.refinement;
+  const bool had = !r.history.empty();
+  r = RefinementView{};
+  if (had) {
+    ++r.version;
+    ++state_.style_version;
+  }
+}
+
+void Controller::poll() {
+  // Ended workers are destroyed here (their threads are done: no waiting).
+  retiring_.erase(std::remove_if(retiring_.begin(), retiring_.end(),
+                                 [](const auto& w) { return w->stopped(); }),
+                  retiring_.end());
+  if (!worker_) return;
+  auto items = worker_->take_published();
+  auto& r = state_.refinement;
+  if (!items.empty()) {
+    for (auto& i : items) r.history.push_back(std::move(i));
+    if (r.follow_latest) select_iteration(static_cast<int>(r.history.size()) - 1);
+  }
+  const auto st = worker_->status();
+  r.running = st.busy;
+  r.finished = st.finished;
+  if (!st.error.empty() && r.error != st.error) {
+    r.error = st.error;
+    state_.status = "refinement stopped: " + st.error;
+  }
+}
+
+bool Controller::refining() const {
+  return state_.refinement.running;
+}
+
+void Controller::select_iteration(int index) {
+  auto& r = state_.refinement;
+  const int last = static_cast<int>(r.history.size()) - 1;
+  index = std::clamp(index, -1, last);
+  r.follow_latest = index == last;
+  if (index == r.selected) return;
+  r.selected = index;
+  ++r.version;
+  ++state_.style_version;
+  if (const RefinementSnapshot* snap = r.shown()) {
+    const auto& rep = snap->report;
+    state_.status = "iteration " + std::to_string(rep.iteration) + " of " +
+                    std::to_string(r.history.size()) + ": " + std::to_string(rep.triangles) +
+                    " triangles, " + std::to_string(rep.uncovered_triangles) + " uncovered" +
+                    (snap->converged ? " (converged)" : "");
+  }
+}
+
+std::string Controller::set_parameter(const std::string& key, double value) {
+  if (!std::isfinite(value)) return key + ": expected a finite number";
+  CaseConfig edited = state_.config;
+  const std::string patch_prefix = "patch.";
+  if (key == "lipschitz") {
+    edited.lipschitz = value;
+  } else if (key == "deep_coverage_alpha") {
+    edited.deep_coverage_alpha = value;
+  } else if (key == "max_iterations") {
+    edited.limits.max_iterations = static_cast<int>(value);
+  } else if (key.rfind(patch_prefix, 0) == 0 &&
+             key.find('.', patch_prefix.size()) != std::string::npos) {
+    const auto dot = key.rfind('.');
+    const std::string name = key.substr(patch_prefix.size(), dot - patch_prefix.size());
+    const std::string field = key.substr(dot + 1);
+    if (name != "*" && state_.scene) {
+      const auto& names = state_.scene->surface.patch_names;
+      if (std::find(names.begin(), names.end(), name) == names.end())
+        return key + ": no patch named '" + name + "' in this scene";
+    }
+    PatchParams& p = name == "*"
+                         ? edited.patch_defaults
+                         : edited.patches.emplace(name, edited.params_for(name)).first->second;
+    if (field == "max_triangle_area")
+      p.max_triangle_area = value;
+    else if (field == "sharp_angle_deg")
+      p.sharp_angle_deg = value;
+    else
+      return key + ": unknown patch parameter '" + field + "' (max_triangle_area, sharp_angle_deg)";
+  } else {
+    return "unknown parameter '" + key +
+           "' (lipschitz, deep_coverage_alpha, max_iterations, patch.NAME.max_triangle_area, "
+           "patch.NAME.sharp_angle_deg)";
+  }
+  try {
+    validate(edited);  // the case file's ranges (core/config/case_file.h)
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  state_.config = std::move(edited);
+  // Radii and splits depend on every parameter: re-run from the input.
+  // Back to where the user was: to convergence after a run, else as many
+  // iterations as had been stepped.
+  const bool had_run = worker_ != nullptr || !state_.refinement.history.empty();
+  const bool run_again = last_was_run_;
+  const long steps = std::max<long>(1, static_cast<long>(state_.refinement.history.size()));
+  refine_reset();
+  if (had_run) {
+    if (run_again)
+      refine_run();
+    else
+      refine_step(steps);
+  }
+  state_.status = "set " + key + " = " + std::to_string(value) +
+                  (had_run ? "; refinement restarted from the input" : "");
+  return {};
+}
+
+bool Controller::open(const std::string& path) {
+  LoadFeedback feedback;
+  feedback.path = path;
+  if (path.empty()) {
+    feedback.ok = false;
+    feedback.error =
+        "no file given: type a path to an OBJ, STL or OFF surface or a case file (.json)";
+  } else {
+    LoadResult r = loader_(path);
+    feedback.diagnostics = std::move(r.diagnostics);
+    feedback.error = std::move(r.error);
+    feedback.ok = r.scene != nullptr;
+    feedback.rejected = std::move(r.rejected);
+    if (r.scene) {
+      adopt_scene(std::move(r.scene));
+      remember_recent(path);
+    }
+  }
+  if (feedback.ok) {
+    const auto& s = *state_.scene;
+    state_.status = "opened " + path + ": " + std::to_string(s.surface.triangles.size()) +
+                    " triangles, " + std::to_string(s.patches.size()) + " patches" +
+                    (s.validated ? "" : " (not validated)");
+  } else {
+    state_.status =
+        "could not open " + path + ": " +
+        (feedback.error.empty() ? "the surface is invalid (see Diagnostics)" : feedback.error) +
+        (state_.scene ? "; the previous scene stays loaded" : "");
+  }
+  // Warnings of a successful load are worth a look too; errors always are.
+  state_.show_diagnostics = !feedback.ok || !feedback.diagnostics.items.empty();
+  state_.last_load = std::move(feedback);
+  return state_.last_load.ok;
+}
+
+void Controller::remember_recent(const std::string& path) {
+  auto& r = state_.recent_files;
+  r.erase(std::remove(r.begin(), r.end(), path), r.end());
+  r.push_front(path);
+  while (r.size() > AppState::kMaxRecent) r.pop_back();
+}
+
+std::vector<std::string> Controller::layer_names() {
+  return {"surface", "wireframe", "cut_away"};
+}
+
+bool Controller::set_layer(std::string_view name, bool on) {
+  auto& l = state_.layers;
+  if (name == "surface")
+    l.surface = on;
+  else if (name == "wireframe")
+    l.wireframe = on;
+  else if (name == "cut_away")
+    l.cut_away = on;
+  else if (name == "spheres")
+    l.spheres = on;
+  else if (name == "protected_edges")
+    l.protected_edges = on;
+  else if (name == "uncovered")
+    l.uncovered = on;
+  else if (name == "seeds")
+    l.seeds = on;
+  else
+    return false;
+  return true;
+}
+
+void Controller::set_surface_alpha(float alpha) {
+  state_.layers.surface_alpha = std::clamp(std::isfinite(alpha) ? alpha : 1.0f, 0.05f, 1.0f);
+}
+
+void Controller::set_sphere_alpha(float alpha) {
+  state_.layers.sphere_alpha = std::clamp(std::isfinite(alpha) ? alpha : 1.0f, 0.02f, 1.0f);
+}
+
+void Controller::set_colouring(SurfaceColouring c) {
+  if (state_.colouring == c) return;
+  state_.colouring = c;
+  ++state_.style_version;
+}
+
+bool Controller::set_patch_visible(std::string_view name, bool on) {
+  if (!state_.scene) return false;
+  const auto& names = state_.scene->surface.patch_names;
+  auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) return false;
+  set_patch_visible(static_cast<std::size_t>(it - names.begin()), on);
+  return true;
+}
+
+void Controller::set_patch_visible(std::size_t patch, bool on) {
+  if (patch >= state_.patch_visible.size() || (state_.patch_visible[patch] != 0) == on) return;
+  state_.patch_visible[patch] = on ? 1 : 0;
+  ++state_.style_version;
+}
+
+void Controller::fit() {
+  if (!state_.scene) return;
+  BoundingBox box;
+  box.add(state_.scene->bbox.min - state_.scene->shift);
+  box.add(state_.scene->bbox.max - state_.scene->shift);
+  state_.camera = OrbitCamera{};
+  state_.camera.fit(box);
+}
+
+void Controller::set_view_angles(float yaw_deg, float pitch_deg) {
+  state_.camera.yaw_deg = 0;
+  state_.camera.pitch_deg = 0;
+  state_.camera.orbit(yaw_deg, pitch_deg);
+}
+
+std::vector<render::Rgba8> Controller::triangle_colours() const {
+  std::vector<render::Rgba8> colours;
+  if (!state_.scene) return colours;
+  // The shown surface: the selected iteration's refined triangulation, else the input.
+  const RefinementSnapshot* snap = state_.refinement.shown();
+  const std::vector<Vec3>& points = snap ? snap->surface.vertices : state_.scene->surface.points;
+  const std::vector<Triangle>& tris =
+      snap ? snap->surface.triangles : state_.scene->surface.triangles;
+  const std::vector<std::uint32_t>& patch =
+      snap ? snap->surface.triangle_patch : state_.scene->surface.triangle_patch;
+  colours.resize(tris.size());
+  if (state_.colouring == SurfaceColouring::patch ||
+      (state_.colouring == SurfaceColouring::sphere_radius && !snap)) {
+    for (std::size_t t = 0; t < tris.size(); ++t) colours[t] = render::patch_colour(patch[t]);
+    return colours;
+  }
+  // Triangle area, or the mean sphere radius of its corners, on a log scale:
+  // sizing spans orders of magnitude (thesis §4.1.2).
+  std::vector<double> value(tris.size());
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const auto& tri = tris[t];
+    double v;
+    if (state_.colouring == SurfaceColouring::triangle_area) {
+      v = 0.5 * length(cross(points[tri[1]] - points[tri[0]], points[tri[2]] - points[tri[0]]));
+    } else {
+      const auto& r = snap->surface.radius;
+      v = (r[tri[0]] + r[tri[1]] + r[tri[2]]) / 3.0;
+    }
+    value[t] = std::log10(std::max(v, 1e-300));
+    lo = std::min(lo, value[t]);
+    hi = std::max(hi, value[t]);
+  }
+  const double span = hi > lo ? hi - lo : 1.0;
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    colours[t] = render::sequential_colour((value[t] - lo) / span);
+  return colours;
+}
+
+}  // namespace urbanvoro::gui

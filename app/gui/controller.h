@@ -1,0 +1,118 @@
+#pragma once
+// The only way the UI (ImGui panels, mouse, --script) changes AppState, so
+// that every user action is testable without a window (DESIGN.md, testing tier 2).
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "app/gui/refine_session.h"
+#include "app/gui/state.h"
+#include "app/gui/step_worker.h"
+#include "render/palette.h"
+
+namespace urbanvoro::gui {
+
+/// Result of reading and validating one input: a scene, or what is wrong.
+struct LoadResult {
+  std::shared_ptr<Scene> scene;     // null on failure
+  std::string error;                // one line, when reading failed
+  Diagnostics diagnostics;          // everything validation found
+  std::shared_ptr<Scene> rejected;  // an invalid surface, with highlight_faces set
+};
+
+/// The pipeline's first two arrows (DESIGN.md data flow): read_surface, then
+/// validate(). Never throws for a user mistake.
+LoadResult load_scene(const std::string& path);
+
+/// Makes a Scene from a soup as read (per-patch counts and areas, bounds).
+std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool validated);
+
+class Controller {
+ public:
+  using Loader = std::function<LoadResult(const std::string&)>;
+  explicit Controller(AppState& state, Loader loader = load_scene);
+  ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// Opens `path`. On failure the previous scene stays, the diagnostics panel
+  /// opens and false is returned.
+  bool open(const std::string& path);
+  /// Opens the path typed in the path field.
+  bool open_path_field() { return open(state_.path_field); }
+
+  /// Makes the last rejected (invalid) input the scene, offending faces
+  /// highlighted, so the user can look at what is wrong. False when there is none.
+  bool show_rejected();
+  /// Centres the view on a point in user coordinates (a diagnostic's location).
+  void fly_to(const Vec3& user_point);
+
+  // Refinement (thesis §4.2) on a worker thread (DESIGN.md threading model).
+  // None of these wait for the engine; poll() collects what it published.
+  /// Queues `n` iterations (starts the engine from the input when needed).
+  bool refine_step(long n);
+  /// Iterates until converged or stopped by a limit.
+  bool refine_run();
+  void refine_pause();
+  /// Stops the engine; the iterations so far stay on the timeline.
+  void refine_cancel();
+  /// Stops the engine and forgets its iterations (back to the input surface).
+  void refine_reset();
+  /// Collects published iterations; call once per frame.
+  void poll();
+  /// True while the engine has iterations to run.
+  bool refining() const;
+  /// Shows iteration `index` of the timeline (-1: the input surface).
+  void select_iteration(int index);
+
+  // Parameters (issue 6, "Tune live"). Each edit is checked like a case file
+  // value; a valid edit restarts refinement from the input when it had started.
+  /// `key`: lipschitz, deep_coverage_alpha, max_iterations, or
+  /// patch.NAME.max_triangle_area / patch.NAME.sharp_angle_deg (NAME "*" for the defaults).
+  /// Returns an empty string, or what is wrong.
+  std::string set_parameter(const std::string& key, double value);
+
+  /// Layer names: surface, wireframe, cut_away, spheres, protected_edges,
+  /// uncovered, seeds. False for an unknown name.
+  bool set_layer(std::string_view name, bool on);
+  static std::vector<std::string> layer_names();
+  void set_surface_alpha(float alpha);
+  void set_sphere_alpha(float alpha);
+  void set_colouring(SurfaceColouring c);
+  /// False when `name` is not a patch of the scene.
+  bool set_patch_visible(std::string_view name, bool on);
+  void set_patch_visible(std::size_t patch, bool on);
+
+  void orbit(float dyaw_deg, float dpitch_deg) { state_.camera.orbit(dyaw_deg, dpitch_deg); }
+  void pan(float dx_px, float dy_px, int viewport_height) {
+    state_.camera.pan(dx_px, dy_px, viewport_height);
+  }
+  void zoom(float factor) { state_.camera.zoom(factor); }
+  /// Frames the whole scene with the default view direction.
+  void fit();
+  void set_view_angles(float yaw_deg, float pitch_deg);
+  void request_quit() { state_.quit_requested = true; }
+
+  /// Colour of every triangle of the scene for the current colouring mode.
+  std::vector<render::Rgba8> triangle_colours() const;
+
+  const AppState& state() const { return state_; }
+
+ private:
+  using Worker = StepWorker<RefineSession>;
+  void remember_recent(const std::string& path);
+  bool ensure_worker();
+  void retire_worker();
+  void adopt_scene(std::shared_ptr<const Scene> scene);
+  AppState& state_;
+  Loader loader_;
+  std::unique_ptr<Worker> worker_;
+  /// Workers told to stop whose thread may still be finishing a step; kept
+  /// until they have ended so that cancelling never waits (DESIGN.md).
+  std::vector<std::unique_ptr<Worker>> retiring_;
+  bool last_was_run_ = false;  // how to re-run after a parameter edit
+};
+
+}  // namespace urbanvoro::gui
