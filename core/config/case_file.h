@@ -22,6 +22,7 @@
 // Every mistake throws CaseError naming the JSON path (RFC 6901, e.g.
 // "/patches/Buildings/sharp_angle_deg") and what is allowed there.
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -40,6 +41,12 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
 /// must exist. Throws CaseError (also when the file cannot be read).
 CaseConfig load_case_file(const std::filesystem::path& path);
 
+/// What `urbanvoro check|mesh INPUT|CASE.json` and the GUI's open dialog do
+/// with a path: a .json file (any case) is a case file (load_case_file);
+/// anything else is a surface or folder meshed with every default (its
+/// existence is left to the reader, whose InputError names it).
+CaseConfig load_case_or_input(const std::filesystem::path& path);
+
 /// Checks every value of a configuration (also one built or edited in code,
 /// e.g. by CLI overrides or the GUI) against the ranges the case file
 /// allows. Throws CaseError with the JSON path of the first bad value.
@@ -49,7 +56,20 @@ void validate(const CaseConfig& config);
 /// it again gives the same configuration. The mesh report embeds it.
 nlohmann::json to_json(const CaseConfig& config);
 
-/// Warnings for entries of "patches" that match none of the given patch
+/// Largest number of surface triangles or interior sites a configuration
+/// may imply before check_scale refuses it (memory would run out first).
+constexpr double kMaxEstimatedElements = 1e8;
+
+/// Checks what the configuration implies for a concrete domain, once it is
+/// known (after validation): sizing, spacing or density that would need
+/// more than kMaxEstimatedElements triangles or sites (a typo like spacing
+/// 0.001 on a city block) throws CaseError naming the key and the smallest
+/// value that fits, instead of running out of memory hours later.
+/// `patch_area` maps each patch name to its area (input units squared).
+void check_scale(const CaseConfig& config, const BoundingBox& bbox,
+                 const std::map<std::string, double>& patch_area);
+
+/// Warnings for entries of "patches" and "wind/patches" that match none of the given patch
 /// names (a typo there would otherwise be silently ignored), each with the
 /// closest patch name when there is one.
 std::vector<std::string> unmatched_patch_keys(const CaseConfig& config,

@@ -181,8 +181,16 @@ class Validator {
   void merge_coincident_points() {
     const std::size_t np = soup_.points.size();
     pts_ = soup_.points;
-    std::vector<std::uint32_t> order(np);
-    std::iota(order.begin(), order.end(), std::uint32_t{0});
+    tris_ = soup_.triangles;
+    // Only referenced points take part: an unused vertex may be anything,
+    // even NaN, which would break the ordering.
+    std::vector<char> used(np, 0);
+    for (const Triangle& tr : tris_)
+      for (auto v : tr) used[v] = 1;
+    std::vector<std::uint32_t> order;
+    order.reserve(np);
+    for (std::uint32_t v = 0; v < np; ++v)
+      if (used[v]) order.push_back(v);
     const auto& P = soup_.points;
     tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
       if (P[a].x != P[b].x) return P[a].x < P[b].x;
@@ -191,16 +199,13 @@ class Validator {
       return a < b;
     });
     std::vector<std::uint32_t> rep(np);
-    for (std::size_t i = 0; i < np;) {
+    std::iota(rep.begin(), rep.end(), std::uint32_t{0});
+    for (std::size_t i = 0; i < order.size();) {
       std::size_t j = i;
-      while (j < np && P[order[j]] == P[order[i]]) ++j;
+      while (j < order.size() && P[order[j]] == P[order[i]]) ++j;
       for (std::size_t k = i; k < j; ++k) rep[order[k]] = order[i];  // smallest index of the group
       i = j;
     }
-    std::vector<char> used(np, 0);
-    tris_ = soup_.triangles;
-    for (const Triangle& tr : tris_)
-      for (auto v : tr) used[v] = 1;
     std::size_t merged = 0;
     std::vector<char> rep_used(np, 0);
     std::vector<std::uint32_t> example;
@@ -437,6 +442,10 @@ class Validator {
         pending.swap(still);
       }
     }
+    // With repair off, zero-length-edge faces are errors too (still left out
+    // of the topology below, where their self-loop edges would only add noise).
+    std::vector<std::uint32_t> unrepaired;
+    if (!opt_.repair_degenerate) unrepaired.swap(collapsed);
     if (!collapsed.empty() || !split.empty()) {
       Diagnostic& d =
           add(Severity::warning, "degenerate_triangle",
@@ -458,16 +467,16 @@ class Validator {
         d.where.push_back(std::move(l));
       }
     }
-    if (!pending.empty()) {
-      std::vector<std::uint32_t> left;
+    {
+      std::vector<std::uint32_t> left = unrepaired;
       for (std::uint32_t t : pending)
         if (!removed_[t]) left.push_back(t);
       if (!left.empty()) {
         Diagnostic& d =
             add(Severity::error, "degenerate_triangle",
                 plural(left.size(), "triangle has", "triangles have") +
-                    " zero area (collinear corners) and could not be removed without changing the "
-                    "surface" +
+                    " zero area (collinear corners or a zero-length edge) and could not be removed "
+                    "without changing the surface" +
                     std::string(opt_.repair_degenerate
                                     ? " (no single face across the longest edge to split)"
                                     : " (repair is switched off)") +
@@ -791,8 +800,8 @@ class Validator {
     if (inconsistent_count > 0) {
       Diagnostic& d = add(Severity::warning, "inconsistent_orientation",
                           plural(inconsistent_count, "face was", "faces were") +
-                              " oriented against its neighbours and re-oriented, so that all "
-                              "normals point out of the fluid",
+                              " oriented against the neighbouring faces and re-oriented, so "
+                              "that all normals point out of the fluid",
                           inconsistent_count);
       for (std::uint32_t t : inconsistent) d.where.push_back(face_location(t));
     }

@@ -107,6 +107,16 @@ TEST(DomainValidate, NonFiniteCoordinateIsAnErrorNamingTheFaceLine) {
   EXPECT_NE(find(validate(s), "non_finite_coordinate"), nullptr);
 }
 
+TEST(DomainValidate, UnusedNonFiniteVertexIsHarmless) {
+  TriangleSoup s = unit_cube();
+  for (int i = 0; i < 50; ++i)
+    add_point(s, {std::numeric_limits<double>::quiet_NaN(), double(i), 0});
+  const ValidationResult r = validate(s);
+  EXPECT_TRUE(r.valid()) << dump(r);
+  EXPECT_EQ(r.domain.surface.points.size(), 8u);
+  EXPECT_NEAR(r.domain.enclosed_volume, 1.0, 1e-12);
+}
+
 TEST(DomainValidate, IndexOutOfRangeIsAnError) {
   TriangleSoup s = unit_cube();
   s.triangles[7][2] = 99;
@@ -220,6 +230,23 @@ TEST(DomainValidate, ZeroLengthEdgeTriangleIsCollapsed) {
   EXPECT_EQ(r.domain.surface.triangles.size(), 12u);
 }
 
+TEST(DomainValidate, ZeroLengthEdgeIsAnErrorWhenRepairIsOff) {
+  TriangleSoup s = unit_cube();
+  const Triangle t0 = s.triangles[0];
+  add_triangle(s, t0[0], t0[0], t0[1]);
+  ValidationOptions o;
+  o.repair_degenerate = false;
+  const ValidationResult r = validate(s, o);
+  EXPECT_FALSE(r.valid());
+  const Diagnostic* d = r.diagnostics.find("degenerate_triangle", Severity::error);
+  ASSERT_NE(d, nullptr) << dump(r);
+  EXPECT_EQ(d->count, 1u);
+  EXPECT_EQ(d->where[0].face, 12);
+  EXPECT_EQ(r.diagnostics.find("degenerate_triangle", Severity::warning), nullptr);
+  // Nothing else is reported: the cube itself is fine.
+  EXPECT_EQ(r.diagnostics.items.size(), 1u) << dump(r);
+}
+
 TEST(DomainValidate, DuplicateFaceInOnePatchIsRemovedWithAWarning) {
   TriangleSoup s = unit_cube();
   const Triangle t = s.triangles[5];
@@ -313,6 +340,38 @@ TEST(DomainValidate, TwoMissingSquaresAreTwoHoles) {
   ASSERT_NE(d, nullptr) << dump(v);
   EXPECT_EQ(d->count, 2u);
   EXPECT_NE(d->where[0].detail.find("4 edges"), std::string::npos) << d->where[0].detail;
+}
+
+TEST(DomainValidate, MoebiusStripIsNonOrientable) {
+  // A band around the z axis with half a twist: it cannot be oriented, and
+  // its single boundary curve is one hole.
+  TriangleSoup s;
+  const int n = 24;
+  std::vector<std::uint32_t> top, bottom;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n, twist = a / 2;
+    const Vec3 centre{3 * std::cos(a), 3 * std::sin(a), 0};
+    const Vec3 radial{std::cos(a), std::sin(a), 0};
+    const Vec3 w = radial * std::cos(twist) + Vec3{0, 0, 1} * std::sin(twist);
+    top.push_back(add_point(s, centre + w * 0.5));
+    bottom.push_back(add_point(s, centre - w * 0.5));
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    // Across the seam the band comes back upside down.
+    const std::uint32_t tj = j == 0 ? bottom[0] : top[j], bj = j == 0 ? top[0] : bottom[j];
+    add_triangle(s, top[i], bottom[i], tj);
+    add_triangle(s, bottom[i], bj, tj);
+  }
+  const ValidationResult r = validate(s);
+  EXPECT_FALSE(r.valid());
+  const Diagnostic* d = find(r, "non_orientable");
+  ASSERT_NE(d, nullptr) << dump(r);
+  EXPECT_GE(d->count, 1u);
+  const Diagnostic* hole = find(r, "open_boundary");
+  ASSERT_NE(hole, nullptr);
+  EXPECT_EQ(hole->count, 1u);
+  EXPECT_EQ(find(r, "self_intersection"), nullptr) << dump(r);
 }
 
 TEST(DomainValidate, TwoCubesSharingAnEdgeHaveANonManifoldEdge) {

@@ -4,8 +4,7 @@
 // engine: it recomputes every seed pair with long double arithmetic by a
 // different construction (radical planes) and checks every seed against
 // every sphere.
-#include <gtest/gtest.h>
-
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -304,6 +303,28 @@ inline std::size_t broken_feature_chains(const RefinementSnapshot& snap, const D
   for (std::size_t f = 0; f < feats.size(); ++f)
     if (std::fabs(covered[f] - distance(P[feats[f][0]], P[feats[f][1]])) > tol) ++broken;
   return broken;
+}
+
+}  // namespace urbanvoro::testing
+
+// ------------------------------------------------------------ file domains
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/io/read.h"
+
+namespace urbanvoro::testing {
+
+/// Reads a test surface and validates it (closed, 2-manifold, oriented
+/// with normals out of the fluid); fails loudly when the file is not valid.
+inline Domain load_domain(const std::filesystem::path& path) {
+  ValidationResult res = validate(read_surface({path}));
+  if (!res.valid()) {
+    std::string what = "invalid domain " + path.string() + ":";
+    for (const auto& d : res.diagnostics.items) what += " " + d.kind;
+    throw std::runtime_error(what);
+  }
+  return std::move(res.domain);
 }
 
 }  // namespace urbanvoro::testing
