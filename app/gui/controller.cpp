@@ -157,6 +157,7 @@ Controller::Controller(AppState& state, Loader loader)
     : state_(state), loader_(std::move(loader)) {}
 
 Controller::~Controller() {
+  if (export_) export_->cancel();
   if (worker_) worker_->request_stop();
   for (auto& w : retiring_) w->request_stop();
   // Destruction joins: at exit we wait for at most one iteration per worker.
@@ -255,7 +256,48 @@ void Controller::refine_reset() {
   }
 }
 
+bool Controller::export_mesh(const std::string& dir, bool vtk) {
+  if (exporting()) return false;
+  if (!state_.scene || !state_.scene->domain) {
+    state_.status = "open a valid surface or case file before exporting";
+    return false;
+  }
+  if (dir.empty()) {
+    state_.status = "export: choose an output folder";
+    return false;
+  }
+  MeshJob job;
+  job.config = state_.config;
+  job.output_dir = dir;
+  job.write_vtk = vtk;
+  export_.reset();  // a finished job: its thread has ended
+  export_ = std::make_unique<ExportJob>(std::move(job));
+  state_.exporting = AppState::ExportView{};
+  state_.exporting.running = true;
+  state_.exporting.dir = dir;
+  state_.status = "exporting into " + dir + "...";
+  return true;
+}
+
+void Controller::cancel_export() {
+  if (export_) export_->cancel();
+}
+
 void Controller::poll() {
+  if (export_ && state_.exporting.running) {
+    const auto st = export_->status();
+    auto& e = state_.exporting;
+    e.stage = st.stage;
+    e.detail = st.detail;
+    if (st.done) {
+      e.running = false;
+      e.done = true;
+      e.ok = st.ok;
+      e.error = st.error;
+      e.summary = st.summary;
+      state_.status = st.ok ? "exported " + st.summary : "export failed: " + st.error;
+    }
+  }
   // Ended workers are destroyed here (their threads are done: no waiting).
   retiring_.erase(std::remove_if(retiring_.begin(), retiring_.end(),
                                  [](const auto& w) { return w->stopped(); }),

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "app/gui/export_job.h"
 #include "app/gui/refine_session.h"
 #include "app/gui/state.h"
 #include "app/gui/step_worker.h"
@@ -74,6 +75,13 @@ class Controller {
   /// Returns an empty string, or what is wrong.
   std::string set_parameter(const std::string& key, double value);
 
+  /// Meshes the case with the current parameters and writes it into `dir`
+  /// (constant/polyMesh, system/, report.json; mesh.vtu with `vtk`) with the
+  /// same pipeline as `urbanvoro mesh`, on its own thread.
+  bool export_mesh(const std::string& dir, bool vtk);
+  void cancel_export();
+  bool exporting() const { return state_.exporting.running; }
+
   /// Layer names: surface, wireframe, cut_away, spheres, protected_edges,
   /// uncovered, seeds. False for an unknown name.
   bool set_layer(std::string_view name, bool on);
@@ -114,6 +122,7 @@ class Controller {
   AppState& state_;
   Loader loader_;
   std::unique_ptr<Worker> worker_;
+  std::unique_ptr<ExportJob> export_;
   /// Workers told to stop whose thread may still be finishing a step; kept
   /// until they have ended so that cancelling never waits (DESIGN.md).
   std::vector<std::unique_ptr<Worker>> retiring_;

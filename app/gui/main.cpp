@@ -308,6 +308,10 @@ int run_gui(int argc, char** argv) {
         code = kExitUsage;
       }
       for (const auto& p : runner.picks()) std::cout << "pick: " << p << "\n";
+      if (code == kExitOk && runner.exports() > 0 && !state.exporting.ok) {
+        std::cerr << "urbanvoro-gui: export failed: " << state.exporting.error << "\n";
+        code = kExitInternal;
+      }
       if (code == kExitOk && runner.refinement_failed()) {
         std::cerr << "urbanvoro-gui: refinement failed: " << state.refinement.error << "\n";
         code = kExitInternal;

@@ -255,6 +255,32 @@ void parameters_panel(Controller& ctl, const AppState& st) {
   if (!error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", error.c_str());
 }
 
+void export_panel(Controller& ctl, const AppState& st) {
+  static std::string dir = "out/gui";
+  static bool vtk = false;
+  if (!st.scene || !st.scene->domain) {
+    ImGui::TextDisabled("Open a valid surface or case file to export a mesh.");
+    return;
+  }
+  ImGui::SetNextItemWidth(-60);
+  ImGui::InputText("folder", &dir);
+  ImGui::Checkbox("also mesh.vtu", &vtk);
+  ImGui::SameLine();
+  const auto& e = st.exporting;
+  if (!e.running) {
+    if (ImGui::Button("Export polyMesh")) ctl.export_mesh(dir, vtk);
+  } else {
+    if (ImGui::Button("Cancel export")) ctl.cancel_export();
+    ImGui::Text("%s %s", e.stage.c_str(), e.detail.c_str());
+  }
+  if (e.done) {
+    if (e.ok)
+      ImGui::TextWrapped("Exported %s", e.summary.c_str());
+    else
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", e.error.c_str());
+  }
+}
+
 void diagnostics_window(Controller& ctl, AppState& st) {
   if (!st.show_diagnostics) return;
   ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
@@ -311,6 +337,7 @@ void draw_panels(Controller& ctl) {
     if (ImGui::CollapsingHeader("Refinement", ImGuiTreeNodeFlags_DefaultOpen))
       refinement_panel(ctl, st);
     if (ImGui::CollapsingHeader("Parameters")) parameters_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Export")) export_panel(ctl, st);
     if (ImGui::CollapsingHeader("Pick (click in the view)", ImGuiTreeNodeFlags_DefaultOpen))
       ImGui::TextWrapped("%s", st.pick.describe().c_str());
   }

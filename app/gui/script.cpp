@@ -29,6 +29,7 @@ const std::map<std::string, VerbSpec>& verbs() {
       {"iteration", {1, 1, "iteration INDEX|last|input"}},
       {"sphere_alpha", {1, 1, "sphere_alpha A"}},
       {"show_invalid", {0, 0, "show_invalid"}},
+      {"export", {1, 2, "export DIR [vtk]"}},
       {"pick", {2, 2, "pick X Y (pixels of a screenshot of the current size)"}},
   };
   return v;
@@ -120,7 +121,7 @@ bool ScriptRunner::step() {
   controller_.poll();
   // step / run / set wait for the engine before the next command runs, so
   // that a screenshot shows the iterations asked for.
-  if (waiting_ && controller_.refining()) return true;
+  if (waiting_ && (controller_.refining() || controller_.exporting())) return true;
   waiting_ = false;
   if (!controller_.state().refinement.error.empty()) refinement_failed_ = true;
   if (done()) return false;
@@ -220,6 +221,11 @@ bool ScriptRunner::step() {
     const float v = parse_float(a[0], ok);
     if (!ok || !(v > 0 && v <= 1)) fail(c, "expected an opacity in (0, 1], got '" + a[0] + "'");
     controller_.set_sphere_alpha(v);
+  } else if (c.verb == "export") {
+    if (a.size() == 2 && a[1] != "vtk") fail(c, "expected export DIR [vtk]");
+    if (!controller_.export_mesh(resolve(a[0]), a.size() == 2)) fail(c, controller_.state().status);
+    waiting_ = true;
+    exports_ += 1;
   } else if (c.verb == "pick") {
     bool ok2 = true;
     const float x = parse_float(a[0], ok), y = parse_float(a[1], ok2);
@@ -233,7 +239,7 @@ bool ScriptRunner::step() {
     controller_.request_quit();
     return false;
   }
-  return !done();
+  return !done() || waiting_;  // a last step / run / export still finishes
 }
 
 }  // namespace urbanvoro::gui

@@ -14,6 +14,8 @@
 //   iteration INDEX|last|input     which iteration the view shows (timeline)
 //   sphere_alpha A                 sphere opacity
 //   show_invalid                   show the input the last open rejected, faces highlighted
+//   export DIR [vtk]               mesh with the current parameters into DIR, as `urbanvoro
+//                                  mesh` does (waits; a failure ends the script with status 1)
 //   pick X Y                       what is under pixel (X, Y) of a screenshot of the current
 //                                  size (printed, and shown in the Pick panel)
 //   patch NAME on|off              show / hide one patch
@@ -72,6 +74,8 @@ class ScriptRunner {
   std::size_t failed_opens() const { return failed_opens_; }
   /// What each `pick` hit, in order (the program prints them).
   const std::vector<std::string>& picks() const { return picks_; }
+  /// `export` commands run so far (the program checks their outcome).
+  int exports() const { return exports_; }
   /// The refinement engine stopped with an error during the script.
   bool refinement_failed() const { return refinement_failed_; }
 
@@ -87,6 +91,7 @@ class ScriptRunner {
   bool waiting_ = false;  // for the engine after step / run / set
   bool refinement_failed_ = false;
   std::vector<std::string> picks_;
+  int exports_ = 0;
   int width_ = 1280, height_ = 800;
 };
 

@@ -116,6 +116,12 @@ struct AppState {
 
   PickInfo pick;
 
+  /// The last export (polyMesh through the CLI's pipeline).
+  struct ExportView {
+    bool running = false, done = false, ok = false;
+    std::string dir, stage, detail, error, summary;
+  } exporting;
+
   LoadFeedback last_load;
   bool show_diagnostics = false;
   std::string status;  // one line at the bottom of the window

@@ -5,7 +5,8 @@ if(NOT TARGET urbanvoro_gui_state)
   # GUI build switched off: the state library is plain C++, build it for the tests anyway.
   add_library(urbanvoro_gui_state STATIC
     ${CMAKE_SOURCE_DIR}/app/gui/camera.cpp ${CMAKE_SOURCE_DIR}/app/gui/controller.cpp
-    ${CMAKE_SOURCE_DIR}/app/gui/load.cpp ${CMAKE_SOURCE_DIR}/app/gui/script.cpp)
+    ${CMAKE_SOURCE_DIR}/app/gui/load.cpp ${CMAKE_SOURCE_DIR}/app/gui/script.cpp
+    ${CMAKE_SOURCE_DIR}/app/gui/export_job.cpp)
   target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
 endif()
@@ -63,7 +64,9 @@ add_test(NAME gui_script_refinement
           --colour condition2:500 --colour condition3:500 --no-patch 0
           --background-fraction 0.1:0.9
           -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_rerun.png --size 800x500 --ui
-          --patch 0:2000 --patch 1:300)
+          --patch 0:2000 --patch 1:300
+          -- test -s ${GUI_TEST_OUT}/refine_export/constant/polyMesh/owner
+          -- grep -q "\"stop_reason\": \"converged\"" ${GUI_TEST_OUT}/refine_export/report.json)
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/invalid_session.uvs.in ${GUI_TEST_OUT}/invalid_session.uvs
   @ONLY)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include "app/gui/controller.h"
@@ -161,6 +162,49 @@ TEST(GuiRefine, AnInvalidInputIsExplainedShownHighlightedAndNotRefined) {
   EXPECT_FALSE(st.scene->highlight_faces.empty());
   EXPECT_FALSE(c.refine_step(1));
   EXPECT_NE(st.status.find("cannot be refined"), std::string::npos) << st.status;
+}
+
+}  // namespace
+}  // namespace urbanvoro::gui
+
+namespace urbanvoro::gui {
+namespace {
+
+TEST(GuiExport, WritesAPolyMeshThroughTheCliPipeline) {
+  const auto dir = std::filesystem::temp_directory_path() / "urbanvoro_gui_export_test";
+  std::filesystem::remove_all(dir);
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.export_mesh(dir.string(), false));
+  EXPECT_FALSE(c.export_mesh(dir.string(), false));  // one export at a time
+  const auto t0 = std::chrono::steady_clock::now();
+  c.poll();
+  while (c.exporting()) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    c.poll();
+  }
+  ASSERT_TRUE(st.exporting.ok) << st.exporting.error;
+  for (const char* f : {"owner", "neighbour", "faces", "points", "boundary"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "constant" / "polyMesh" / f)) << f;
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.json"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GuiExport, AnUnwritableFolderIsReportedNotThrown) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.export_mesh("/proc/urbanvoro_cannot_write_here", false));
+  c.poll();
+  while (c.exporting()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    c.poll();
+  }
+  EXPECT_FALSE(st.exporting.ok);
+  EXPECT_FALSE(st.exporting.error.empty());
+  EXPECT_NE(st.status.find("export failed"), std::string::npos) << st.status;
 }
 
 }  // namespace
