@@ -2,6 +2,9 @@
 # checkMesh, polyDualMesh, decomposePar and foamToVTK. Needs OpenFOAM (Debian
 # package openfoam, v1912); without it the test is not registered, and
 # configure says so.
+if(NOT URBANVORO_BUILD_TESTS)
+  return()
+endif()
 find_program(URBANVORO_SIMPLEFOAM simpleFoam)
 if(NOT URBANVORO_SIMPLEFOAM)
   message(STATUS "simpleFoam not found: wind e2e tests (tests/e2e/wind) not built")

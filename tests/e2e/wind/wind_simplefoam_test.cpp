@@ -3,6 +3,7 @@
 // fixed number of iterations. Asserts what a user looks at in the log: no
 // fatal error, no NaN, bounded continuity errors, falling residuals.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -72,7 +73,7 @@ class WindSimpleFoam : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("wind_e2e_" +
+           ("wind_e2e_" + std::to_string(::getpid()) + "_" +
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
