@@ -291,88 +291,94 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
   auto orient = dt.geom_traits().orientation_3_object();
 
   std::vector<RawFace> faces;
-  std::vector<std::uint32_t> loop;    // class roots of all kept faces
-  std::vector<std::uint32_t> around;  // scratch: one face
+  std::vector<std::uint32_t> loop;            // class roots of all kept faces
+  std::vector<std::uint32_t> around, sorted;  // scratch: one face
   faces.reserve(mesh.cell_count * 8);
-  std::size_t edge_count = 0;
-  const std::size_t edge_total = dt.number_of_finite_edges();
-  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-    if ((++edge_count & 0xfffff) == 0) report(0.65 + 0.25 * double(edge_count) / edge_total);
-    Vertex_handle va = e->first->vertex(e->second), vb = e->first->vertex(e->third);
-    std::uint32_t a = va->info(), b = vb->info();
-    if (!sites.inside[a] && !sites.inside[b]) continue;  // outside–outside: beyond the domain
-    // Orient from a to b with a the owner: the inside site of a boundary
-    // edge, the lower cell of an internal one.
-    if (!sites.inside[a] || (sites.inside[b] && cell_of[b] < cell_of[a])) {
-      std::swap(a, b);
-      std::swap(va, vb);
-    }
-    const bool ib = sites.inside[b];
-    around.clear();
-    auto cc = dt.incident_cells(*e), done = cc;
-    Cell_handle c0 = cc;
-    do {
-      // Unreachable after the hull check; kept as an invariant.
-      if (cc->info() == kNone) throw VoronoiError("build_voronoi: inside cell touches infinity");
-      around.push_back(root[cc->info()]);
-      ++cc;
-    } while (cc != done);
-    // The polygon turns the way its cells turn around the edge (its edges are
-    // dual to the facets, §2.2.1). Cells c0, c1 share facet (a, b, w); x is
-    // c0's fourth vertex: the turn x → w is positive about a → b exactly when
-    // the tet (a, b, x, w) is positively oriented.
-    {
-      cc = done;
-      ++cc;
-      Cell_handle c1 = cc;
-      const int j = c0->neighbor(0) == c1   ? 0
-                    : c0->neighbor(1) == c1 ? 1
-                    : c0->neighbor(2) == c1 ? 2
-                                            : 3;
-      Vertex_handle x = c0->vertex(j), w;
-      for (int i = 0; i < 4; ++i) {
-        Vertex_handle v = c0->vertex(i);
-        if (v != va && v != vb && v != x) w = v;
+  // Each Delaunay edge with an inside end, once: from its inside end, or
+  // from the lower site of an internal edge. Walking the inside vertices
+  // skips the outside–outside edges entirely.
+  // Vertices in storage order, which follows CGAL's spatial sort: the cells
+  // around consecutive edges stay in cache (site order would not).
+  std::vector<typename DT::Edge> incident;
+  std::size_t visited = 0;
+  for (auto vit = dt.finite_vertices_begin(); vit != dt.finite_vertices_end(); ++vit) {
+    const std::size_t site = vit->info();
+    if ((++visited & 0xffff) == 0) report(0.65 + 0.25 * double(visited) / double(n));
+    if (!sites.inside[site]) continue;
+    incident.clear();
+    dt.finite_incident_edges(vit, std::back_inserter(incident));
+    for (const auto& e : incident) {
+      Vertex_handle va = e.first->vertex(e.second), vb = e.first->vertex(e.third);
+      if (va->info() != site) std::swap(va, vb);
+      std::uint32_t a = va->info(), b = vb->info();
+      if (sites.inside[b] && b < a) continue;  // done from b
+      // Orient from a to b with a the owner: the inside site of a boundary
+      // edge, the lower cell of an internal one (a < b gives cell_of[a] < cell_of[b]).
+      const bool ib = sites.inside[b];
+      around.clear();
+      auto cc = dt.incident_cells(e), done = cc;
+      Cell_handle c0 = cc;
+      do {
+        // Unreachable after the hull check; kept as an invariant.
+        if (cc->info() == kNone) throw VoronoiError("build_voronoi: inside cell touches infinity");
+        around.push_back(root[cc->info()]);
+        ++cc;
+      } while (cc != done);
+      // The polygon turns the way its cells turn around the edge (its edges are
+      // dual to the facets, §2.2.1). Cells c0, c1 share facet (a, b, w); x is
+      // c0's fourth vertex: the turn x → w is positive about a → b exactly when
+      // the tet (a, b, x, w) is positively oriented.
+      {
+        cc = done;
+        ++cc;
+        Cell_handle c1 = cc;
+        const int j = c0->neighbor(0) == c1   ? 0
+                      : c0->neighbor(1) == c1 ? 1
+                      : c0->neighbor(2) == c1 ? 2
+                                              : 3;
+        Vertex_handle x = c0->vertex(j), w;
+        for (int i = 0; i < 4; ++i) {
+          Vertex_handle v = c0->vertex(i);
+          if (v != va && v != vb && v != x) w = v;
+        }
+        if (orient(va->point(), vb->point(), x->point(), w->point()) == CGAL::NEGATIVE)
+          std::reverse(around.begin(), around.end());
       }
-      if (orient(va->point(), vb->point(), x->point(), w->point()) == CGAL::NEGATIVE)
-        std::reverse(around.begin(), around.end());
-    }
-    // Merged circumcentres: drop consecutive repeats (cyclically).
-    std::size_t m = 0;
-    for (std::size_t i = 0; i < around.size(); ++i)
-      if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
-    while (m > 1 && around[m - 1] == around[0]) --m;
-    around.resize(m);
-    const bool boundary = !ib;
-    const bool foreign =
-        boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
-    if (m < 3) {
-      ++st.vanished_faces;
-      if (foreign) ++st.vanished_foreign_faces;
-      continue;
-    }
-    {
-      std::vector<std::uint32_t> sorted(around);
+      // Merged circumcentres: drop consecutive repeats (cyclically).
+      std::size_t m = 0;
+      for (std::size_t i = 0; i < around.size(); ++i)
+        if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
+      while (m > 1 && around[m - 1] == around[0]) --m;
+      around.resize(m);
+      const bool boundary = !ib;
+      const bool foreign =
+          boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
+      if (m < 3) {
+        ++st.vanished_faces;
+        if (foreign) ++st.vanished_foreign_faces;
+        continue;
+      }
+      sorted.assign(around.begin(), around.end());
       std::sort(sorted.begin(), sorted.end());
       if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ++st.pinched_faces;
+      if (foreign) ++st.foreign_boundary_faces;
+      RawFace f;
+      f.owner = cell_of[a];
+      f.neighbour = boundary ? -1 : cell_of[b];
+      if (boundary) {
+        const std::uint32_t in_patch = sites.patch[b];
+        if (in_patch >= pm.input_to_output.size())
+          throw VoronoiError("build_voronoi: outside " + describe_site(b, sites.points[b]) +
+                             " names patch " + std::to_string(in_patch) + " of " +
+                             std::to_string(pm.input_to_output.size()));
+        f.patch = pm.input_to_output[in_patch];
+      }
+      f.outside_site = b;
+      f.first = static_cast<std::uint32_t>(loop.size());
+      f.size = static_cast<std::uint32_t>(m);
+      loop.insert(loop.end(), around.begin(), around.end());
+      faces.push_back(f);
     }
-    if (foreign) ++st.foreign_boundary_faces;
-    RawFace f;
-    f.owner = cell_of[a];
-    f.neighbour = boundary ? -1 : cell_of[b];
-    if (boundary) {
-      const std::uint32_t in_patch = sites.patch[b];
-      if (in_patch >= pm.input_to_output.size())
-        throw VoronoiError("build_voronoi: outside " + describe_site(b, sites.points[b]) +
-                           " names patch " + std::to_string(in_patch) + " of " +
-                           std::to_string(pm.input_to_output.size()));
-      f.patch = pm.input_to_output[in_patch];
-    }
-    f.outside_site = b;
-    f.first = static_cast<std::uint32_t>(loop.size());
-    f.size = static_cast<std::uint32_t>(m);
-    loop.insert(loop.end(), around.begin(), around.end());
-    faces.push_back(f);
   }
   report(0.9);
 
