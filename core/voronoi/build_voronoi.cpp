@@ -110,10 +110,18 @@ PatchMap map_patches(const std::vector<std::string>& names, const VoronoiOptions
   return m;
 }
 
+/// What the dual walk produces while the triangulation is alive.
+struct DualParts {
+  PolyMesh mesh;  // cells, cell sites and patches filled in
+  std::vector<RawFace> faces;
+  std::vector<std::uint32_t> loop;  // class roots of all kept faces
+  std::vector<Vec3> centre;         // per tet; class roots carry the class point
+};
+
 template <class DT>
-PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
-                 const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
-                 const ProgressCallback& progress) {
+DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
+                  const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
+                  const ProgressCallback& progress) {
   using Cell_handle = typename DT::Cell_handle;
   using Vertex_handle = typename DT::Vertex_handle;
   const std::size_t n = sites.points.size();
@@ -276,6 +284,10 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     }
   }
   report(0.65);
+  // Only the class roots are needed from here on.
+  std::vector<Cell_handle>().swap(cells);
+  std::vector<std::uint32_t>().swap(snap);
+  std::vector<std::uint32_t>().swap(uf.parent);
 
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
@@ -381,7 +393,23 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     }
   }
   report(0.9);
+  mesh.patches = pm.patches;
+  DualParts parts;
+  parts.mesh = std::move(mesh);
+  parts.faces = std::move(faces);
+  parts.loop = std::move(loop);
+  parts.centre = std::move(centre);
+  return parts;
+}
 
+/// OpenFOAM ordering and numbering, after the triangulation is freed (it is
+/// the largest structure; the peak memory is set before this point).
+PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
+  PolyMesh mesh = std::move(parts.mesh);
+  std::vector<RawFace>& faces = parts.faces;
+  const std::vector<std::uint32_t>& loop = parts.loop;
+  const std::vector<Vec3>& centre = parts.centre;
+  const std::size_t nc = centre.size();
   // OpenFOAM order: internal faces upper-triangular, then per patch.
   std::sort(faces.begin(), faces.end(), [](const RawFace& p, const RawFace& q) {
     const bool pb = p.neighbour < 0, qb = q.neighbour < 0;
@@ -419,7 +447,6 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     mesh.owner.push_back(f.owner);
     if (f.neighbour >= 0) mesh.neighbour.push_back(f.neighbour);
   }
-  mesh.patches = pm.patches;
   {
     std::size_t next = mesh.neighbour.size();
     std::size_t fi = next;
@@ -452,7 +479,6 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     }
     if (0.5 * length(area) <= 1e-24 * diag * diag) ++st.tiny_faces;
   }
-  (void)options;
   return mesh;
 }
 
@@ -495,12 +521,16 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
   PolyMesh mesh;
   const auto t0 = std::chrono::steady_clock::now();
   if (threads == 1 || n < 20000) {
-    SeqDT dt(pts.begin(), pts.end());
-    st.delaunay_seconds = seconds_since(t0);
-    if (progress) progress(0.5);
-    const auto t1 = std::chrono::steady_clock::now();
-    mesh = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    st.dual_seconds = seconds_since(t1);
+    DualParts parts;
+    {
+      SeqDT dt(pts.begin(), pts.end());
+      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
+      st.delaunay_seconds = seconds_since(t0);
+      if (progress) progress(0.5);
+      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
+    }
+    mesh = assemble(std::move(parts), st);
+    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   } else {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                               static_cast<std::size_t>(threads));
@@ -508,12 +538,16 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
     for (const Vec3& p : sites.points) box.add(p);
     CGAL::Bbox_3 bb(box.min.x, box.min.y, box.min.z, box.max.x, box.max.y, box.max.z);
     typename ParDT::Lock_data_structure locks(bb, 50);
-    ParDT dt(pts.begin(), pts.end(), &locks);
-    st.delaunay_seconds = seconds_since(t0);
-    if (progress) progress(0.5);
-    const auto t1 = std::chrono::steady_clock::now();
-    mesh = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    st.dual_seconds = seconds_since(t1);
+    DualParts parts;
+    {
+      ParDT dt(pts.begin(), pts.end(), &locks);
+      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
+      st.delaunay_seconds = seconds_since(t0);
+      if (progress) progress(0.5);
+      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
+    }
+    mesh = assemble(std::move(parts), st);
+    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
