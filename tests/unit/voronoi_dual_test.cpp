@@ -2,8 +2,10 @@
 // the errors for sites that cannot give a bounded mesh.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "core/util/errors.h"
 #include "core/voronoi/build_voronoi.h"
 #include "tests/unit/voronoi_mesh_checks.h"
 
@@ -142,6 +144,20 @@ TEST(VoronoiDual, PatchOverridesRenameRetypeAndMerge) {
   EXPECT_EQ(m.patches[4].name, "Top");
   EXPECT_EQ(m.patches[4].type, "wall");
   EXPECT_TRUE(test::valid_polymesh(m));
+}
+
+TEST(VoronoiDual, ReportsProgressAndCanBeCancelled) {
+  const DualSites s = random_box_sites(3000, 9);
+  std::vector<double> seen;
+  build_voronoi_dual(s, kBoxPatches, nullptr, {}, nullptr, [&](double f) { seen.push_back(f); });
+  ASSERT_GE(seen.size(), 3u);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_THROW(build_voronoi_dual(s, kBoxPatches, nullptr, {}, nullptr,
+                                  [](double f) {
+                                    if (f > 0.6) throw Cancelled();
+                                  }),
+               Cancelled);
 }
 
 TEST(VoronoiDual, DefaultPatchTypesFollowCity4CFDNames) {
