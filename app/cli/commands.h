@@ -19,5 +19,6 @@ using Runner = std::function<int()>;
 
 // One add_*_command per subcommand file (cmd_check.cpp, cmd_mesh.cpp, ...).
 void add_check_command(CLI::App& app, Runner& runner);  // cmd_check.cpp
+void add_assemble_command(CLI::App& app, Runner& runner);  // cmd_assemble.cpp
 
 }  // namespace urbanvoro::cli

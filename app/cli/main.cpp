@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cli::Runner runner;
   // Subcommands register here (one cmd_*.cpp each).
   cli::add_check_command(app, runner);
+  cli::add_assemble_command(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

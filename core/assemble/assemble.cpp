@@ -1,0 +1,493 @@
+// `assemble` (issue 5): exact coincidences first, then per-building
+// diagnosis of what still keeps the domain from being valid. Topology only:
+// no point moves here, so the geometry of every patch is the input's.
+// Sorted key arrays and union-find keep it O(n log n); the face-pair
+// intersection sweep is validation's (core/domain/self_intersections.cpp).
+#include "core/assemble/assemble.h"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "core/domain/geometry_tests.h"
+#include "core/io/read.h"
+
+namespace urbanvoro {
+namespace {
+
+struct UnionFind {
+  std::vector<std::uint32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) {
+    std::iota(parent.begin(), parent.end(), std::uint32_t{0});
+  }
+  std::uint32_t find(std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(a) << 32) | b;
+}
+
+bool starts_with_ci(const std::string& s, const std::string& prefix) {
+  if (s.size() < prefix.size()) return false;
+  for (std::size_t i = 0; i < prefix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[i])) !=
+        std::tolower(static_cast<unsigned char>(prefix[i])))
+      return false;
+  return true;
+}
+
+bool repeated(const Triangle& t) {
+  return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+}
+bool positive_cycle(const Triangle& t) {
+  return ((t[0] > t[1]) + (t[0] > t[2]) + (t[1] > t[2])) % 2 == 0;
+}
+
+/// Edge -> faces, as (key, face) pairs sorted by key.
+std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted_edges(
+    const std::vector<Triangle>& tris, const std::vector<char>* include = nullptr) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> e;
+  e.reserve(3 * tris.size());
+  for (std::uint32_t t = 0; t < tris.size(); ++t) {
+    if (include && !(*include)[t]) continue;
+    for (int k = 0; k < 3; ++k) e.emplace_back(edge_key(tris[t][k], tris[t][(k + 1) % 3]), t);
+  }
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+/// Step 1 with the kept faces' input indices.
+TriangleSoup remove_coincident(TriangleSoup soup, const std::vector<char>& is_building_patch,
+                               AssembleReport& report, std::vector<std::uint32_t>& kept_index) {
+  // Count vertices merged by coordinate (the readers merge within a file; a
+  // soup built in code or from several files may still repeat coordinates).
+  std::vector<std::uint32_t> order(soup.points.size());
+  std::iota(order.begin(), order.end(), 0u);
+  const auto& P = soup.points;
+  auto less = [&](std::uint32_t a, std::uint32_t b) {
+    if (P[a].x != P[b].x) return P[a].x < P[b].x;
+    if (P[a].y != P[b].y) return P[a].y < P[b].y;
+    if (P[a].z != P[b].z) return P[a].z < P[b].z;
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<std::uint32_t> rep(P.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j < order.size() && P[order[j]] == P[order[i]]) ++j;
+    for (std::size_t k = i; k < j; ++k) rep[order[k]] = order[i];
+    report.points_merged += j - i - 1;
+    i = j;
+  }
+  for (Triangle& tr : soup.triangles)
+    for (auto& v : tr) v = rep[v];
+
+  const std::size_t n = soup.triangles.size();
+  struct Key {
+    Triangle v;
+    std::uint32_t t;
+  };
+  std::vector<Key> keys;
+  keys.reserve(n);
+  for (std::uint32_t t = 0; t < n; ++t) {
+    Key k{soup.triangles[t], t};
+    std::sort(k.v.begin(), k.v.end());
+    keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end(),
+            [](const Key& a, const Key& b) { return a.v != b.v ? a.v < b.v : a.t < b.t; });
+  std::vector<char> removed(n, 0);
+  auto patch_of = [&](std::uint32_t t) { return soup.triangle_patch[t]; };
+  auto building = [&](std::uint32_t t) {
+    const auto p = patch_of(t);
+    return p < is_building_patch.size() && is_building_patch[p];
+  };
+  for (std::size_t i = 0; i < keys.size();) {
+    std::size_t j = i + 1;
+    while (j < keys.size() && keys[j].v == keys[i].v) ++j;
+    if (j - i > 1 && !repeated(keys[i].v)) {
+      // Identical copies (same patch and orientation) are one face written
+      // twice: keep one. What remains are distinct surfaces lying on each
+      // other (a building bottom on the terrain, the two sides of a partition
+      // wall): removing them in pairs glues the surfaces along the pair's
+      // edges, which is what the modeller meant.
+      std::vector<std::uint32_t> group;
+      for (std::size_t k = i; k < j; ++k) {
+        const std::uint32_t t = keys[k].t;
+        bool copy = false;
+        for (std::uint32_t q : group)
+          if (patch_of(q) == patch_of(t) &&
+              positive_cycle(soup.triangles[q]) == positive_cycle(soup.triangles[t])) {
+            copy = true;
+            break;
+          }
+        if (copy) {
+          removed[t] = 1;
+          ++report.identical_copies_removed;
+        } else {
+          group.push_back(t);
+        }
+      }
+      // Pair building faces with non-building faces first (bottom on
+      // terrain), then what is left among themselves (partition walls).
+      std::vector<std::uint32_t> b, o;
+      for (std::uint32_t t : group) (building(t) ? b : o).push_back(t);
+      while (!b.empty() && !o.empty()) {
+        removed[b.back()] = removed[o.back()] = 1;
+        b.pop_back();
+        o.pop_back();
+        ++report.coincident_pairs_removed;
+        ++report.coincident_building_terrain;
+      }
+      for (auto* rest : {&b, &o})
+        while (rest->size() >= 2) {
+          removed[rest->back()] = 1;
+          rest->pop_back();
+          removed[rest->back()] = 1;
+          rest->pop_back();
+          ++report.coincident_pairs_removed;
+          if (rest == &b) ++report.coincident_building_building;
+        }
+    }
+    i = j;
+  }
+  TriangleSoup out;
+  out.origin = soup.origin;
+  out.patch_names = soup.patch_names;
+  out.source_files = soup.source_files;
+  const bool have_source = soup.triangle_source.size() == n;
+  std::vector<std::uint32_t> new_index(soup.points.size(), UINT32_MAX);
+  kept_index.clear();
+  for (std::uint32_t t = 0; t < n; ++t) {
+    if (removed[t]) continue;
+    Triangle tr = soup.triangles[t];
+    for (auto& v : tr) {
+      if (new_index[v] == UINT32_MAX) {
+        new_index[v] = static_cast<std::uint32_t>(out.points.size());
+        out.points.push_back(soup.points[v]);
+      }
+      v = new_index[v];
+    }
+    out.triangles.push_back(tr);
+    out.triangle_patch.push_back(soup.triangle_patch[t]);
+    if (have_source) out.triangle_source.push_back(soup.triangle_source[t]);
+    kept_index.push_back(t);
+  }
+  return out;
+}
+
+/// Buildings as read: building faces connected through edges that exactly
+/// two building faces share (a wall line shared by touching buildings is
+/// used by four and separates them). Returns per-face building id or
+/// UINT32_MAX for non-building faces; ids in order of first face.
+std::vector<std::uint32_t> building_shells(const TriangleSoup& soup,
+                                           const std::vector<char>& is_building_patch,
+                                           std::size_t& count) {
+  const std::size_t n = soup.triangles.size();
+  std::vector<char> bface(n, 0);
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto p = soup.triangle_patch[t];
+    bface[t] = p < is_building_patch.size() && is_building_patch[p];
+  }
+  const auto e = sorted_edges(soup.triangles, &bface);
+  UnionFind uf(n);
+  auto sorted_tri = [&](std::uint32_t t) {
+    Triangle k = soup.triangles[t];
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i + 1;
+    while (j < e.size() && e[j].first == e[i].first) ++j;
+    if (j - i == 2) {
+      uf.unite(e[i].second, e[i + 1].second);
+    } else if (j - i > 2) {
+      // A wall line of touching buildings (roof, wall, wall, roof): each
+      // building is consistently oriented, so a face continues across the
+      // edge into a face running the other way that is not its coincident
+      // twin (the neighbour's copy of the same wall). Unite where that
+      // face is unique.
+      const std::uint32_t a = static_cast<std::uint32_t>(e[i].first >> 32);
+      for (std::size_t q = i; q < j; ++q) {
+        const std::uint32_t f = e[q].second;
+        const Triangle& tf = soup.triangles[f];
+        int kf = 0;
+        while (tf[kf] != a) ++kf;
+        const bool f_from_a = edge_key(tf[kf], tf[(kf + 1) % 3]) == e[i].first;
+        std::uint32_t only = UINT32_MAX;
+        int candidates = 0;
+        const Triangle sf = sorted_tri(f);
+        for (std::size_t r = i; r < j; ++r) {
+          const std::uint32_t g = e[r].second;
+          if (g == f || sorted_tri(g) == sf) continue;
+          const Triangle& tg = soup.triangles[g];
+          int kg = 0;
+          while (tg[kg] != a) ++kg;
+          const bool g_from_a = edge_key(tg[kg], tg[(kg + 1) % 3]) == e[i].first;
+          if (g_from_a != f_from_a) {
+            ++candidates;
+            only = g;
+          }
+        }
+        if (candidates == 1) uf.unite(f, only);
+      }
+    }
+    i = j;
+  }
+  std::vector<std::uint32_t> id(n, UINT32_MAX), root_id(n, UINT32_MAX);
+  count = 0;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    if (!bface[t]) continue;
+    const auto r = uf.find(t);
+    if (root_id[r] == UINT32_MAX) root_id[r] = static_cast<std::uint32_t>(count++);
+    id[t] = root_id[r];
+  }
+  return id;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+}  // namespace
+
+TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>& is_building_patch,
+                                     AssembleReport& report) {
+  std::vector<std::uint32_t> kept;
+  return remove_coincident(std::move(soup), is_building_patch, report, kept);
+}
+
+AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
+  AssembleResult result;
+  AssembleReport& rep = result.report;
+  rep.triangles_in = input.triangles.size();
+  if (input.triangle_patch.size() != input.triangles.size())
+    input.triangle_patch.resize(input.triangles.size(), input.patch_index("default"));
+  for (auto& tr : input.triangles)
+    for (auto v : tr)
+      if (v >= input.points.size()) {
+        // validate() says which faces; nothing to assemble.
+        result.validation = validate(std::move(input), options.validation);
+        return result;
+      }
+  merge_vertices(input, 0.0);
+
+  std::vector<char> is_building(input.patch_names.size(), 0);
+  std::vector<std::size_t> patch_faces(input.patch_names.size(), 0);
+  for (auto p : input.triangle_patch) ++patch_faces[p];
+  for (std::size_t p = 0; p < input.patch_names.size(); ++p) {
+    is_building[p] = starts_with_ci(input.patch_names[p], options.building_prefix);
+    if (patch_faces[p] > 0) rep.patch_names_in.push_back(input.patch_names[p]);
+  }
+
+  {
+    // Fluid volume as read: defined only when the input is already valid
+    // without its intersection test (City4CFD output never is: its
+    // coincident faces are an error).
+    ValidationOptions quick = options.validation;
+    quick.check_self_intersections = false;
+    const ValidationResult before = validate(input, quick);
+    if (before.valid()) {
+      rep.volume_before_defined = true;
+      rep.volume_before = before.domain.enclosed_volume;
+    }
+  }
+
+  std::size_t building_count = 0;
+  const std::vector<std::uint32_t> building_of =
+      building_shells(input, is_building, building_count);
+  rep.buildings_in = building_count;
+  // Per building, as read: faces, box, edges used by one of its faces only.
+  std::vector<BuildingProblem> info(building_count);
+  for (std::size_t b = 0; b < building_count; ++b) info[b].building = b;
+  for (std::uint32_t t = 0; t < input.triangles.size(); ++t) {
+    const auto b = building_of[t];
+    if (b == UINT32_MAX) continue;
+    ++info[b].faces;
+    for (auto v : input.triangles[t]) info[b].bbox.add(input.user_point(v));
+  }
+  {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> e;  // (edge, building)
+    for (std::uint32_t t = 0; t < input.triangles.size(); ++t) {
+      const auto b = building_of[t];
+      if (b == UINT32_MAX) continue;
+      for (int k = 0; k < 3; ++k)
+        e.emplace_back(edge_key(input.triangles[t][k], input.triangles[t][(k + 1) % 3]), b);
+    }
+    std::sort(e.begin(), e.end());
+    for (std::size_t i = 0; i < e.size();) {
+      std::size_t j = i + 1;
+      while (j < e.size() && e[j] == e[i]) ++j;
+      if (j - i == 1) ++info[e[i].second].open_edges;
+      i = j;
+    }
+  }
+  for (auto& b : info) b.location = b.bbox.center();
+
+  std::vector<char> skipped(building_count, 0);
+  for (;;) {
+    ++rep.passes;
+    TriangleSoup work;
+    work.origin = input.origin;
+    work.points = input.points;
+    work.patch_names = input.patch_names;
+    work.source_files = input.source_files;
+    std::vector<std::uint32_t> work_to_input;
+    const bool have_source = input.triangle_source.size() == input.triangles.size();
+    for (std::uint32_t t = 0; t < input.triangles.size(); ++t) {
+      const auto b = building_of[t];
+      if (b != UINT32_MAX && skipped[b]) continue;
+      work.triangles.push_back(input.triangles[t]);
+      work.triangle_patch.push_back(input.triangle_patch[t]);
+      if (have_source) work.triangle_source.push_back(input.triangle_source[t]);
+      work_to_input.push_back(t);
+    }
+    AssembleReport counts;
+    std::vector<std::uint32_t> kept;
+    TriangleSoup assembled = remove_coincident(std::move(work), is_building, counts, kept);
+    for (auto& k : kept) k = work_to_input[k];
+    rep.identical_copies_removed = counts.identical_copies_removed;
+    rep.coincident_pairs_removed = counts.coincident_pairs_removed;
+    rep.coincident_building_terrain = counts.coincident_building_terrain;
+    rep.coincident_building_building = counts.coincident_building_building;
+    rep.points_merged = counts.points_merged;
+
+    result.validation = validate(assembled, options.validation);
+    result.assembled = std::move(assembled);
+    if (result.valid()) break;
+
+    // Diagnose per building: what in the assembled surface still fails.
+    const TriangleSoup& s = result.assembled;
+    for (auto& b : info)
+      if (!skipped[b.building]) {
+        b.intersecting_pairs = b.coplanar_overlaps = b.non_manifold_edges = b.border_edges = 0;
+        b.partners.clear();
+      }
+    std::vector<std::set<std::string>> partners(building_count);
+    auto owner = [&](std::uint32_t t) { return building_of[kept[t]]; };
+    auto name_of = [&](std::uint32_t t) {
+      const auto b = owner(t);
+      return b == UINT32_MAX ? s.patch_names[s.triangle_patch[t]] : "building " + std::to_string(b);
+    };
+    const auto e = sorted_edges(s.triangles);
+    std::size_t terrain_problems = 0;
+    for (std::size_t i = 0; i < e.size();) {
+      std::size_t j = i + 1;
+      while (j < e.size() && e[j].first == e[i].first) ++j;
+      if (j - i != 2)
+        for (std::size_t k = i; k < j; ++k) {
+          const auto b = owner(e[k].second);
+          if (b == UINT32_MAX) {
+            ++terrain_problems;
+            continue;
+          }
+          (j - i == 1 ? info[b].border_edges : info[b].non_manifold_edges) += 1;
+          for (std::size_t q = i; q < j; ++q)
+            if (q != k && owner(e[q].second) != b) partners[b].insert(name_of(e[q].second));
+        }
+      i = j;
+    }
+    if (options.validation.check_self_intersections) {
+      const auto pairs =
+          detail::find_intersecting_pairs(s.points, s.triangles, options.validation.parallel);
+      for (const auto& p : pairs) {
+        for (auto [t, u] : {std::pair{p.first, p.second}, std::pair{p.second, p.first}}) {
+          const auto b = owner(t);
+          if (b == UINT32_MAX) {
+            ++terrain_problems;
+            continue;
+          }
+          ++info[b].intersecting_pairs;
+          info[b].coplanar_overlaps += p.coplanar_overlap;
+          if (owner(u) != b) partners[b].insert(name_of(u));
+        }
+      }
+    }
+    std::vector<std::size_t> bad;
+    for (std::size_t b = 0; b < building_count; ++b) {
+      if (skipped[b]) continue;
+      BuildingProblem& pb = info[b];
+      if (pb.intersecting_pairs + pb.non_manifold_edges + pb.border_edges == 0) continue;
+      pb.partners.assign(partners[b].begin(), partners[b].end());
+      std::string w;
+      auto add = [&](const std::string& part) { w += (w.empty() ? "" : "; ") + part; };
+      if (pb.open_edges > 0)
+        add("not a closed solid as read (" + std::to_string(pb.open_edges) +
+            " edges used by only one of its faces)");
+      if (pb.intersecting_pairs > 0)
+        add(std::to_string(pb.intersecting_pairs) + " face pairs intersect (" +
+            std::to_string(pb.coplanar_overlaps) +
+            " overlapping in a common plane: walls that do not match face for face)");
+      if (pb.non_manifold_edges > 0)
+        add(std::to_string(pb.non_manifold_edges) + " edges shared by more than two faces");
+      if (pb.border_edges > 0)
+        add(std::to_string(pb.border_edges) + " open edges left after joining it to the terrain");
+      if (!pb.partners.empty()) {
+        std::string with;
+        for (std::size_t k = 0; k < pb.partners.size() && k < 6; ++k)
+          with += (k ? ", " : "") + pb.partners[k];
+        if (pb.partners.size() > 6) with += ", …";
+        add("with " + with);
+      }
+      pb.what = w;
+      bad.push_back(b);
+    }
+    rep.problems.clear();
+    for (std::size_t b = 0; b < building_count; ++b)
+      if (skipped[b]) rep.problems.push_back(info[b]);
+    for (std::size_t b : bad) rep.problems.push_back(info[b]);
+    if (!options.skip_bad_buildings || bad.empty()) {
+      if (bad.empty() && terrain_problems > 0)
+        rep.notes.push_back("the remaining problems are not in building faces (" +
+                            std::to_string(terrain_problems) +
+                            " face incidences on other patches): see the validation diagnostics");
+      break;
+    }
+    for (std::size_t b : bad) {
+      skipped[b] = 1;
+      info[b].skipped = true;
+      ++rep.buildings_skipped;
+      rep.notes.push_back("left out building " + std::to_string(b) + " at (" +
+                          num(info[b].location.x) + ", " + num(info[b].location.y) + ", " +
+                          num(info[b].location.z) + "): " + info[b].what);
+    }
+    for (auto& p : rep.problems) p.skipped = skipped[p.building];
+  }
+
+  const TriangleSoup& out = result.valid() ? result.validation.domain.surface : result.assembled;
+  rep.triangles_out = out.triangles.size();
+  if (result.valid()) {
+    rep.volume_after = result.validation.domain.enclosed_volume;
+    std::vector<char> bpatch(out.patch_names.size(), 0);
+    for (std::size_t p = 0; p < out.patch_names.size(); ++p)
+      bpatch[p] = starts_with_ci(out.patch_names[p], options.building_prefix);
+    // A building standing on the terrain joins the terrain's shell; count
+    // building solids as connected sets of building faces instead.
+    std::size_t c = 0;
+    building_shells(out, bpatch, c);
+    rep.buildings_out = c;
+  }
+  rep.notes.insert(
+      rep.notes.begin(),
+      "removed " + std::to_string(rep.coincident_pairs_removed) + " coincident face pairs (" +
+          std::to_string(rep.coincident_building_terrain) + " building faces on another patch, " +
+          std::to_string(rep.coincident_building_building) +
+          " partition-wall pairs between buildings) and " +
+          std::to_string(rep.identical_copies_removed) + " identical copies");
+  return result;
+}
+
+}  // namespace urbanvoro
