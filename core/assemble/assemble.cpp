@@ -10,7 +10,9 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
+#include "core/assemble/boolean.h"
 #include "core/domain/geometry_tests.h"
 #include "core/io/read.h"
 
@@ -262,6 +264,149 @@ std::string num(double v) {
   return buf;
 }
 
+std::string where(const BuildingProblem& b) {
+  return "building " + std::to_string(b.building) + " at (" + num(b.location.x) + ", " +
+         num(b.location.y) + ", " + num(b.location.z) + ")";
+}
+
+std::string first_error(const ValidationResult& v) {
+  for (const auto& d : v.diagnostics.items)
+    if (d.severity == Severity::error) return d.kind + ": " + d.message;
+  return "";
+}
+
+/// The faces `faces` of `input` as a soup of their own (points compacted).
+TriangleSoup extract(const TriangleSoup& input, const std::vector<std::uint32_t>& faces) {
+  TriangleSoup s;
+  s.origin = input.origin;
+  s.patch_names = input.patch_names;
+  s.source_files = input.source_files;
+  const bool have_source = input.triangle_source.size() == input.triangles.size();
+  std::unordered_map<std::uint32_t, std::uint32_t> index;
+  for (std::uint32_t t : faces) {
+    Triangle tr = input.triangles[t];
+    for (auto& v : tr) {
+      auto [it, inserted] = index.emplace(v, static_cast<std::uint32_t>(s.points.size()));
+      if (inserted) s.points.push_back(input.points[v]);
+      v = it->second;
+    }
+    s.triangles.push_back(tr);
+    s.triangle_patch.push_back(input.triangle_patch[t]);
+    if (have_source) s.triangle_source.push_back(input.triangle_source[t]);
+  }
+  return s;
+}
+
+detail::PatchedMesh patched(const TriangleSoup& s) {
+  return detail::PatchedMesh{s.points, s.triangles, s.triangle_patch};
+}
+
+/// Step 3 (issue 5, "True intersections next"): the domain without its
+/// buildings minus the union of the building solids. Every building must be
+/// a valid closed solid by itself (City4CFD writes each with its bottom);
+/// the terrain under it is then cut out by the Boolean difference, so the
+/// walls join the terrain where they meet it, whether or not the bottom
+/// duplicated terrain triangles. Returns true when the result validates.
+bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& building_of,
+                  std::vector<BuildingProblem>& info, std::vector<char>& skipped,
+                  const AssembleOptions& options, AssembleResult& result) {
+  AssembleReport& rep = result.report;
+  const std::size_t nb = info.size();
+  std::vector<std::uint32_t> ground;
+  std::vector<std::vector<std::uint32_t>> faces_of(nb);
+  for (std::uint32_t t = 0; t < input.triangles.size(); ++t)
+    (building_of[t] == UINT32_MAX ? ground : faces_of[building_of[t]]).push_back(t);
+  ValidationResult dv = validate(extract(input, ground), options.validation);
+  if (!dv.valid()) {
+    rep.notes.push_back(
+        "cannot subtract the buildings from the domain: the domain without its buildings is not "
+        "valid (" +
+        first_error(dv) + ")");
+    return false;
+  }
+  ValidationOptions quiet = options.validation;
+  quiet.max_locations = 1;
+  std::vector<detail::PatchedMesh> solids;
+  std::vector<std::size_t> solid_building;
+  std::vector<std::size_t> not_solid;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (skipped[b]) continue;
+    ValidationResult bv = validate(extract(input, faces_of[b]), quiet);
+    if (!bv.valid()) {
+      info[b].what = "not a valid closed solid by itself (" + first_error(bv) + ")";
+      not_solid.push_back(b);
+      continue;
+    }
+    solids.push_back(patched(bv.domain.surface));
+    solid_building.push_back(b);
+  }
+  auto fail_with = [&](const std::vector<std::size_t>& bad, const std::string& why) {
+    rep.problems.clear();
+    for (std::size_t b = 0; b < nb; ++b)
+      if (skipped[b]) rep.problems.push_back(info[b]);
+    for (std::size_t b : bad) rep.problems.push_back(info[b]);
+    rep.notes.push_back(why);
+  };
+  if (!not_solid.empty() && !options.skip_bad_buildings) {
+    fail_with(not_solid, std::to_string(not_solid.size()) +
+                             " buildings are not closed solids by themselves, so their "
+                             "intersections cannot be resolved");
+    return false;
+  }
+  for (std::size_t b : not_solid) {
+    skipped[b] = 1;
+    info[b].skipped = true;
+    ++rep.buildings_skipped;
+    rep.notes.push_back("left out " + where(info[b]) + ": " + info[b].what);
+  }
+  detail::SubtractResult sr = detail::subtract_solids(patched(dv.domain.surface), solids);
+  if (!sr.ok) {
+    rep.notes.push_back(sr.error);
+    return false;
+  }
+  std::vector<std::size_t> failed;
+  for (std::size_t i : sr.failed_solids) {
+    const std::size_t b = solid_building[i];
+    info[b].what = "CGAL corefinement could not unite it with the buildings it overlaps";
+    failed.push_back(b);
+  }
+  if (!failed.empty() && !options.skip_bad_buildings) {
+    fail_with(failed, std::to_string(failed.size()) + " buildings could not be united");
+    return false;
+  }
+  for (std::size_t b : failed) {
+    skipped[b] = 1;
+    info[b].skipped = true;
+    ++rep.buildings_skipped;
+    rep.notes.push_back("left out " + where(info[b]) + ": " + info[b].what);
+  }
+  TriangleSoup out;
+  out.origin = input.origin;
+  out.patch_names = input.patch_names;
+  out.source_files = input.source_files;
+  out.points = std::move(sr.mesh.points);
+  out.triangles = std::move(sr.mesh.triangles);
+  out.triangle_patch = std::move(sr.mesh.patch);
+  ValidationResult v = validate(out, options.validation);
+  if (!v.valid()) {
+    rep.notes.push_back("the Boolean result is not a valid domain (" + first_error(v) + ")");
+    return false;
+  }
+  rep.intersections_resolved = true;
+  rep.solids_united = solids.size() - failed.size();
+  rep.solid_clusters = sr.clusters;
+  rep.notes.push_back("subtracted the union of " + std::to_string(rep.solids_united) +
+                      " building solids (" + std::to_string(sr.clusters) +
+                      " groups with overlapping boxes) from the domain without buildings "
+                      "(CGAL corefinement, exact constructions)");
+  rep.problems.clear();
+  for (std::size_t b = 0; b < nb; ++b)
+    if (skipped[b]) rep.problems.push_back(info[b]);
+  result.validation = std::move(v);
+  result.assembled = std::move(out);
+  return true;
+}
+
 }  // namespace
 
 TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>& is_building_patch,
@@ -338,6 +483,7 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
   for (auto& b : info) b.location = b.bbox.center();
 
   std::vector<char> skipped(building_count, 0);
+  bool boolean_tried = false;
   for (;;) {
     ++rep.passes;
     TriangleSoup work;
@@ -449,6 +595,12 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     for (std::size_t b = 0; b < building_count; ++b)
       if (skipped[b]) rep.problems.push_back(info[b]);
     for (std::size_t b : bad) rep.problems.push_back(info[b]);
+    if (options.resolve_intersections && !bad.empty() && !boolean_tried) {
+      boolean_tried = true;
+      if (boolean_pass(input, building_of, info, skipped, options, result)) break;
+      // Fall back to what exact coincidences achieve (the report above).
+      for (auto& p : rep.problems) p.skipped = skipped[p.building];
+    }
     if (!options.skip_bad_buildings || bad.empty()) {
       if (bad.empty() && terrain_problems > 0)
         rep.notes.push_back("the remaining problems are not in building faces (" +
@@ -457,6 +609,7 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
       break;
     }
     for (std::size_t b : bad) {
+      if (skipped[b]) continue;
       skipped[b] = 1;
       info[b].skipped = true;
       ++rep.buildings_skipped;

@@ -24,6 +24,11 @@ struct AssembleOptions {
   /// Patches whose name starts with this (case-insensitive) are buildings
   /// ("Buildings" in City4CFD's OBJ, "buildings" in the Seattle STL set).
   std::string building_prefix = "building";
+  /// When exact coincidences leave intersections (walls that overlap without
+  /// matching face for face, buildings reaching below the terrain): subtract
+  /// the union of the building solids from the domain without buildings with
+  /// CGAL corefinement (exact constructions).
+  bool resolve_intersections = true;
   ValidationOptions validation;
 };
 
@@ -54,7 +59,11 @@ struct AssembleReport {
   std::size_t buildings_in = 0;                  // building shells as read
   std::size_t buildings_out = 0;  // building solids after assembly (shells of building faces)
   std::size_t buildings_skipped = 0;
-  std::size_t passes = 0;  // assembly passes (one more per round of skipped buildings)
+  /// The result came from the Boolean step (domain − ∪ buildings).
+  bool intersections_resolved = false;
+  std::size_t solids_united = 0;   // building solids in the union
+  std::size_t solid_clusters = 0;  // groups of solids with overlapping boxes
+  std::size_t passes = 0;          // assembly passes (one more per round of skipped buildings)
   bool volume_before_defined = false;
   double volume_before = 0;  // fluid volume of the input, when it is valid as read
   double volume_after = 0;   // fluid volume of the result (valid only)

@@ -82,14 +82,26 @@ TEST(AssembleCoincident, TouchingBuildingsBecomeOneSolid) {
   TriangleSoup s = city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   add_building(s, {2, 1, 0}, {3, 2, 2});  // taller: the shared wall is only part of its side
-  const AssembleResult r0 = assemble(s);
   // The taller building's side x = 2 is one quad from z 0 to 2, the lower
   // building's wall one quad from 0 to 1: they overlap without matching
-  // face for face, which exact coincidence cannot resolve.
+  // face for face, which exact coincidence alone cannot resolve ...
+  AssembleOptions exact_only;
+  exact_only.resolve_intersections = false;
+  const AssembleResult r0 = assemble(s, exact_only);
   EXPECT_FALSE(r0.valid());
   ASSERT_EQ(r0.report.problems.size(), 2u);
   EXPECT_GT(r0.report.problems[0].coplanar_overlaps, 0u);
   EXPECT_EQ(r0.report.problems[0].partners, std::vector<std::string>{"building 1"});
+  // ... but the Boolean union of the two solids, subtracted from the domain, does.
+  const AssembleResult r1 = assemble(s);
+  ASSERT_TRUE(r1.valid());
+  EXPECT_TRUE(r1.report.intersections_resolved);
+  EXPECT_EQ(r1.report.solids_united, 2u);
+  EXPECT_EQ(r1.report.buildings_out, 1u);
+  EXPECT_NEAR(r1.report.volume_after, 48 - 1 - 2, 1e-9);
+  EXPECT_GT(faces_of(r1.validation.domain, "Buildings"), 0u);
+  EXPECT_GT(faces_of(r1.validation.domain, "Terrain"), 0u);
+  EXPECT_EQ(faces_of(r1.validation.domain, "Top"), 32u);
 
   TriangleSoup t = city_box();
   add_building(t, {1, 1, 0}, {2, 2, 1});
@@ -128,11 +140,14 @@ TEST(AssembleCoincident, OrientationPointsOutOfTheFluid) {
   }
 }
 
-TEST(AssembleCoincident, BuildingThatCannotBeJoinedIsReportedAndCanBeSkipped) {
+TEST(AssembleCoincident, BuildingBelowTerrainIsCutByTheBoolean) {
   TriangleSoup s = city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});             // joins
   add_building(s, {2.5, 2.5, -0.5}, {3.5, 3.5, 1});  // reaches below the terrain: crosses it
-  const AssembleResult r = assemble(s);
+  // Exact coincidences alone: the crossing building is reported by name.
+  AssembleOptions exact_only;
+  exact_only.resolve_intersections = false;
+  const AssembleResult r = assemble(s, exact_only);
   ASSERT_FALSE(r.valid());
   ASSERT_EQ(r.report.problems.size(), 1u);
   const BuildingProblem& p = r.report.problems[0];
@@ -144,9 +159,9 @@ TEST(AssembleCoincident, BuildingThatCannotBeJoinedIsReportedAndCanBeSkipped) {
   EXPECT_NE(p.what.find("intersect"), std::string::npos);
   EXPECT_FALSE(p.skipped);
 
-  AssembleOptions o;
-  o.skip_bad_buildings = true;
-  const AssembleResult k = assemble(s, o);
+  // --skip-bad-buildings leaves it out, named.
+  exact_only.skip_bad_buildings = true;
+  const AssembleResult k = assemble(s, exact_only);
   ASSERT_TRUE(k.valid());
   EXPECT_EQ(k.report.buildings_skipped, 1u);
   ASSERT_EQ(k.report.problems.size(), 1u);
@@ -156,6 +171,15 @@ TEST(AssembleCoincident, BuildingThatCannotBeJoinedIsReportedAndCanBeSkipped) {
   for (const auto& n : k.report.notes)
     named |= n.find("left out building 1 at (3.0, 3.0") != std::string::npos;
   EXPECT_TRUE(named);
+
+  // The Boolean step cuts the part below the terrain away: only the metre
+  // above the terrain displaces fluid.
+  const AssembleResult b = assemble(s);
+  ASSERT_TRUE(b.valid());
+  EXPECT_TRUE(b.report.intersections_resolved);
+  EXPECT_EQ(b.report.buildings_skipped, 0u);
+  EXPECT_NEAR(b.report.volume_after, 48 - 1 - 1, 1e-9);
+  EXPECT_EQ(b.report.buildings_out, 2u);
 }
 
 TEST(AssembleCoincident, OpenBuildingIsReported) {
@@ -177,7 +201,16 @@ TEST(AssembleCoincident, OpenBuildingIsReported) {
   ASSERT_EQ(r.report.problems.size(), 1u);
   EXPECT_EQ(r.report.problems[0].open_edges, 3u);
   EXPECT_EQ(r.report.problems[0].border_edges, 3u);
-  EXPECT_NE(r.report.problems[0].what.find("not a closed solid"), std::string::npos);
+  // The Boolean step needs closed solids: the report says this one is not.
+  EXPECT_NE(r.report.problems[0].what.find("not a valid closed solid by itself (open_boundary"),
+            std::string::npos)
+      << r.report.problems[0].what;
+  AssembleOptions skip;
+  skip.skip_bad_buildings = true;
+  const AssembleResult k = assemble(s, skip);
+  ASSERT_TRUE(k.valid());
+  EXPECT_EQ(k.report.buildings_skipped, 1u);
+  EXPECT_NEAR(k.report.volume_after, 48, 1e-9);
 }
 
 TEST(AssembleCoincident, WrittenObjReadsBackAsTheValidDomain) {
