@@ -1,0 +1,115 @@
+// Acceptance of issue 5 on City4CFD's real Delft output and the Seattle STL
+// set (../shared/data/real, see SOURCES.md): what assembles must come out as
+// a file `check` accepts with all the input's patches; what does not yet
+// must say why, per building.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "core/assemble/assemble.h"
+#include "core/io/read.h"
+
+namespace urbanvoro {
+namespace {
+
+const std::filesystem::path kDelft =
+    std::filesystem::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd";
+
+std::set<std::string> patches_with_faces(const Domain& d) {
+  std::set<std::string> s;
+  for (const auto& p : d.patches)
+    if (p.faces > 0) s.insert(p.name);
+  return s;
+}
+
+/// Assembles `inputs`, writes the OBJ, reads it back and validates it as
+/// `urbanvoro check` would; returns the re-read domain's volume.
+double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
+                            const std::string& tag) {
+  const TriangleSoup soup = read_surface(inputs);
+  const AssembleResult r = assemble(soup);
+  EXPECT_TRUE(r.valid());
+  if (!r.valid()) {
+    for (const auto& n : r.report.notes) ADD_FAILURE() << n;
+    return NAN;
+  }
+  const AssembleReport& rep = r.report;
+  EXPECT_EQ(rep.triangles_in, 64336u);
+  EXPECT_EQ(rep.coincident_pairs_removed, 1670u);  // every bottom duplicates the terrain
+  EXPECT_EQ(rep.buildings_in, 150u);
+  EXPECT_TRUE(rep.intersections_resolved);
+  EXPECT_EQ(rep.solids_united, 150u);
+  EXPECT_EQ(rep.buildings_skipped, 0u);
+  EXPECT_EQ(rep.buildings_out, 35u);  // the issue's 35 clusters of touching buildings
+  const std::set<std::string> expected{"Terrain", "Buildings", "Side_0",     "Side_1", "Side_2",
+                                       "Side_3",  "Top",       "Vegetation", "Water"};
+  EXPECT_EQ(std::set<std::string>(rep.patch_names_in.begin(), rep.patch_names_in.end()), expected);
+  EXPECT_EQ(patches_with_faces(r.validation.domain), expected);
+
+  const auto path = std::filesystem::temp_directory_path() / ("assemble_delft_" + tag + ".obj");
+  write_domain_obj(r.validation.domain.surface, path.string());
+  ValidationResult back = validate(read_surface({path}));
+  std::filesystem::remove(path);
+  EXPECT_TRUE(back.valid());
+  for (const auto& d : back.diagnostics.items) EXPECT_NE(d.severity, Severity::error) << d.message;
+  EXPECT_EQ(patches_with_faces(back.domain), expected);
+  EXPECT_EQ(back.domain.surface.triangles.size(), rep.triangles_out);
+  EXPECT_NEAR(back.domain.enclosed_volume, rep.volume_after, 1e-6 * rep.volume_after);
+  // The buildings displace fluid: less than the box without buildings
+  // (5 355 897.92 m³, `check` on the non-building faces), and the domain is
+  // one shell (every building stands on the terrain).
+  EXPECT_LT(rep.volume_after, 5355897.92 - 1e4);
+  EXPECT_GT(rep.volume_after, 5355897.92 - 2e5);
+  EXPECT_EQ(back.domain.shell_count, 1u);
+  return back.domain.enclosed_volume;
+}
+
+TEST(AssembleDelft, LoD12AssemblesIntoAValidDomainWithAllPatches) {
+  const double v = assemble_write_check({kDelft / "Delft_lod12.obj"}, "lod12");
+  const double separate = assemble_write_check({kDelft / "lod12_separate"}, "separate");
+  // The output_separately file set is the same surface.
+  EXPECT_NEAR(separate, v, 1e-6 * v);
+}
+
+// NOT achieved yet (issue 5 stays open for it): LoD2.2's terrain has holes
+// under buildings whose bottoms do not duplicate terrain triangles, so the
+// domain without buildings is not closed and the Boolean step cannot run.
+// The test asserts that the refusal says why, per building.
+TEST(AssembleDelft, LoD22IsRefusedWithReasonsPerBuilding) {
+  const AssembleResult r = assemble(read_surface({kDelft / "Delft_lod22.obj"}));
+  ASSERT_FALSE(r.valid());
+  bool ground_reason = false;
+  for (const auto& n : r.report.notes)
+    ground_reason |=
+        n.find("domain without its buildings is not valid (open_boundary") != std::string::npos;
+  EXPECT_TRUE(ground_reason);
+  ASSERT_FALSE(r.report.problems.empty());
+  for (const auto& p : r.report.problems) {
+    EXPECT_FALSE(p.what.empty()) << "building " << p.building;
+    EXPECT_GT(p.faces, 0u);
+    EXPECT_FALSE(p.bbox.empty());
+  }
+}
+
+TEST(AssembleSeattle, StlSetIsRefusedWithReasonsPerPart) {
+  ReadOptions ro;
+  ro.stl_axes = StlAxes::y_up;
+  const AssembleResult r = assemble(
+      read_surface({std::filesystem::path(URBANVORO_DATA_DIR) / "real/seattle_city4cfd_stl"}, ro));
+  ASSERT_FALSE(r.valid());
+  EXPECT_EQ(r.report.buildings_in, 12u);
+  ASSERT_EQ(r.report.problems.size(), 8u);
+  for (const auto& p : r.report.problems) EXPECT_FALSE(p.what.empty());
+  // The ground, inlet, outlet, sides and top are not stitched together.
+  ASSERT_NE(r.validation.diagnostics.find("open_boundary"), nullptr);
+  bool ground_reason = false;
+  for (const auto& n : r.report.notes)
+    ground_reason |=
+        n.find("domain without its buildings is not valid (open_boundary") != std::string::npos;
+  EXPECT_TRUE(ground_reason);
+}
+
+}  // namespace
+}  // namespace urbanvoro
