@@ -54,6 +54,11 @@ nlohmann::json report_json(const AssembleArgs& args, const AssembleResult& r, do
   j["coincident_pairs_removed"] = rep.coincident_pairs_removed;
   j["coincident_building_on_other_patch"] = rep.coincident_building_terrain;
   j["coincident_partition_walls"] = rep.coincident_building_building;
+  j["intersecting_pairs_after_coincidences"] = rep.intersecting_pairs_after_coincidences;
+  j["coplanar_overlaps_after_coincidences"] = rep.coplanar_overlaps_after_coincidences;
+  j["intersections_resolved"] = rep.intersections_resolved;
+  j["building_solids_united"] = rep.solids_united;
+  j["building_clusters"] = rep.solid_clusters;
   j["buildings_in"] = rep.buildings_in;
   j["buildings_out"] = rep.buildings_out;
   j["buildings_skipped"] = rep.buildings_skipped;

@@ -549,7 +549,10 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     if (options.validation.check_self_intersections) {
       const auto pairs =
           detail::find_intersecting_pairs(s.points, s.triangles, options.validation.parallel);
+      rep.intersecting_pairs_after_coincidences = pairs.size();
+      rep.coplanar_overlaps_after_coincidences = 0;
       for (const auto& p : pairs) {
+        rep.coplanar_overlaps_after_coincidences += p.coplanar_overlap;
         for (auto [t, u] : {std::pair{p.first, p.second}, std::pair{p.second, p.first}}) {
           const auto b = owner(t);
           if (b == UINT32_MAX) {
@@ -639,7 +642,13 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
           std::to_string(rep.coincident_building_terrain) + " building faces on another patch, " +
           std::to_string(rep.coincident_building_building) +
           " partition-wall pairs between buildings) and " +
-          std::to_string(rep.identical_copies_removed) + " identical copies");
+          std::to_string(rep.identical_copies_removed) + " identical copies" +
+          (rep.intersections_resolved
+               ? "; that left " + std::to_string(rep.intersecting_pairs_after_coincidences) +
+                     " intersecting face pairs (" +
+                     std::to_string(rep.coplanar_overlaps_after_coincidences) +
+                     " coplanar overlaps), so the result comes from the Boolean step instead"
+               : ""));
   return result;
 }
 

@@ -59,6 +59,10 @@ struct AssembleReport {
   std::size_t buildings_in = 0;                  // building shells as read
   std::size_t buildings_out = 0;  // building solids after assembly (shells of building faces)
   std::size_t buildings_skipped = 0;
+  /// Face pairs that still intersect once exact coincidences are removed
+  /// (counted only when that surface is not already valid).
+  std::size_t intersecting_pairs_after_coincidences = 0;
+  std::size_t coplanar_overlaps_after_coincidences = 0;
   /// The result came from the Boolean step (domain − ∪ buildings).
   bool intersections_resolved = false;
   std::size_t solids_united = 0;   // building solids in the union

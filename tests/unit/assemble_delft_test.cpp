@@ -39,6 +39,10 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_EQ(rep.triangles_in, 64336u);
   EXPECT_EQ(rep.coincident_pairs_removed, 1670u);  // every bottom duplicates the terrain
   EXPECT_EQ(rep.buildings_in, 150u);
+  // The measurement: exact coincidences leave 5 134 intersecting
+  // pairs, 1 285 of them coplanar overlaps of neighbouring walls.
+  EXPECT_EQ(rep.intersecting_pairs_after_coincidences, 5134u);
+  EXPECT_EQ(rep.coplanar_overlaps_after_coincidences, 1285u);
   EXPECT_TRUE(rep.intersections_resolved);
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_EQ(rep.buildings_skipped, 0u);
