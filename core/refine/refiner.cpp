@@ -831,8 +831,16 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     const std::uint32_t h = mesh_.find_halfedge(u, v);
     if (h == kNone) continue;
     const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
+    Vec3 face_point;
     if (!mesh_.prot[h]) {
-      const std::uint32_t pe = encroached((mesh_.pos[a] + mesh_.pos[b]) * 0.5, a, b);
+      // On a planar region the midpoint already lies on the PLC; on a curved
+      // one this is the projection onto the same smooth region (§4.2.4). The
+      // projection can land next to the region's boundary, so the encroachment
+      // test looks at both.
+      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
+      face_point = project_to_region(mid, mesh_.tri_region[h / 3]);
+      std::uint32_t pe = encroached(mid, a, b);
+      if (pe == kNone) pe = encroached(face_point, a, b);
       if (pe != kNone) {
         add(pe);
         continue;
@@ -856,8 +864,10 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       const double ta = param_of(a), tb = param_of(b);
       double t = 0.5 * (ta + tb);
       const double len = distance(mesh_.pos[a], mesh_.pos[b]);
-      const double ra = radius_[a], rb = radius_[b];
-      if (ra + rb < len && len > 0) {
+      // Vertices made earlier in this pass (encroachment splits) have no sphere yet.
+      const bool sized = a < radius_.size() && b < radius_.size();
+      const double ra = sized ? radius_[a] : 0.0, rb = sized ? radius_[b] : 0.0;
+      if (sized && ra + rb < len && len > 0) {
         // Midpoint of the part of the edge the two spheres leave open (Fig. 4.2b).
         double f = 0.5 * (ra + (len - rb)) / len;
         f = std::clamp(f, 0.25, 0.75);
@@ -872,11 +882,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       ++split_protected;
     } else {
       const std::uint32_t region = mesh_.tri_region[h / 3];
-      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
-      // On a planar region the midpoint already lies on the PLC; on a curved
-      // one this is the projection onto the same smooth region (§4.2.4).
-      const Vec3 p = project_to_region(mid, region);
-      m = mesh_.add_vertex(p, Mesh::face_vertex, region, 0.0, {region});
+      m = mesh_.add_vertex(face_point, Mesh::face_vertex, region, 0.0, {region});
     }
     mesh_.split_edge(h, m);
     ++splits;
