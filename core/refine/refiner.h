@@ -9,6 +9,24 @@
 // One `step()` is one iteration: radii (C1–C4, §4.2.1) → power flips (the
 // regular triangulation per smooth region) → seeds and the shrinking fixed
 // point (§4.2.2) → evaluation → splitting (§4.2.3) of what still fails.
+//
+// Choices, by measurement (issue 3):
+// - Splitting is longest-edge bisection of failing triangles with Ruppert's
+//   encroachment rule (a midpoint inside a protected edge's diametral ball
+//   splits that edge instead) and power flips to the regular triangulation.
+//   Without the encroachment rule the box domain with a building cascaded at
+//   its vertical edges (radius halving every 2 iterations, no convergence);
+//   with it every urban case converges in 8–15 iterations.
+// - No smoothing (§4.2.4): RefineLimits::smoothing_iterations is not used.
+//   Every vertex is inserted exactly on an input edge (parameterised) or on
+//   its smooth region (midpoint, projected), and never moves, so no vertex
+//   can leave the surface or become NaN, and the thesis' failure mode
+//   (centroidal smoothing drifting into deeply covered regions, §5.2) cannot
+//   occur. The cases that converge do so without it; the ones that do not
+//   (mechanical parts) stall at protected vertices, where smoothing would
+//   not move anything.
+// - Radii get a deterministic relative perturbation < 1e-4 so co-circular
+//   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
 #include <cstdint>
 #include <functional>

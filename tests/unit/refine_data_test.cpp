@@ -21,6 +21,10 @@ struct Case {
   double sizing_factor;  // 1 = automatic sizing, 0.5 = halved
 };
 
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.path << " ×" << c.sizing_factor;
+}
+
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   std::string n = std::filesystem::path(info.param.path).stem().string();
   for (char& c : n)
