@@ -274,3 +274,45 @@ TEST(RefineApi, AbsurdParametersAreCaseErrors) {
   c.patch_defaults.sharp_angle_deg = NAN;
   EXPECT_THROW(Refiner(d, c), CaseError);
 }
+
+TEST(RefineRobustness, NeedleTrianglesStayFiniteAndTerminate) {
+  // A unit box whose top is a fan from (0,0,1) with needle triangles (apex
+  // angles down to 1e-6 rad) next to the edge x = 1: the kernels see
+  // near-degenerate triplets, nothing may become NaN or infinite, and the
+  // run must end (converged or stopped by a limit).
+  SoupBuilder b;
+  const Vec3 up{0, 0, 1};
+  const std::vector<double> ys = {0, 1e-6, 2e-6, 1e-3, 0.5, 1};
+  for (std::size_t k = 0; k + 1 < ys.size(); ++k)
+    b.tri({0, 0, 1}, {1, ys[k], 1}, {1, ys[k + 1], 1}, up, "Top");
+  b.tri({0, 0, 1}, {1, 1, 1}, {0, 1, 1}, up, "Top");
+  // The side x = 1 must share the top's vertices on its upper edge.
+  for (std::size_t k = 0; k + 1 < ys.size(); ++k)
+    b.tri({1, ys[k], 0}, {1, ys[k + 1], 0}, {1, ys[k + 1], 1}, {1, 0, 0}, "Box");
+  for (std::size_t k = 0; k + 1 < ys.size(); ++k)
+    b.tri({1, ys[k], 0}, {1, ys[k + 1], 1}, {1, ys[k], 1}, {1, 0, 0}, "Box");
+  // Bottom as a matching fan, other three sides as quads.
+  for (std::size_t k = 0; k + 1 < ys.size(); ++k)
+    b.tri({0, 0, 0}, {1, ys[k], 0}, {1, ys[k + 1], 0}, -up, "Box");
+  b.tri({0, 0, 0}, {1, 1, 0}, {0, 1, 0}, -up, "Box");
+  b.quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {-1, 0, 0}, "Box");
+  b.quad({0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, -1, 0}, "Box");
+  b.quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {0, 1, 0}, "Box");
+  const Domain d = b.domain();
+  CaseConfig cfg;
+  cfg.limits.max_iterations = 10;
+  Refiner r(d, cfg);
+  r.run();
+  EXPECT_TRUE(r.finished());
+  const auto snap = r.snapshot();
+  const Verdict v = verify_brute_force(*snap);
+  EXPECT_EQ(v.non_finite, 0u);
+  EXPECT_EQ(v.covered, 0u);  // a seed pair handed out is never covered
+  EXPECT_EQ(v.bad_seed_position, 0u);
+  EXPECT_EQ(v.missing_pairs, snap->uncovered_triangles.size());
+  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * d.bbox.diagonal());
+  if (std::getenv("REFINE_VERBOSE"))
+    std::printf("needles: %s after %zu iterations, %zu triangles, %zu uncovered\n",
+                r.stop_reason().c_str(), r.history().size(), snap->surface.triangles.size(),
+                snap->uncovered_triangles.size());
+}
