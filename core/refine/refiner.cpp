@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <mutex>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -244,7 +245,15 @@ class RefinerState {
   RefinerState(const Domain& domain, const CaseConfig& config);
 
   IterationReport step();
-  std::shared_ptr<const RefinementSnapshot> snapshot;
+  /// Another thread may call get_snapshot() while step() runs (the GUI).
+  std::shared_ptr<const RefinementSnapshot> get_snapshot() const {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    return snapshot_;
+  }
+  void set_snapshot(std::shared_ptr<const RefinementSnapshot> s) {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    snapshot_ = std::move(s);
+  }
   std::vector<IterationReport> history;
   bool finished = false;
   std::string stop_reason;
@@ -304,6 +313,8 @@ class RefinerState {
   std::size_t best_bad_ = SIZE_MAX;
   int since_best_ = 0;
   bool converged_ = false;
+  mutable std::mutex snapshot_mutex_;
+  std::shared_ptr<const RefinementSnapshot> snapshot_;
 };
 
 RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
@@ -948,7 +959,7 @@ void RefinerState::publish(const IterationReport& rep, const std::vector<std::ui
       snap->non_converging.push_back(reg);
     }
   }
-  snapshot = std::move(snap);
+  set_snapshot(std::move(snap));
 }
 
 IterationReport RefinerState::step() {
@@ -1072,9 +1083,9 @@ IterationReport RefinerState::step() {
   }
   rep.seconds = seconds_since(t_start);
   // The snapshot keeps the evaluated state; its report gets the split counts too.
-  auto snap = std::make_shared<RefinementSnapshot>(*snapshot);
+  auto snap = std::make_shared<RefinementSnapshot>(*get_snapshot());
   snap->report = rep;
-  snapshot = std::move(snap);
+  set_snapshot(std::move(snap));
   history.push_back(rep);
   return rep;
 }
@@ -1109,10 +1120,11 @@ void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
 }
 
 std::shared_ptr<const RefinementSnapshot> Refiner::snapshot() const {
-  return state_->snapshot;
+  return state_->get_snapshot();
 }
 bool Refiner::converged() const {
-  return state_->snapshot && state_->snapshot->converged;
+  const auto s = state_->get_snapshot();
+  return s && s->converged;
 }
 bool Refiner::finished() const {
   return state_->finished;
@@ -1125,10 +1137,12 @@ const std::vector<IterationReport>& Refiner::history() const {
 }
 
 RefinedSurface Refiner::refined_surface() const {
-  return state_->snapshot ? state_->snapshot->surface : RefinedSurface{};
+  const auto s = state_->get_snapshot();
+  return s ? s->surface : RefinedSurface{};
 }
 std::vector<SeedPair> Refiner::seed_pairs() const {
-  return state_->snapshot ? state_->snapshot->seed_pairs : std::vector<SeedPair>{};
+  const auto s = state_->get_snapshot();
+  return s ? s->seed_pairs : std::vector<SeedPair>{};
 }
 
 }  // namespace urbanvoro

@@ -108,6 +108,9 @@ class Refiner {
   void run(int max_iterations = -1, const std::atomic<bool>* cancel = nullptr,
            const std::function<void(const IterationReport&)>& progress = {});
 
+  /// Thread-safe: another thread (the GUI) may call snapshot(), converged(),
+  /// refined_surface() and seed_pairs() while step() runs. The other
+  /// accessors (history, finished, stop_reason) belong to the stepping thread.
   std::shared_ptr<const RefinementSnapshot> snapshot() const;
   bool converged() const;
   /// True when refinement stopped: converged, iteration limit or stagnation.

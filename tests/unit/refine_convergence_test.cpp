@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 #include "core/util/errors.h"
 #include "refine_fixtures.h"
@@ -315,4 +316,28 @@ TEST(RefineRobustness, NeedleTrianglesStayFiniteAndTerminate) {
     std::printf("needles: %s after %zu iterations, %zu triangles, %zu uncovered\n",
                 r.stop_reason().c_str(), r.history().size(), snap->surface.triangles.size(),
                 snap->uncovered_triangles.size());
+}
+
+TEST(RefineApi, SnapshotReadableWhileTheNextStepRuns) {
+  // The GUI reads a snapshot on the UI thread while the worker steps: the
+  // snapshot is an immutable copy, so what it holds does not change.
+  const Domain d = city_domain();
+  Refiner r(d, CaseConfig{});
+  r.step();
+  const auto snap = r.snapshot();
+  const std::vector<Vec3> before = snap->surface.vertices;
+  std::thread worker([&] {
+    for (int k = 0; k < 3; ++k) r.step();
+  });
+  double sum = 0;
+  for (int k = 0; k < 50; ++k) {
+    for (const Vec3& p : snap->surface.vertices) sum += p.x;
+    sum += static_cast<double>(
+        r.snapshot()->surface.triangles.size());  // the latest, taken under a lock
+  }
+  worker.join();
+  EXPECT_TRUE(std::isfinite(sum));
+  EXPECT_EQ(snap->surface.vertices, before);
+  EXPECT_GT(r.snapshot()->surface.triangles.size(), snap->surface.triangles.size());
+  EXPECT_EQ(r.history().size(), 4u);
 }
