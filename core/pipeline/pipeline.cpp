@@ -276,7 +276,21 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
 #ifndef URBANVORO_HAVE_INTERIOR
     missing_stage("interior seeding");
 #else
-    sites.interior = sample_interior(domain, surface, sites.seed_pairs, job.config);
+    InteriorStats interior_stats;
+    sites.interior =
+        sample_interior(surface, sites.seed_pairs, job.config.interior, job.config.random_seed,
+                        InteriorTuning{}, &interior_stats, [&](double f) {
+                          check_cancel(job);
+                          stage.progress(f, "");
+                        });
+    data.seeds_extra = {{"candidates", double(interior_stats.candidates)},
+                        {"rejected_outside_domain", double(interior_stats.rejected_outside_domain)},
+                        {"rejected_in_sphere", double(interior_stats.rejected_in_sphere)},
+                        {"rejected_too_close", double(interior_stats.rejected_too_close)},
+                        {"transition_sites", double(interior_stats.transition_sites)},
+                        {"lattice_sites", double(interior_stats.lattice_sites)},
+                        {"surface_spacing_min", interior_stats.surface_spacing_min},
+                        {"far_spacing", interior_stats.far_spacing}};
 #endif
     stage.done();
   }

@@ -83,6 +83,7 @@ json make_report(const ReportData& d) {
 
   r["seeds"] = {{"surface", d.seeds_surface ? json(*d.seeds_surface) : json(nullptr)},
                 {"interior", d.seeds_interior ? json(*d.seeds_interior) : json(nullptr)}};
+  if (!d.seeds_extra.empty()) r["seeds"]["interior_sampling"] = d.seeds_extra;
 
   if (d.mesh) {
     const PolyMesh& m = *d.mesh;

@@ -46,6 +46,7 @@ struct ReportData {
   } refinement;
 
   std::optional<std::size_t> seeds_surface, seeds_interior;
+  std::map<std::string, double> seeds_extra;  // interior sampling figures (InteriorStats)
 
   const PolyMesh* mesh = nullptr;
   /// Extra figures of the Voronoi stage (VoronoiStats), by name.
