@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <mutex>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -244,7 +245,15 @@ class RefinerState {
   RefinerState(const Domain& domain, const CaseConfig& config);
 
   IterationReport step();
-  std::shared_ptr<const RefinementSnapshot> snapshot;
+  /// Another thread may call get_snapshot() while step() runs (the GUI).
+  std::shared_ptr<const RefinementSnapshot> get_snapshot() const {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    return snapshot_;
+  }
+  void set_snapshot(std::shared_ptr<const RefinementSnapshot> s) {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    snapshot_ = std::move(s);
+  }
   std::vector<IterationReport> history;
   bool finished = false;
   std::string stop_reason;
@@ -304,6 +313,8 @@ class RefinerState {
   std::size_t best_bad_ = SIZE_MAX;
   int since_best_ = 0;
   bool converged_ = false;
+  mutable std::mutex snapshot_mutex_;
+  std::shared_ptr<const RefinementSnapshot> snapshot_;
 };
 
 RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
@@ -831,8 +842,16 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     const std::uint32_t h = mesh_.find_halfedge(u, v);
     if (h == kNone) continue;
     const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
+    Vec3 face_point;
     if (!mesh_.prot[h]) {
-      const std::uint32_t pe = encroached((mesh_.pos[a] + mesh_.pos[b]) * 0.5, a, b);
+      // On a planar region the midpoint already lies on the PLC; on a curved
+      // one this is the projection onto the same smooth region (§4.2.4). The
+      // projection can land next to the region's boundary, so the encroachment
+      // test looks at both.
+      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
+      face_point = project_to_region(mid, mesh_.tri_region[h / 3]);
+      std::uint32_t pe = encroached(mid, a, b);
+      if (pe == kNone) pe = encroached(face_point, a, b);
       if (pe != kNone) {
         add(pe);
         continue;
@@ -856,8 +875,10 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       const double ta = param_of(a), tb = param_of(b);
       double t = 0.5 * (ta + tb);
       const double len = distance(mesh_.pos[a], mesh_.pos[b]);
-      const double ra = radius_[a], rb = radius_[b];
-      if (ra + rb < len && len > 0) {
+      // Vertices made earlier in this pass (encroachment splits) have no sphere yet.
+      const bool sized = a < radius_.size() && b < radius_.size();
+      const double ra = sized ? radius_[a] : 0.0, rb = sized ? radius_[b] : 0.0;
+      if (sized && ra + rb < len && len > 0) {
         // Midpoint of the part of the edge the two spheres leave open (Fig. 4.2b).
         double f = 0.5 * (ra + (len - rb)) / len;
         f = std::clamp(f, 0.25, 0.75);
@@ -872,11 +893,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       ++split_protected;
     } else {
       const std::uint32_t region = mesh_.tri_region[h / 3];
-      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
-      // On a planar region the midpoint already lies on the PLC; on a curved
-      // one this is the projection onto the same smooth region (§4.2.4).
-      const Vec3 p = project_to_region(mid, region);
-      m = mesh_.add_vertex(p, Mesh::face_vertex, region, 0.0, {region});
+      m = mesh_.add_vertex(face_point, Mesh::face_vertex, region, 0.0, {region});
     }
     mesh_.split_edge(h, m);
     ++splits;
@@ -942,7 +959,7 @@ void RefinerState::publish(const IterationReport& rep, const std::vector<std::ui
       snap->non_converging.push_back(reg);
     }
   }
-  snapshot = std::move(snap);
+  set_snapshot(std::move(snap));
 }
 
 IterationReport RefinerState::step() {
@@ -1066,9 +1083,9 @@ IterationReport RefinerState::step() {
   }
   rep.seconds = seconds_since(t_start);
   // The snapshot keeps the evaluated state; its report gets the split counts too.
-  auto snap = std::make_shared<RefinementSnapshot>(*snapshot);
+  auto snap = std::make_shared<RefinementSnapshot>(*get_snapshot());
   snap->report = rep;
-  snapshot = std::move(snap);
+  set_snapshot(std::move(snap));
   history.push_back(rep);
   return rep;
 }
@@ -1103,10 +1120,11 @@ void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
 }
 
 std::shared_ptr<const RefinementSnapshot> Refiner::snapshot() const {
-  return state_->snapshot;
+  return state_->get_snapshot();
 }
 bool Refiner::converged() const {
-  return state_->snapshot && state_->snapshot->converged;
+  const auto s = state_->get_snapshot();
+  return s && s->converged;
 }
 bool Refiner::finished() const {
   return state_->finished;
@@ -1119,10 +1137,12 @@ const std::vector<IterationReport>& Refiner::history() const {
 }
 
 RefinedSurface Refiner::refined_surface() const {
-  return state_->snapshot ? state_->snapshot->surface : RefinedSurface{};
+  const auto s = state_->get_snapshot();
+  return s ? s->surface : RefinedSurface{};
 }
 std::vector<SeedPair> Refiner::seed_pairs() const {
-  return state_->snapshot ? state_->snapshot->seed_pairs : std::vector<SeedPair>{};
+  const auto s = state_->get_snapshot();
+  return s ? s->seed_pairs : std::vector<SeedPair>{};
 }
 
 }  // namespace urbanvoro
