@@ -110,10 +110,18 @@ PatchMap map_patches(const std::vector<std::string>& names, const VoronoiOptions
   return m;
 }
 
+/// What the dual walk produces while the triangulation is alive.
+struct DualParts {
+  PolyMesh mesh;  // cells, cell sites and patches filled in
+  std::vector<RawFace> faces;
+  std::vector<std::uint32_t> loop;  // class roots of all kept faces
+  std::vector<Vec3> centre;         // per tet; class roots carry the class point
+};
+
 template <class DT>
-PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
-                 const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
-                 const ProgressCallback& progress) {
+DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
+                  const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
+                  const ProgressCallback& progress) {
   using Cell_handle = typename DT::Cell_handle;
   using Vertex_handle = typename DT::Vertex_handle;
   const std::size_t n = sites.points.size();
@@ -276,6 +284,10 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     }
   }
   report(0.65);
+  // Only the class roots are needed from here on.
+  std::vector<Cell_handle>().swap(cells);
+  std::vector<std::uint32_t>().swap(snap);
+  std::vector<std::uint32_t>().swap(uf.parent);
 
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
@@ -291,91 +303,113 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
   auto orient = dt.geom_traits().orientation_3_object();
 
   std::vector<RawFace> faces;
-  std::vector<std::uint32_t> loop;    // class roots of all kept faces
-  std::vector<std::uint32_t> around;  // scratch: one face
+  std::vector<std::uint32_t> loop;            // class roots of all kept faces
+  std::vector<std::uint32_t> around, sorted;  // scratch: one face
   faces.reserve(mesh.cell_count * 8);
-  std::size_t edge_count = 0;
-  const std::size_t edge_total = dt.number_of_finite_edges();
-  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-    if ((++edge_count & 0xfffff) == 0) report(0.65 + 0.25 * double(edge_count) / edge_total);
-    Vertex_handle va = e->first->vertex(e->second), vb = e->first->vertex(e->third);
-    std::uint32_t a = va->info(), b = vb->info();
-    if (!sites.inside[a] && !sites.inside[b]) continue;  // outside–outside: beyond the domain
-    // Orient from a to b with a the owner: the inside site of a boundary
-    // edge, the lower cell of an internal one.
-    if (!sites.inside[a] || (sites.inside[b] && cell_of[b] < cell_of[a])) {
-      std::swap(a, b);
-      std::swap(va, vb);
-    }
-    const bool ib = sites.inside[b];
-    around.clear();
-    auto cc = dt.incident_cells(*e), done = cc;
-    Cell_handle c0 = cc;
-    do {
-      // Unreachable after the hull check; kept as an invariant.
-      if (cc->info() == kNone) throw VoronoiError("build_voronoi: inside cell touches infinity");
-      around.push_back(root[cc->info()]);
-      ++cc;
-    } while (cc != done);
-    // The polygon turns the way its cells turn around the edge (its edges are
-    // dual to the facets, §2.2.1). Cells c0, c1 share facet (a, b, w); x is
-    // c0's fourth vertex: the turn x → w is positive about a → b exactly when
-    // the tet (a, b, x, w) is positively oriented.
-    {
-      cc = done;
-      ++cc;
-      Cell_handle c1 = cc;
-      const int j = c0->neighbor(0) == c1   ? 0
-                    : c0->neighbor(1) == c1 ? 1
-                    : c0->neighbor(2) == c1 ? 2
-                                            : 3;
-      Vertex_handle x = c0->vertex(j), w;
-      for (int i = 0; i < 4; ++i) {
-        Vertex_handle v = c0->vertex(i);
-        if (v != va && v != vb && v != x) w = v;
+  // Each Delaunay edge with an inside end, once: from its inside end, or
+  // from the lower site of an internal edge. Walking the inside vertices
+  // skips the outside–outside edges entirely.
+  // Vertices in storage order, which follows CGAL's spatial sort: the cells
+  // around consecutive edges stay in cache (site order would not).
+  std::vector<typename DT::Edge> incident;
+  std::size_t visited = 0;
+  for (auto vit = dt.finite_vertices_begin(); vit != dt.finite_vertices_end(); ++vit) {
+    const std::size_t site = vit->info();
+    if ((++visited & 0xffff) == 0) report(0.65 + 0.25 * double(visited) / double(n));
+    if (!sites.inside[site]) continue;
+    incident.clear();
+    dt.finite_incident_edges(vit, std::back_inserter(incident));
+    for (const auto& e : incident) {
+      Vertex_handle va = e.first->vertex(e.second), vb = e.first->vertex(e.third);
+      if (va->info() != site) std::swap(va, vb);
+      std::uint32_t a = va->info(), b = vb->info();
+      if (sites.inside[b] && b < a) continue;  // done from b
+      // Orient from a to b with a the owner: the inside site of a boundary
+      // edge, the lower cell of an internal one (a < b gives cell_of[a] < cell_of[b]).
+      const bool ib = sites.inside[b];
+      around.clear();
+      auto cc = dt.incident_cells(e), done = cc;
+      Cell_handle c0 = cc;
+      do {
+        // Unreachable after the hull check; kept as an invariant.
+        if (cc->info() == kNone) throw VoronoiError("build_voronoi: inside cell touches infinity");
+        around.push_back(root[cc->info()]);
+        ++cc;
+      } while (cc != done);
+      // The polygon turns the way its cells turn around the edge (its edges are
+      // dual to the facets, §2.2.1). Cells c0, c1 share facet (a, b, w); x is
+      // c0's fourth vertex: the turn x → w is positive about a → b exactly when
+      // the tet (a, b, x, w) is positively oriented.
+      {
+        cc = done;
+        ++cc;
+        Cell_handle c1 = cc;
+        const int j = c0->neighbor(0) == c1   ? 0
+                      : c0->neighbor(1) == c1 ? 1
+                      : c0->neighbor(2) == c1 ? 2
+                                              : 3;
+        Vertex_handle x = c0->vertex(j), w;
+        for (int i = 0; i < 4; ++i) {
+          Vertex_handle v = c0->vertex(i);
+          if (v != va && v != vb && v != x) w = v;
+        }
+        if (orient(va->point(), vb->point(), x->point(), w->point()) == CGAL::NEGATIVE)
+          std::reverse(around.begin(), around.end());
       }
-      if (orient(va->point(), vb->point(), x->point(), w->point()) == CGAL::NEGATIVE)
-        std::reverse(around.begin(), around.end());
-    }
-    // Merged circumcentres: drop consecutive repeats (cyclically).
-    std::size_t m = 0;
-    for (std::size_t i = 0; i < around.size(); ++i)
-      if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
-    while (m > 1 && around[m - 1] == around[0]) --m;
-    around.resize(m);
-    const bool boundary = !ib;
-    const bool foreign =
-        boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
-    if (m < 3) {
-      ++st.vanished_faces;
-      if (foreign) ++st.vanished_foreign_faces;
-      continue;
-    }
-    {
-      std::vector<std::uint32_t> sorted(around);
+      // Merged circumcentres: drop consecutive repeats (cyclically).
+      std::size_t m = 0;
+      for (std::size_t i = 0; i < around.size(); ++i)
+        if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
+      while (m > 1 && around[m - 1] == around[0]) --m;
+      around.resize(m);
+      const bool boundary = !ib;
+      const bool foreign =
+          boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
+      if (m < 3) {
+        ++st.vanished_faces;
+        if (foreign) ++st.vanished_foreign_faces;
+        continue;
+      }
+      sorted.assign(around.begin(), around.end());
       std::sort(sorted.begin(), sorted.end());
       if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ++st.pinched_faces;
+      if (foreign) ++st.foreign_boundary_faces;
+      RawFace f;
+      f.owner = cell_of[a];
+      f.neighbour = boundary ? -1 : cell_of[b];
+      if (boundary) {
+        const std::uint32_t in_patch = sites.patch[b];
+        if (in_patch >= pm.input_to_output.size())
+          throw VoronoiError("build_voronoi: outside " + describe_site(b, sites.points[b]) +
+                             " names patch " + std::to_string(in_patch) + " of " +
+                             std::to_string(pm.input_to_output.size()));
+        f.patch = pm.input_to_output[in_patch];
+      }
+      f.outside_site = b;
+      f.first = static_cast<std::uint32_t>(loop.size());
+      f.size = static_cast<std::uint32_t>(m);
+      loop.insert(loop.end(), around.begin(), around.end());
+      faces.push_back(f);
     }
-    if (foreign) ++st.foreign_boundary_faces;
-    RawFace f;
-    f.owner = cell_of[a];
-    f.neighbour = boundary ? -1 : cell_of[b];
-    if (boundary) {
-      const std::uint32_t in_patch = sites.patch[b];
-      if (in_patch >= pm.input_to_output.size())
-        throw VoronoiError("build_voronoi: outside " + describe_site(b, sites.points[b]) +
-                           " names patch " + std::to_string(in_patch) + " of " +
-                           std::to_string(pm.input_to_output.size()));
-      f.patch = pm.input_to_output[in_patch];
-    }
-    f.outside_site = b;
-    f.first = static_cast<std::uint32_t>(loop.size());
-    f.size = static_cast<std::uint32_t>(m);
-    loop.insert(loop.end(), around.begin(), around.end());
-    faces.push_back(f);
   }
   report(0.9);
+  mesh.patches = pm.patches;
+  DualParts parts;
+  parts.mesh = std::move(mesh);
+  parts.faces = std::move(faces);
+  parts.loop = std::move(loop);
+  parts.centre = std::move(centre);
+  return parts;
+}
 
+/// OpenFOAM ordering and numbering, after the triangulation is freed (it is
+/// the largest structure; the peak memory is set before this point).
+PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
+  PolyMesh mesh = std::move(parts.mesh);
+  std::vector<RawFace>& faces = parts.faces;
+  const std::vector<std::uint32_t>& loop = parts.loop;
+  const std::vector<Vec3>& centre = parts.centre;
+  const std::size_t nc = centre.size();
   // OpenFOAM order: internal faces upper-triangular, then per patch.
   std::sort(faces.begin(), faces.end(), [](const RawFace& p, const RawFace& q) {
     const bool pb = p.neighbour < 0, qb = q.neighbour < 0;
@@ -413,7 +447,6 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     mesh.owner.push_back(f.owner);
     if (f.neighbour >= 0) mesh.neighbour.push_back(f.neighbour);
   }
-  mesh.patches = pm.patches;
   {
     std::size_t next = mesh.neighbour.size();
     std::size_t fi = next;
@@ -446,7 +479,6 @@ PolyMesh dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>&
     }
     if (0.5 * length(area) <= 1e-24 * diag * diag) ++st.tiny_faces;
   }
-  (void)options;
   return mesh;
 }
 
@@ -489,12 +521,16 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
   PolyMesh mesh;
   const auto t0 = std::chrono::steady_clock::now();
   if (threads == 1 || n < 20000) {
-    SeqDT dt(pts.begin(), pts.end());
-    st.delaunay_seconds = seconds_since(t0);
-    if (progress) progress(0.5);
-    const auto t1 = std::chrono::steady_clock::now();
-    mesh = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    st.dual_seconds = seconds_since(t1);
+    DualParts parts;
+    {
+      SeqDT dt(pts.begin(), pts.end());
+      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
+      st.delaunay_seconds = seconds_since(t0);
+      if (progress) progress(0.5);
+      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
+    }
+    mesh = assemble(std::move(parts), st);
+    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   } else {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                               static_cast<std::size_t>(threads));
@@ -502,12 +538,16 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
     for (const Vec3& p : sites.points) box.add(p);
     CGAL::Bbox_3 bb(box.min.x, box.min.y, box.min.z, box.max.x, box.max.y, box.max.z);
     typename ParDT::Lock_data_structure locks(bb, 50);
-    ParDT dt(pts.begin(), pts.end(), &locks);
-    st.delaunay_seconds = seconds_since(t0);
-    if (progress) progress(0.5);
-    const auto t1 = std::chrono::steady_clock::now();
-    mesh = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    st.dual_seconds = seconds_since(t1);
+    DualParts parts;
+    {
+      ParDT dt(pts.begin(), pts.end(), &locks);
+      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
+      st.delaunay_seconds = seconds_since(t0);
+      if (progress) progress(0.5);
+      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
+    }
+    mesh = assemble(std::move(parts), st);
+    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
