@@ -124,7 +124,7 @@ std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh,
 }
 #endif
 
-[[noreturn]] void missing_stage(const char* what) {
+[[noreturn, maybe_unused]] void missing_stage(const char* what) {
   throw std::runtime_error(std::string("this build of UrbanVoro has no ") + what +
                            " stage yet; rebuild from a checkout that includes it");
 }
