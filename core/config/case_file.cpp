@@ -35,7 +35,8 @@ const std::vector<std::string> kRefinementKeys = {"lipschitz",
                                                   "max_shrink_iterations",
                                                   "smoothing_iterations",
                                                   "stagnation_iterations",
-                                                  "min_radius_relative"};
+                                                  "min_radius_relative",
+                                                  "max_triangles"};
 const std::vector<std::string> kWindKeys = {
     "enabled",          "flow_direction",   "reference_speed",
     "reference_height", "roughness_length", "kinematic_viscosity",
@@ -103,6 +104,7 @@ const IntRange kMaxIterations{1, 1000000};
 const IntRange kMaxShrinkIterations{1, 1000000};
 const IntRange kSmoothingIterations{0, 1000};
 const IntRange kStagnationIterations{1, 1000000};
+const IntRange kMaxTriangles{100, 1000000000};
 const IntRange kGradedIterations{1, 1000};
 const IntRange kThreads{0, 4096};
 const RealRange kReferenceSpeed{0, 100, true, false};
@@ -362,6 +364,8 @@ const char* const kMeanMaxIterations = "refinement iterations";
 const char* const kMeanMaxShrink = "sphere-shrinking passes per iteration";
 const char* const kMeanSmoothing = "smoothing passes per iteration; 0 = no smoothing";
 const char* const kMeanStagnation = "iterations without improvement before refinement stops";
+const char* const kMeanMaxTriangles =
+    "the largest refined surface (triangles) before refinement stops as non-converging";
 const char* const kMeanMinRadius = "radius floor relative to the bounding-box diagonal";
 const char* const kMeanSpacing = "interior cell size in input units; 0 = automatic";
 const char* const kMeanDensity = "random interior points per unit volume; 0 = automatic";
@@ -760,6 +764,9 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
     if (auto* v = member(*x, "min_radius_relative"))
       l.min_radius_relative = get_real(*v, p + "/min_radius_relative", "min_radius_relative",
                                        kMinRadiusRelative, kMeanMinRadius);
+    if (auto* v = member(*x, "max_triangles"))
+      l.max_triangles = static_cast<std::size_t>(
+          get_int(*v, p + "/max_triangles", "max_triangles", kMaxTriangles, kMeanMaxTriangles));
   }
 
   if (auto* x = member(root, "interior")) {
@@ -881,6 +888,8 @@ void validate(const CaseConfig& c) {
             "stagnation_iterations", kStagnationIterations, kMeanStagnation);
   check_real(c.limits.min_radius_relative, "/refinement/min_radius_relative", "min_radius_relative",
              kMinRadiusRelative, kMeanMinRadius);
+  check_int(static_cast<long long>(c.limits.max_triangles), "/refinement/max_triangles",
+            "max_triangles", kMaxTriangles, kMeanMaxTriangles);
   const int method = static_cast<int>(c.interior.method);
   if (method < 0 || method >= static_cast<int>(kInteriorMethods.size()))
     throw CaseError("/interior/method", "method must be one of " + quoted_list(kInteriorMethods));
@@ -923,6 +932,7 @@ json to_json(const CaseConfig& c) {
                          {"max_shrink_iterations", c.limits.max_shrink_iterations},
                          {"smoothing_iterations", c.limits.smoothing_iterations},
                          {"stagnation_iterations", c.limits.stagnation_iterations},
+                         {"max_triangles", c.limits.max_triangles},
                          {"min_radius_relative", c.limits.min_radius_relative}};
   const int method = static_cast<int>(c.interior.method);
   j["interior"] = json{{"method", method >= 0 && method < 3 ? kInteriorMethods[method] : "?"},
