@@ -25,6 +25,7 @@ struct MeshArgs {
   std::string input;
   std::string output;
   bool vtk = false;
+  bool wind_case = false;
   bool binary = false;
   std::string stop_after;
   int threads = -1;
@@ -79,6 +80,7 @@ int run_mesh(const MeshArgs& args) {
 #endif
   job.output_dir = args.output;
   job.write_vtk = args.vtk;
+  if (args.wind_case) job.config.wind.enabled = true;
   job.format = args.binary ? FoamFormat::binary : FoamFormat::ascii;
   job.stop_after = args.stop_after == "refine"  ? StopAfter::refine
                    : args.stop_after == "seeds" ? StopAfter::seeds
@@ -139,6 +141,9 @@ void add_mesh_command(CLI::App& app, Runner& runner) {
       ->required();
   cmd->add_option("-o,--output", args->output, "Output folder (an OpenFOAM case)")->required();
   cmd->add_flag("--vtk", args->vtk, "Also write mesh.vtu (VTK polyhedra with quality arrays)");
+  cmd->add_flag(
+      "--wind-case", args->wind_case,
+      "Also write a simpleFoam wind case (0/, constant/, system/; see the case file's \"wind\")");
   cmd->add_flag("--binary", args->binary, "Binary polyMesh (and base64 VTK) instead of ASCII");
   cmd->add_option("--stop-after", args->stop_after, "Stop after a stage and write what it produced")
       ->check(CLI::IsMember({"refine", "seeds"}));

@@ -15,6 +15,7 @@
 #include "core/pipeline/report.h"
 #include "core/util/atomic_file.h"
 #include "core/util/errors.h"
+#include "core/windcase/wind_case.h"
 
 // Stages land in main one by one (issue 4: "wire it as soon as it lands");
 // a build without one says so instead of pretending to run it.
@@ -251,11 +252,14 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
                          {"refined_surface.obj", "spheres.csv", "seed_pairs.csv"});
   };
 
+  std::vector<std::string> wind_notes;  // what prepare_wind_mesh changed (issue 8)
   auto finish = [&] {
     timings.seconds["total"] = seconds_since(t_total);
     data.timings = timings.seconds;
     data.peak_memory_mb = peak_memory_mb();
     outcome.report = make_report(data);
+    if (!wind_notes.empty() || job.config.wind.enabled)
+      outcome.report["wind_case"] = {{"enabled", job.config.wind.enabled}, {"notes", wind_notes}};
     write_file_atomic(staging.file("report.json"), outcome.report.dump(2) + "\n");
     outcome.files.push_back("report.json");
     check_cancel(job);
@@ -326,6 +330,9 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     });
     stage.done();
   }
+  // The wind case may split a `Sides` patch and set patch types (issue 8);
+  // it reorders boundary faces, so it comes before quality and export.
+  if (job.config.wind.enabled) wind_notes = prepare_wind_mesh(mesh, job.config.wind);
   data.mesh = &mesh;
   data.voronoi_stats = voronoi_stats_map(voronoi_stats);
 
@@ -375,6 +382,13 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
         {"constant/polyMesh/points", "constant/polyMesh/faces", "constant/polyMesh/owner",
          "constant/polyMesh/neighbour", "constant/polyMesh/boundary", "system/controlDict",
          "system/fvSchemes", "system/fvSolution"});
+    if (job.config.wind.enabled) {
+      // Replaces the minimal system/ files with the simpleFoam ones.
+      write_wind_case(staging.path(), wind_case_inputs(mesh, job.config.wind));
+      for (const auto& f : wind_case_file_names())
+        if (std::find(outcome.files.begin(), outcome.files.end(), f) == outcome.files.end())
+          outcome.files.push_back(f);
+    }
     write_refinement_outputs();
     if (job.write_vtk) {
       write_vtu(mesh,

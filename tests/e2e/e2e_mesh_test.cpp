@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -75,7 +75,8 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
       if (line.find("***") == std::string::npos) continue;
       ++failures;
       EXPECT_NE(line.find("highly skew faces"), std::string::npos)
-          << "checkMesh failed a check other than skewness: " << line << "\n" << check.out;
+          << "checkMesh failed a check other than skewness: " << line << "\n"
+          << check.out;
     }
     EXPECT_TRUE(failures == 0 || check.out.find("Failed 1 mesh checks") != std::string::npos)
         << check.out;

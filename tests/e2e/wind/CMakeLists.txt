@@ -20,6 +20,9 @@ endforeach()
 add_executable(wind_simplefoam_test wind_simplefoam_test.cpp)
 target_link_libraries(wind_simplefoam_test PRIVATE urbanvoro_core GTest::gtest_main)
 target_compile_definitions(wind_simplefoam_test PRIVATE
-  URBANVORO_FOAM_BIN_DIR="${URBANVORO_FOAM_BIN_DIR}")
+  URBANVORO_FOAM_BIN_DIR="${URBANVORO_FOAM_BIN_DIR}"
+  URBANVORO_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  URBANVORO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(wind_simplefoam_test urbanvoro)
 set_target_properties(wind_simplefoam_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(wind_simplefoam_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 120)

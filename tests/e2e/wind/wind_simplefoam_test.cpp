@@ -124,6 +124,12 @@ class WindSimpleFoam : public ::testing::Test {
       EXPECT_NEAR(inputs.max_non_orthogonality_deg, non_ortho[0], 1e-3);
     }
 
+    std::cout << "[ wind e2e ] cells " << cells[0] << "\n";
+    run_simplefoam_and_check(wind, opt);
+  }
+
+  // Runs simpleFoam on the case in dir_ and checks that it ran and converges.
+  void run_simplefoam_and_check(const WindParams& wind, Options opt = Options()) {
     const int rc = foam("simpleFoam", "log.simpleFoam");
     const std::string log = slurp(dir_ / "log.simpleFoam");
     ASSERT_EQ(rc, 0) << "simpleFoam failed; log in " << dir_ << "\n"
@@ -150,8 +156,7 @@ class WindSimpleFoam : public ::testing::Test {
       std::cout << "[ wind e2e ] " << field << " initial residual: iteration 3 " << r[2]
                 << ", iteration " << r.size() << " " << r.back() << "\n";
     }
-    std::cout << "[ wind e2e ] cells " << cells[0] << ", max continuity sum local " << worst
-              << "\n";
+    std::cout << "[ wind e2e ] max continuity sum local " << worst << "\n";
 
     if (opt.to_vtk) {
       // What the README tells users to run to look at the result in ParaView.
@@ -217,6 +222,19 @@ TEST_F(WindSimpleFoam, SingleSidesPatchObliqueFlowShearedCells) {
   w.flow_direction = {1, 0.3, 0};
   w.processors = 2;
   run_and_check(windtest::make_box_mesh(s), w, {/*decompose=*/true, false, false});
+}
+
+// The acceptance of issue 8: UrbanVoro's own Voronoi mesh of the bundled
+// urban sample, written with --wind-case, runs in simpleFoam and converges.
+TEST_F(WindSimpleFoam, UrbanVoroMeshOfTheBundledSample) {
+  const std::string cmd = std::string("'" URBANVORO_BIN_DIR "/urbanvoro' mesh '") +
+                          URBANVORO_SOURCE_DIR "/assets/samples/two_buildings/case.json' -o '" +
+                          dir_.string() + "' --wind-case --quiet";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* f : {"0/U", "0/p", "0/k", "0/epsilon", "0/nut", "system/decomposeParDict",
+                        "constant/polyMesh/owner"})
+    ASSERT_TRUE(fs::exists(dir_ / f)) << f;
+  run_simplefoam_and_check(WindParams{});
 }
 
 }  // namespace
