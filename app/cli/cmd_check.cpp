@@ -3,12 +3,14 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "app/cli/commands.h"
 #include "core/config/case_file.h"
 #include "core/domain/domain.h"
 #include "core/io/read.h"
+#include "core/refine/refiner.h"
 #include "core/util/errors.h"
 
 namespace urbanvoro::cli {
@@ -100,7 +102,7 @@ std::string location_line(const DiagnosticLocation& l) {
 }
 
 void print_human(const std::vector<std::string>& inputs, const TriangleSoup& read,
-                 const ValidationResult& r) {
+                 const ValidationResult& r, const std::optional<Refiner::InputFeatures>& features) {
   const Domain& d = r.domain;
   std::ostream& o = std::cout;
   o << "input:      ";
@@ -139,8 +141,10 @@ void print_human(const std::vector<std::string>& inputs, const TriangleSoup& rea
     o << "enclosed volume: not defined (the surface is invalid)\n";
   }
   o << "surface area: " << num(d.area) << "\n";
-  // Protected edges and corners (issue 3) are reported here once sharp-feature
-  // detection exists.
+  if (features)
+    o << "protected:  " << features->protected_edges << " edges, " << features->corners
+      << " corners, " << features->smooth_regions
+      << " smooth regions (sharp-angle thresholds and patch boundaries, thesis 4.1.1)\n";
 
   std::size_t errors = 0, warnings = 0;
   for (const auto& diag : r.diagnostics.items) {
@@ -164,7 +168,7 @@ void print_human(const std::vector<std::string>& inputs, const TriangleSoup& rea
 }
 
 void print_json(const std::vector<std::string>& inputs, const TriangleSoup& read,
-                const ValidationResult& r) {
+                const ValidationResult& r, const std::optional<Refiner::InputFeatures>& features) {
   const Domain& d = r.domain;
   nlohmann::json j;
   j["inputs"] = inputs;
@@ -186,7 +190,10 @@ void print_json(const std::vector<std::string>& inputs, const TriangleSoup& read
                          {"max", json_point(d.bbox.max + d.surface.origin)}};
   j["enclosed_volume"] = r.valid() ? nlohmann::json(d.enclosed_volume) : nlohmann::json(nullptr);
   j["area"] = d.area;
-  // "protected_edges" and "corners" join here once detection exists (issue 3).
+  if (features)
+    j["protected"] = {{"edges", features->protected_edges},
+                      {"corners", features->corners},
+                      {"smooth_regions", features->smooth_regions}};
   j["diagnostics"] = nlohmann::json::array();
   std::size_t errors = 0, warnings = 0;
   for (const auto& diag : r.diagnostics.items) {
@@ -207,9 +214,10 @@ bool is_case_file(const std::string& path) {
 int run_check(const CheckArgs& args) {
   std::vector<std::filesystem::path> inputs;
   ReadOptions options;
+  CaseConfig config;  // per-patch sharp-angle thresholds decide the protected edges
   if (args.inputs.size() == 1 && is_case_file(args.inputs[0])) {
     try {
-      const CaseConfig config = load_case_file(args.inputs[0]);
+      config = load_case_file(args.inputs[0]);
       inputs = config.inputs;
       options = read_options(config);
     } catch (const CaseError& e) {
@@ -251,10 +259,13 @@ int run_check(const CheckArgs& args) {
   counts.points.resize(soup.points.size());
   counts.triangles.resize(soup.triangles.size());
   const ValidationResult result = validate(std::move(soup), vo);
+  // The protected features are those the refinement will use (same detection).
+  std::optional<Refiner::InputFeatures> features;
+  if (result.valid()) features = Refiner(result.domain, config).input_features();
   if (args.json)
-    print_json(names, counts, result);
+    print_json(names, counts, result, features);
   else
-    print_human(names, counts, result);
+    print_human(names, counts, result, features);
   return result.valid() ? kExitOk : kExitInvalidInput;
 }
 

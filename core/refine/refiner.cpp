@@ -254,6 +254,13 @@ class RefinerState {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
     snapshot_ = std::move(s);
   }
+  Refiner::InputFeatures input_features() const {
+    Refiner::InputFeatures f;
+    for (auto e : in_.edge_protected) f.protected_edges += e != 0;
+    for (auto c : in_.corner) f.corners += c != 0;
+    f.smooth_regions = in_.region_count;
+    return f;
+  }
   std::vector<IterationReport> history;
   bool finished = false;
   std::string stop_reason;
@@ -1125,6 +1132,9 @@ std::shared_ptr<const RefinementSnapshot> Refiner::snapshot() const {
 bool Refiner::converged() const {
   const auto s = state_->get_snapshot();
   return s && s->converged;
+}
+Refiner::InputFeatures Refiner::input_features() const {
+  return state_->input_features();
 }
 bool Refiner::finished() const {
   return state_->finished;

@@ -123,6 +123,16 @@ class Refiner {
   RefinedSurface refined_surface() const;
   std::vector<SeedPair> seed_pairs() const;
 
+  /// Protected features of the INPUT surface (thesis §4.1.1), known from
+  /// construction on: edges that are sharp for either patch's threshold or
+  /// separate two patches, and protected vertices (corners).
+  struct InputFeatures {
+    std::size_t protected_edges = 0;
+    std::size_t corners = 0;
+    std::size_t smooth_regions = 0;
+  };
+  InputFeatures input_features() const;
+
   /// Automatic max_triangle_area (PatchParams::max_triangle_area == 0):
   /// the area of an equilateral triangle with edge bbox-diagonal / 25.
   static double automatic_max_triangle_area(const Domain& domain);

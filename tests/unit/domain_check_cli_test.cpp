@@ -68,6 +68,22 @@ TEST_F(DomainCheckCli, ValidCubeExitsZeroWithSummary) {
   EXPECT_NE(r.out.find("result: VALID"), std::string::npos) << r.out;
 }
 
+TEST_F(DomainCheckCli, ReportsTheProtectedFeaturesRefinementWillUse) {
+  // The cube's 12 sharp edges and 8 corners; its face diagonals are not sharp.
+  CliRun r = run("check --json " + q(kData / "plc/cube.off"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["protected"]["edges"].get<int>(), 12);
+  EXPECT_EQ(j["protected"]["corners"].get<int>(), 8);
+  EXPECT_EQ(j["protected"]["smooth_regions"].get<int>(), 6);
+  // The human summary of a case file: the sample's box, building and coplanar
+  // Water outline edges (patch boundaries are protected where the surface is
+  // flat too). Fixed geometry, so a different count means detection changed.
+  r = run("check " + q(fs::path(URBANVORO_SOURCE_DIR) / "assets/samples/two_buildings/case.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("protected:  106 edges, 28 corners"), std::string::npos) << r.out;
+}
+
 TEST_F(DomainCheckCli, City4cfdSampleListsItsPatches) {
   const CliRun r = run("check " + q(kData / "city4cfd/single_building.obj"));
   EXPECT_EQ(r.code, 0) << r.out << r.err;
