@@ -10,7 +10,7 @@ PACKAGES=(
   libglfw3-dev libimgui-dev libstb-dev libglm-dev libepoxy-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  xvfb xauth libgl1-mesa-dri mesa-utils
+  xvfb xauth xfonts-base libgl1-mesa-dri mesa-utils
   zlib1g-dev
   openfoam time python3
 )
