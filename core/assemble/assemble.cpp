@@ -4,6 +4,7 @@
 // Sorted key arrays and union-find keep it O(n log n); the face-pair
 // intersection sweep is validation's (core/domain/self_intersections.cpp).
 #include "core/assemble/assemble.h"
+#include "core/util/topology.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,27 +19,6 @@
 
 namespace urbanvoro {
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) {
-    std::iota(parent.begin(), parent.end(), std::uint32_t{0});
-  }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (std::uint64_t(a) << 32) | b;
-}
 
 bool starts_with_ci(const std::string& s, const std::string& prefix) {
   if (s.size() < prefix.size()) return false;

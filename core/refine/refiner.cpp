@@ -1,4 +1,5 @@
 #include "core/refine/refiner.h"
+#include "core/util/topology.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -56,11 +57,6 @@ constexpr double kTieBreak = 1e-4;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(a) << 32) | b;
 }
 
 Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) {

@@ -1,5 +1,6 @@
 // Delaunay dual → PolyMesh (thesis §2.2.1, §5.1.3). CGAL stays in this file.
 #include "core/voronoi/build_voronoi.h"
+#include "core/util/topology.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
@@ -53,28 +54,6 @@ std::string describe_site(std::size_t i, const Vec3& p) {
   s << "site " << i << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
   return s.str();
 }
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  // The smaller index becomes the root, so the result does not depend on the
-  // order in which unions are made.
-  bool unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    if (a < b) std::swap(a, b);
-    parent[a] = b;
-    return true;
-  }
-};
 
 struct RawFace {
   std::int32_t owner = -1, neighbour = -1;  // neighbour -1: boundary face
