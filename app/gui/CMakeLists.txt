@@ -2,7 +2,7 @@
 # no ImGui, so tests/unit/gui_*_test.cpp run without a window.
 find_package(glfw3 3.3 REQUIRED)
 add_library(urbanvoro_gui_state STATIC
-  camera.cpp controller.cpp export_job.cpp load.cpp script.cpp)
+  camera.cpp controller.cpp export_job.cpp load.cpp mesh_job.cpp script.cpp)
 target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
 

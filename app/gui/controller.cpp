@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
 
 #include "core/config/case_file.h"
 
@@ -158,6 +160,7 @@ Controller::Controller(AppState& state, Loader loader)
 
 Controller::~Controller() {
   if (export_) export_->cancel();
+  if (mesh_job_) mesh_job_->cancel();
   if (worker_) worker_->request_stop();
   for (auto& w : retiring_) w->request_stop();
   // Destruction joins: at exit we wait for at most one iteration per worker.
@@ -170,6 +173,16 @@ void Controller::adopt_scene(std::shared_ptr<const Scene> scene) {
   ++state_.scene_version;
   ++state_.style_version;
   state_.patch_visible.assign(state_.scene->patches.size(), 1);
+  if (mesh_job_) mesh_job_->cancel();
+  state_.mesh = MeshView{};
+  ++state_.mesh.version;
+  const bool slice_on = state_.slice.enabled;
+  state_.slice = SliceView{};
+  state_.slice.enabled = slice_on;
+  // The plane starts horizontal through the middle of the domain.
+  state_.slice.offset =
+      state_.scene->surface.origin.z + 0.5 * (state_.scene->bbox.min.z + state_.scene->bbox.max.z);
+  recompute_slice();
   fit();
 }
 
@@ -201,8 +214,8 @@ bool Controller::ensure_worker() {
   // configuration is copied, so edits in the panels never race with it.
   auto domain = state_.scene->domain;
   CaseConfig config = state_.config;
-  worker_ = std::make_unique<Worker>([domain, config](const std::atomic<bool>&) {
-    return std::make_unique<RefineSession>(domain, config);
+  worker_ = std::make_unique<Worker>([domain, config](const std::atomic<bool>& cancel) {
+    return std::make_unique<RefineSession>(domain, config, &cancel);
   });
   state_.refinement.error.clear();
   state_.refinement.finished = false;
@@ -240,9 +253,12 @@ void Controller::refine_pause() {
 }
 
 void Controller::refine_cancel() {
-  retire_worker();
+  // Interrupts the iteration in progress; the engine stays at the last
+  // completed one, so Step / Run go on from there (nothing is lost).
+  if (worker_) worker_->interrupt();
+  state_.refinement.running = false;
   state_.status = "refinement cancelled after " + std::to_string(state_.refinement.history.size()) +
-                  " iteration(s)";
+                  " iteration(s); Step or Run continues from there";
 }
 
 void Controller::refine_reset() {
@@ -256,7 +272,7 @@ void Controller::refine_reset() {
   }
 }
 
-bool Controller::export_mesh(const std::string& dir, bool vtk) {
+bool Controller::export_mesh(const std::string& dir, bool vtk, bool wind) {
   if (exporting()) return false;
   if (!state_.scene || !state_.scene->domain) {
     state_.status = "open a valid surface or case file before exporting";
@@ -270,10 +286,12 @@ bool Controller::export_mesh(const std::string& dir, bool vtk) {
   job.config = state_.config;
   job.output_dir = dir;
   job.write_vtk = vtk;
+  if (wind) job.config.wind.enabled = true;
   export_.reset();  // a finished job: its thread has ended
   export_ = std::make_unique<ExportJob>(std::move(job));
   state_.exporting = AppState::ExportView{};
   state_.exporting.running = true;
+  state_.exporting.wind = job.config.wind.enabled;
   state_.exporting.dir = dir;
   state_.status = "exporting into " + dir + "...";
   return true;
@@ -296,6 +314,25 @@ void Controller::poll() {
       e.error = st.error;
       e.summary = st.summary;
       state_.status = st.ok ? "exported " + st.summary : "export failed: " + st.error;
+    }
+  }
+  if (mesh_job_ && state_.mesh.running) {
+    const auto st = mesh_job_->status();
+    auto& m = state_.mesh;
+    m.stage = st.stage;
+    m.fraction = st.fraction;
+    if (st.done) {
+      m.running = false;
+      m.error = st.error;
+      if (st.ok) {
+        m.built = st.mesh;
+        ++m.version;
+        state_.slice.enabled = true;
+        recompute_slice();
+        state_.status = "Voronoi mesh: " + m.built->summary();
+      } else {
+        state_.status = "Voronoi mesh failed: " + st.error;
+      }
     }
   }
   // Ended workers are destroyed here (their threads are done: no waiting).
@@ -441,7 +478,8 @@ void Controller::remember_recent(const std::string& path) {
 }
 
 std::vector<std::string> Controller::layer_names() {
-  return {"surface", "wireframe", "cut_away"};
+  return {"surface",         "wireframe", "cut_away", "spheres",
+          "protected_edges", "uncovered", "seeds",    "slice"};
 }
 
 bool Controller::set_layer(std::string_view name, bool on) {
@@ -460,6 +498,8 @@ bool Controller::set_layer(std::string_view name, bool on) {
     l.uncovered = on;
   else if (name == "seeds")
     l.seeds = on;
+  else if (name == "slice")
+    set_slice_enabled(on);
   else
     return false;
   return true;
@@ -520,8 +560,21 @@ std::vector<render::Rgba8> Controller::triangle_colours() const {
   const std::vector<std::uint32_t>& patch =
       snap ? snap->surface.triangle_patch : state_.scene->surface.triangle_patch;
   colours.resize(tris.size());
+  if (state_.colouring == SurfaceColouring::limiting_condition && snap) {
+    // The condition of the triangle's smallest sphere: the one that decides
+    // whether its three spheres meet (thesis §4.2.1).
+    const auto& r = snap->surface.radius;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      std::uint32_t v = tris[t][0];
+      for (auto w : tris[t])
+        if (r[w] < r[v]) v = w;
+      const auto c = v < snap->condition.size() ? static_cast<std::size_t>(snap->condition[v]) : 0;
+      colours[t] = render::kConditionPalette[c % render::kConditionPalette.size()];
+    }
+    return colours;
+  }
   if (state_.colouring == SurfaceColouring::patch ||
-      (state_.colouring == SurfaceColouring::sphere_radius && !snap)) {
+      (state_.colouring != SurfaceColouring::triangle_area && !snap)) {
     for (std::size_t t = 0; t < tris.size(); ++t) colours[t] = render::patch_colour(patch[t]);
     return colours;
   }
@@ -546,6 +599,298 @@ std::vector<render::Rgba8> Controller::triangle_colours() const {
   for (std::size_t t = 0; t < tris.size(); ++t)
     colours[t] = render::sequential_colour((value[t] - lo) / span);
   return colours;
+}
+
+// --- Voronoi mesh and slices ----------------------------------------------
+
+bool Controller::build_mesh() {
+  if (building_mesh()) return false;
+  const auto& r = state_.refinement;
+  std::shared_ptr<const RefinementSnapshot> snap;
+  if (r.selected >= 0 && r.selected < static_cast<int>(r.history.size()))
+    snap = r.history[static_cast<std::size_t>(r.selected)];
+  else if (!r.history.empty())
+    snap = r.history.back();
+  if (!snap) {
+    state_.status = "refine first: the Voronoi mesh is built from a refinement iteration";
+    return false;
+  }
+  mesh_job_.reset();  // a finished job: its thread has ended
+  mesh_job_ = std::make_unique<MeshBuildJob>(snap, state_.config);
+  state_.mesh.running = true;
+  state_.mesh.error.clear();
+  state_.mesh.stage = "starting";
+  state_.status =
+      "building the Voronoi mesh of iteration " + std::to_string(snap->report.iteration) + "...";
+  return true;
+}
+
+void Controller::cancel_mesh() {
+  if (mesh_job_) mesh_job_->cancel();
+}
+
+void Controller::set_slice_enabled(bool on) {
+  if (state_.slice.enabled == on) return;
+  state_.slice.enabled = on;
+  recompute_slice();
+}
+
+void Controller::set_slice_axis(int axis) {
+  axis = std::clamp(axis, 0, 2);
+  Vec3 n{0, 0, 0};
+  n[axis] = 1;
+  state_.slice.axis = axis;
+  state_.slice.normal = n;
+  recompute_slice();
+}
+
+bool Controller::set_slice_normal(const Vec3& normal) {
+  if (!is_finite(normal) || !(length(normal) > 0)) return false;
+  const Vec3 n = normalized(normal);
+  state_.slice.normal = n;
+  state_.slice.axis = 3;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(n[a]) == 1.0) state_.slice.axis = a;
+  recompute_slice();
+  return true;
+}
+
+void Controller::set_slice_offset(double offset) {
+  if (!std::isfinite(offset)) return;
+  state_.slice.offset = offset;
+  recompute_slice();
+}
+
+void Controller::slice_range(double& lo, double& hi) const {
+  lo = 0;
+  hi = 1;
+  if (!state_.scene) return;
+  const BoundingBox& b = state_.scene->bbox;
+  const Vec3 o = state_.scene->surface.origin;
+  const Vec3 n = state_.slice.normal;
+  lo = INFINITY;
+  hi = -INFINITY;
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 p{i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z};
+    const double d = dot(n, p + o);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+}
+
+void Controller::drag_slice(float dx_px, float dy_px, int width, int height) {
+  if (!state_.scene || width <= 0 || height <= 0) return;
+  const OrbitCamera& cam = state_.camera;
+  const glm::mat4 vp =
+      cam.projection(static_cast<float>(width) / static_cast<float>(height)) * cam.view();
+  // The plane's point nearest the view target, and one step along the normal, on screen.
+  const Vec3 n = state_.slice.normal;
+  const Vec3 shift = state_.scene->shift + state_.scene->surface.origin;
+  const Vec3 target{cam.target.x, cam.target.y, cam.target.z};
+  const double off_scene = state_.slice.offset - dot(n, shift);
+  const Vec3 p0 = target - n * (dot(n, target) - off_scene);
+  const double step = std::max(0.1 * static_cast<double>(cam.scene_radius), 1e-9);
+  auto screen = [&](const Vec3& p) {
+    glm::vec4 c = vp * glm::vec4(static_cast<float>(p.x), static_cast<float>(p.y),
+                                 static_cast<float>(p.z), 1.0f);
+    return glm::vec2(c.x / c.w * 0.5f * static_cast<float>(width),
+                     -c.y / c.w * 0.5f * static_cast<float>(height));
+  };
+  const glm::vec2 along = screen(p0 + n * step) - screen(p0);
+  const float len2 = glm::dot(along, along);
+  if (!(len2 > 4.0f)) return;  // the normal points at the eye: no direction on screen
+  const double moved = static_cast<double>(glm::dot(glm::vec2(dx_px, dy_px), along) / len2) * step;
+  set_slice_offset(state_.slice.offset + moved);
+}
+
+void Controller::set_slice_mode(SliceMode mode) {
+  if (state_.slice.mode == mode) return;
+  state_.slice.mode = mode;
+  recompute_slice();
+}
+
+void Controller::set_cell_measure(CellMeasure measure) {
+  if (state_.slice.measure == measure) return;
+  state_.slice.measure = measure;
+  recompute_slice();
+}
+
+double Controller::cell_measure(std::size_t c) const {
+  const BuiltMesh* m = state_.mesh.built.get();
+  if (!m || c >= m->mesh.cell_count) return 0;
+  switch (state_.slice.measure) {
+    case CellMeasure::non_orthogonality:
+      return m->cell_non_orthogonality_deg[c];
+    case CellMeasure::skewness:
+      return m->cell_skewness[c];
+    case CellMeasure::volume:
+      return m->cell_volume[c];
+  }
+  return 0;
+}
+
+void Controller::recompute_slice() {
+  SliceView& sl = state_.slice;
+  ++sl.version;
+  sl.polygons = MeshSlice{};
+  sl.cells_behind.clear();
+  const BuiltMesh* m = state_.mesh.built.get();
+  if (!sl.enabled || !m) return;
+  const SlicePlane plane{sl.normal, sl.offset - dot(sl.normal, m->mesh.origin)};
+  if (sl.mode == SliceMode::polygons) {
+    sl.polygons = slice_mesh(m->mesh, plane);
+  } else {
+    // A cell is behind when its centroid is (what one sees looking along the normal).
+    for (std::size_t c = 0; c < m->mesh.cell_count; ++c)
+      if (plane.signed_distance(m->cell_centre[c]) < 0)
+        sl.cells_behind.push_back(static_cast<std::uint32_t>(c));
+  }
+  // One colour scale for the whole mesh, so moving the plane keeps colours comparable.
+  double lo = INFINITY, hi = -INFINITY;
+  sl.measure_log = sl.measure == CellMeasure::volume;
+  for (std::size_t c = 0; c < m->mesh.cell_count; ++c) {
+    double v = cell_measure(c);
+    if (sl.measure_log) v = std::log10(std::max(v, 1e-300));
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (sl.measure != CellMeasure::volume) lo = 0;  // angles and skewness: 0 is perfect
+  sl.measure_lo = std::isfinite(lo) ? lo : 0;
+  sl.measure_hi = std::isfinite(hi) && hi > sl.measure_lo ? hi : sl.measure_lo + 1;
+}
+
+// --- Camera views ------------------------------------------------------------
+
+std::string Controller::views_file() const {
+  return state_.scene ? state_.scene->source + ".views.json" : std::string();
+}
+
+namespace {
+nlohmann::json read_views(const std::string& path, std::string& error) {
+  std::ifstream in(path);
+  if (!in) return nlohmann::json::object();
+  try {
+    nlohmann::json j = nlohmann::json::parse(in);
+    if (!j.is_object()) throw std::runtime_error("not a JSON object");
+    return j;
+  } catch (const std::exception& e) {
+    error = path + ": not a views file (" + e.what() + "); delete it or fix it";
+    return nlohmann::json::object();
+  }
+}
+}  // namespace
+
+std::vector<std::string> Controller::view_names() const {
+  std::vector<std::string> names;
+  std::string error;
+  const nlohmann::json j = read_views(views_file(), error);
+  if (j.contains("views") && j["views"].is_object())
+    for (const auto& [name, v] : j["views"].items()) names.push_back(name);
+  return names;
+}
+
+std::string Controller::save_view(const std::string& name) {
+  if (!state_.scene) return "open a case first";
+  if (name.empty()) return "a view needs a name";
+  std::string error;
+  const std::string path = views_file();
+  nlohmann::json j = read_views(path, error);
+  if (!error.empty()) return error;
+  // User coordinates, so the view fits the case whatever the scene shift.
+  const Vec3 shift = state_.scene->shift + state_.scene->surface.origin;
+  const OrbitCamera& c = state_.camera;
+  j["views"][name] = {
+      {"target", {c.target.x + shift.x, c.target.y + shift.y, c.target.z + shift.z}},
+      {"distance", c.distance},
+      {"yaw_deg", c.yaw_deg},
+      {"pitch_deg", c.pitch_deg},
+      {"fov_deg", c.fov_deg}};
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) return "cannot write " + tmp + " (is the case folder writable?)";
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) return "cannot write " + path;
+  state_.status = "saved view '" + name + "' in " + path;
+  return {};
+}
+
+std::string Controller::restore_view(const std::string& name) {
+  if (!state_.scene) return "open a case first";
+  std::string error;
+  const std::string path = views_file();
+  const nlohmann::json j = read_views(path, error);
+  if (!error.empty()) return error;
+  if (!j.contains("views") || !j["views"].contains(name))
+    return "no view named '" + name + "' in " + path;
+  try {
+    const auto& v = j["views"][name];
+    const Vec3 shift = state_.scene->shift + state_.scene->surface.origin;
+    OrbitCamera c = state_.camera;
+    const auto& t = v.at("target");
+    c.target = glm::vec3(static_cast<float>(t.at(0).get<double>() - shift.x),
+                         static_cast<float>(t.at(1).get<double>() - shift.y),
+                         static_cast<float>(t.at(2).get<double>() - shift.z));
+    c.distance = v.at("distance").get<float>();
+    c.yaw_deg = v.at("yaw_deg").get<float>();
+    c.pitch_deg = v.at("pitch_deg").get<float>();
+    c.fov_deg = v.value("fov_deg", c.fov_deg);
+    if (!(c.distance > 0) || !std::isfinite(c.distance) || !(c.fov_deg > 1 && c.fov_deg < 170))
+      return path + ": view '" + name + "' has an invalid distance or field of view";
+    c.orbit(0, 0);  // clamps the pitch
+    state_.camera = c;
+  } catch (const std::exception& e) {
+    return path + ": view '" + name + "' is incomplete (" + e.what() + ")";
+  }
+  state_.status = "restored view '" + name + "'";
+  return {};
+}
+
+void Controller::frame_box(const BoundingBox& box) {
+  const OrbitCamera keep = state_.camera;
+  state_.camera.fit(box);
+  // Keep the viewing direction and the depth range of the whole scene.
+  state_.camera.yaw_deg = keep.yaw_deg;
+  state_.camera.pitch_deg = keep.pitch_deg;
+  state_.camera.fov_deg = keep.fov_deg;
+  state_.camera.scene_radius = keep.scene_radius;
+}
+
+void Controller::frame_selection() {
+  if (!state_.scene) return;
+  const Vec3 shift = state_.scene->shift;
+  BoundingBox box;
+  const PickInfo& p = state_.pick;
+  const RefinementSnapshot* snap = state_.refinement.shown();
+  if (p.hit) {
+    const Vec3 origin = snap ? snap->surface.origin : state_.scene->surface.origin;
+    const Vec3 at = p.point - origin - shift;
+    double r = 0;
+    if (p.sphere && snap) {
+      r = p.radius;
+    } else {
+      const auto& pts = snap ? snap->surface.vertices : state_.scene->surface.points;
+      const auto& tris = snap ? snap->surface.triangles : state_.scene->surface.triangles;
+      if (p.triangle < tris.size())
+        for (auto v : tris[p.triangle]) box.add(pts[v] - shift);
+    }
+    box.add(at - Vec3{r, r, r});
+    box.add(at + Vec3{r, r, r});
+  } else if (!state_.slice.polygons.points.empty()) {
+    for (const Vec3& q : state_.slice.polygons.points) box.add(q - shift);
+  } else {
+    fit();
+    return;
+  }
+  // Never closer than a small part of the scene (a single point has no size).
+  const double min_half = 0.02 * state_.scene->bbox.diagonal();
+  const Vec3 c = box.center();
+  box.add(c - Vec3{min_half, min_half, min_half});
+  box.add(c + Vec3{min_half, min_half, min_half});
+  frame_box(box);
+  state_.status = p.hit ? "framed the picked " + std::string(p.sphere ? "sphere" : "triangle")
+                        : "framed the slice";
 }
 
 }  // namespace urbanvoro::gui

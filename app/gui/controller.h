@@ -78,12 +78,52 @@ class Controller {
   /// Meshes the case with the current parameters and writes it into `dir`
   /// (constant/polyMesh, system/, report.json; mesh.vtu with `vtk`) with the
   /// same pipeline as `urbanvoro mesh`, on its own thread.
-  bool export_mesh(const std::string& dir, bool vtk);
+  /// With `wind`, also the simpleFoam wind case of `urbanvoro mesh --wind-case`
+  /// (0/, constant/, system/; issue 8).
+  bool export_mesh(const std::string& dir, bool vtk, bool wind = false);
   void cancel_export();
   bool exporting() const { return state_.exporting.running; }
 
+  // Voronoi mesh and cross-sections (issue 6, "Voronoi cross-sections").
+  /// Builds the Voronoi mesh of the shown iteration (the last one when the
+  /// input is shown) on its own thread: interior sites, Voronoi, quality.
+  /// False (and the status says why) without an iteration.
+  bool build_mesh();
+  void cancel_mesh();
+  bool building_mesh() const { return state_.mesh.running; }
+  void set_slice_enabled(bool on);
+  /// Normal along x (0), y (1) or z (2); the offset is kept.
+  void set_slice_axis(int axis);
+  /// A free normal (any length but not zero); false for a zero or non-finite one.
+  bool set_slice_normal(const Vec3& normal);
+  /// The plane dot(normal, x) = offset in user coordinates.
+  void set_slice_offset(double offset);
+  /// Moves the plane along its normal by a drag of (dx, dy) pixels in a view
+  /// of width × height pixels: the plane follows the cursor's motion along the
+  /// normal's direction on screen.
+  void drag_slice(float dx_px, float dy_px, int width, int height);
+  void set_slice_mode(SliceMode mode);
+  void set_cell_measure(CellMeasure measure);
+  /// The offsets at which the plane touches the scene's bounding box.
+  void slice_range(double& lo, double& hi) const;
+  /// The measure the slice colours cell `c` by (raw value: degrees, skewness, volume).
+  double cell_measure(std::size_t c) const;
+
+  // Camera views: saved by name in a JSON file next to the opened case
+  // (views_file()), so a view survives the session.
+  /// Returns an empty string, or what went wrong (with the file).
+  std::string save_view(const std::string& name);
+  std::string restore_view(const std::string& name);
+  /// Names of the saved views of this case (empty when none or unreadable).
+  std::vector<std::string> view_names() const;
+  /// SCENE.views.json next to the opened file.
+  std::string views_file() const;
+  /// Frames what is selected: the picked triangle or sphere, else the slice
+  /// polygons, else the whole scene.
+  void frame_selection();
+
   /// Layer names: surface, wireframe, cut_away, spheres, protected_edges,
-  /// uncovered, seeds. False for an unknown name.
+  /// uncovered, seeds, slice. False for an unknown name.
   bool set_layer(std::string_view name, bool on);
   static std::vector<std::string> layer_names();
   void set_surface_alpha(float alpha);
@@ -123,6 +163,9 @@ class Controller {
   Loader loader_;
   std::unique_ptr<Worker> worker_;
   std::unique_ptr<ExportJob> export_;
+  std::unique_ptr<MeshBuildJob> mesh_job_;
+  void recompute_slice();
+  void frame_box(const BoundingBox& scene_box);
   /// Workers told to stop whose thread may still be finishing a step; kept
   /// until they have ended so that cancelling never waits (DESIGN.md).
   std::vector<std::unique_ptr<Worker>> retiring_;

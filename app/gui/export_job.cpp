@@ -4,6 +4,28 @@
 
 namespace urbanvoro::gui {
 
+// The report's figures a user checks first (report.json has them all).
+std::string report_headline(const nlohmann::json& r) {
+  std::string s;
+  char buf[256];
+  if (r.contains("mesh") && r["mesh"].is_object()) {
+    std::snprintf(buf, sizeof buf, ": %zu cells", r["mesh"].value("cells", std::size_t{0}));
+    s += buf;
+  }
+  if (r.contains("quality") && r["quality"].is_object()) {
+    const auto& q = r["quality"];
+    std::snprintf(buf, sizeof buf, ", non-orthogonality max %.1f deg, skewness max %.2f",
+                  q.value("max_non_orthogonality_deg", 0.0), q.value("max_skewness", 0.0));
+    s += buf;
+  }
+  if (r.contains("conformity") && r["conformity"].is_object()) {
+    std::snprintf(buf, sizeof buf, ", volume error %.2g",
+                  r["conformity"].value("volume_relative_error", 0.0));
+    s += buf;
+  }
+  return s;
+}
+
 class ExportJob::Sink final : public ProgressSink {
  public:
   explicit Sink(ExportJob& job) : job_(job) {}
@@ -48,8 +70,11 @@ void ExportJob::run(MeshJob job) {
     } else {
       end.ok = true;
       end.files = out.files;
-      end.summary = std::to_string(out.files.size()) + " files in " + job.output_dir.string() +
-                    (out.converged ? "" : " (refinement did not converge: see report.json)");
+      end.summary =
+          std::to_string(out.files.size()) + " files in " + job.output_dir.string() +
+          report_headline(out.report) +
+          (job.config.wind.enabled ? "; simpleFoam wind case: run `simpleFoam` there" : "") +
+          (out.converged ? "" : " (refinement did not converge: see report.json)");
     }
   } catch (const Cancelled&) {
     end.error = "export cancelled; nothing was written";

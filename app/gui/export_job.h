@@ -13,6 +13,9 @@
 
 namespace urbanvoro::gui {
 
+/// "N cells, non-orthogonality max …, skewness max …, volume error …" from a report.json.
+std::string report_headline(const nlohmann::json& report);
+
 class ExportJob {
  public:
   struct Status {

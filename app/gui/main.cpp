@@ -46,7 +46,7 @@ void on_glfw_error(int code, const char* what) {
 }
 
 struct Mouse {
-  bool dragging_orbit = false, dragging_pan = false;
+  bool dragging_orbit = false, dragging_pan = false, dragging_slice = false;
   double x = 0, y = 0;
   bool was_left = false, click_candidate = false;
   double press_x = 0, press_y = 0;
@@ -92,6 +92,7 @@ class App : public ScriptHost {
       auto* app = static_cast<App*>(glfwGetWindowUserPointer(w));
       if (action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
       if (key == GLFW_KEY_F) app->controller_.fit();
+      if (key == GLFW_KEY_S) app->controller_.frame_selection();
       if (key == GLFW_KEY_W)
         app->controller_.set_layer("wireframe", !app->controller_.state().layers.wireframe);
     });
@@ -187,6 +188,9 @@ class App : public ScriptHost {
     const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                        glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
     const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
+    // Ctrl + left drag moves the slice plane along its normal.
+    const bool ctrl = glfwGetKey(window_, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                      glfwGetKey(window_, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
     // A click (press and release without moving) picks what is under the cursor.
     if (left && !mouse_.was_left && !io.WantCaptureMouse) {
       mouse_.press_x = x;
@@ -208,7 +212,20 @@ class App : public ScriptHost {
                        v.height);
     }
     mouse_.was_left = left;
-    if (!left) mouse_.dragging_orbit = false;
+    if (!left) mouse_.dragging_orbit = mouse_.dragging_slice = false;
+    if (left && ctrl && !io.WantCaptureMouse && controller_.state().slice.enabled)
+      mouse_.dragging_slice = true;
+    if (mouse_.dragging_slice) {
+      int fw = 0, fh = 0, ww = 0, wh0 = 0;
+      glfwGetFramebufferSize(window_, &fw, &fh);
+      glfwGetWindowSize(window_, &ww, &wh0);
+      const double sx = ww > 0 ? static_cast<double>(fw) / ww : 1.0;
+      const render::View v = view_->make_view(controller_.state(), fw, fh, panel_margin());
+      controller_.drag_slice(static_cast<float>(dx * sx), static_cast<float>(dy * sx), v.width,
+                             v.height);
+      mouse_.click_candidate = false;
+      return;
+    }
     if (!right && !(left && shift)) mouse_.dragging_pan = false;
     if (!io.WantCaptureMouse) {
       if (left && !shift) mouse_.dragging_orbit = true;
@@ -308,6 +325,10 @@ int run_gui(int argc, char** argv) {
         code = kExitUsage;
       }
       for (const auto& p : runner.picks()) std::cout << "pick: " << p << "\n";
+      if (code == kExitOk && runner.meshes() > 0 && !state.mesh.built) {
+        std::cerr << "urbanvoro-gui: Voronoi mesh failed: " << state.mesh.error << "\n";
+        code = kExitInternal;
+      }
       if (code == kExitOk && runner.exports() > 0 && !state.exporting.ok) {
         std::cerr << "urbanvoro-gui: export failed: " << state.exporting.error << "\n";
         code = kExitInternal;

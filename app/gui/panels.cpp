@@ -4,6 +4,7 @@
 #include <imgui_stdlib.h>
 
 #include <cfloat>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@ namespace {
 ImVec4 to_imgui(render::Rgba8 c) {
   return ImVec4(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f, 1.f);
 }
+void condition_legend();
+void ramp(const char* lo, const char* hi);
 
 void open_panel(Controller& ctl, AppState& st) {
   ImGui::SetNextItemWidth(-70);
@@ -66,18 +69,135 @@ void layers_panel(Controller& ctl, const AppState& st) {
   ImGui::SameLine();
   if (ImGui::RadioButton("radius", &colouring, 2))
     ctl.set_colouring(SurfaceColouring::sphere_radius);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("condition", &colouring, 3))
+    ctl.set_colouring(SurfaceColouring::limiting_condition);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("The condition that limited the smallest sphere of each triangle");
   if (st.refinement.shown()) {
     // Sphere legend: the condition that limited each radius (thesis §4.2.1).
-    static const char* names[] = {"sizing", "C1", "C2", "C3", "C4", "shrunk", "floor"};
     ImGui::TextUnformatted("Spheres:");
-    for (int i = 0; i < 7; ++i) {
-      ImGui::SameLine();
-      ImGui::ColorButton(names[i], to_imgui(render::kConditionPalette[i]), 0, ImVec2(10, 10));
-      ImGui::SameLine(0, 2);
-      ImGui::TextUnformatted(names[i]);
-    }
+    ImGui::SameLine();
+    condition_legend();
   }
   if (ImGui::Button("Fit view (F)")) ctl.fit();
+  ImGui::SameLine();
+  if (ImGui::Button("Frame selection (S)")) ctl.frame_selection();
+}
+
+void condition_legend() {
+  static const char* names[] = {"sizing", "C1", "C2", "C3", "C4", "shrunk", "floor"};
+  for (int i = 0; i < 7; ++i) {
+    if (i > 0) ImGui::SameLine();
+    ImGui::ColorButton(names[i], to_imgui(render::kConditionPalette[i]), 0, ImVec2(10, 10));
+    ImGui::SameLine(0, 2);
+    ImGui::TextUnformatted(names[i]);
+  }
+}
+
+void ramp(const char* lo, const char* hi) {
+  ImGui::TextUnformatted(lo);
+  for (int i = 0; i <= 8; ++i) {
+    ImGui::SameLine(0, 0);
+    ImGui::ColorButton("##ramp", to_imgui(render::sequential_colour(i / 8.0)),
+                       ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
+  }
+  ImGui::SameLine();
+  ImGui::TextUnformatted(hi);
+}
+
+void slice_panel(Controller& ctl, const AppState& st) {
+  if (!st.scene || !st.scene->domain) {
+    ImGui::TextDisabled("Open a valid case to build and slice its Voronoi mesh.");
+    return;
+  }
+  const MeshView& m = st.mesh;
+  if (m.running) {
+    ImGui::TextColored(ImVec4(0.6f, 0.9f, 1, 1), "building: %s", m.stage.c_str());
+    if (m.fraction >= 0) {
+      ImGui::SameLine();
+      ImGui::ProgressBar(static_cast<float>(m.fraction), ImVec2(100, 0));
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel##mesh")) ctl.cancel_mesh();
+  } else {
+    if (ImGui::Button("Build Voronoi mesh")) ctl.build_mesh();
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Interior sites, Voronoi cells and their quality for the shown iteration");
+  }
+  if (!m.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", m.error.c_str());
+  if (!m.built) return;
+  ImGui::TextWrapped("%s", m.built->summary().c_str());
+  const SliceView& sl = st.slice;
+  bool on = sl.enabled;
+  if (ImGui::Checkbox("Slice", &on)) ctl.set_slice_enabled(on);
+  ImGui::SameLine();
+  int axis = sl.axis;
+  for (int a = 0; a < 4; ++a) {
+    ImGui::SameLine();
+    if (ImGui::RadioButton(a == 0 ? "x" : a == 1 ? "y" : a == 2 ? "z" : "free", &axis, a) && a < 3)
+      ctl.set_slice_axis(a);
+  }
+  if (axis == 3) {
+    double n[3] = {sl.normal.x, sl.normal.y, sl.normal.z};
+    ImGui::SetNextItemWidth(-80);
+    if (ImGui::InputScalarN("normal", ImGuiDataType_Double, n, 3, nullptr, nullptr, "%.3f",
+                            ImGuiInputTextFlags_EnterReturnsTrue))
+      ctl.set_slice_normal({n[0], n[1], n[2]});
+  }
+  double lo = 0, hi = 1;
+  ctl.slice_range(lo, hi);
+  double offset = sl.offset;
+  ImGui::SetNextItemWidth(-80);
+  if (ImGui::SliderScalar("offset", ImGuiDataType_Double, &offset, &lo, &hi, "%.3f"))
+    ctl.set_slice_offset(offset);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Or Ctrl + drag in the view");
+  int mode = static_cast<int>(sl.mode);
+  if (ImGui::RadioButton("cut polygons", &mode, 0)) ctl.set_slice_mode(SliceMode::polygons);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("cells behind", &mode, 1)) ctl.set_slice_mode(SliceMode::cells);
+  int measure = static_cast<int>(sl.measure);
+  ImGui::TextUnformatted("Colour by");
+  ImGui::SameLine();
+  if (ImGui::RadioButton("non-orth.", &measure, 0))
+    ctl.set_cell_measure(CellMeasure::non_orthogonality);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("skewness", &measure, 1)) ctl.set_cell_measure(CellMeasure::skewness);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("volume", &measure, 2)) ctl.set_cell_measure(CellMeasure::volume);
+  char a[32], b[32];
+  const double vlo = sl.measure_log ? std::pow(10.0, sl.measure_lo) : sl.measure_lo;
+  const double vhi = sl.measure_log ? std::pow(10.0, sl.measure_hi) : sl.measure_hi;
+  std::snprintf(a, sizeof a, "%.3g", vlo);
+  std::snprintf(b, sizeof b, "%.3g%s", vhi,
+                sl.measure == CellMeasure::non_orthogonality ? " deg"
+                : sl.measure_log                             ? " (log)"
+                                                             : "");
+  ramp(a, b);
+  if (sl.enabled) {
+    if (sl.mode == SliceMode::polygons)
+      ImGui::Text("%zu cut polygons", sl.polygons.size());
+    else
+      ImGui::Text("%zu cells behind the plane", sl.cells_behind.size());
+  }
+}
+
+void views_panel(Controller& ctl, const AppState& st) {
+  if (!st.scene) return;
+  static std::string name = "view1", message;
+  ImGui::SetNextItemWidth(140);
+  ImGui::InputText("##viewname", &name);
+  ImGui::SameLine();
+  if (ImGui::Button("Save view")) {
+    message = ctl.save_view(name);
+  }
+  for (const auto& v : ctl.view_names()) {
+    if (ImGui::Button(("Restore " + v).c_str())) message = ctl.restore_view(v);
+    ImGui::SameLine();
+  }
+  ImGui::NewLine();
+  ImGui::TextDisabled("%s", ctl.views_file().c_str());
+  if (!message.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", message.c_str());
 }
 
 void legend_panel(Controller& ctl, const AppState& st) {
@@ -116,17 +236,14 @@ void legend_panel(Controller& ctl, const AppState& st) {
     }
     ImGui::EndTable();
   }
-  if (st.colouring != SurfaceColouring::patch) {
-    ImGui::TextUnformatted(st.colouring == SurfaceColouring::triangle_area
-                               ? "triangle area (log scale): small"
-                               : "sphere radius (log scale): small");
-    for (int i = 0; i <= 8; ++i) {
-      ImGui::SameLine(0, 0);
-      ImGui::ColorButton("##ramp", to_imgui(render::sequential_colour(i / 8.0)),
-                         ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
-    }
-    ImGui::SameLine();
-    ImGui::TextUnformatted("large");
+  if (st.colouring == SurfaceColouring::limiting_condition && st.refinement.shown()) {
+    ImGui::TextUnformatted("Surface: condition of the smallest corner sphere");
+    condition_legend();
+  } else if (st.colouring == SurfaceColouring::triangle_area ||
+             (st.colouring == SurfaceColouring::sphere_radius && st.refinement.shown())) {
+    ramp(st.colouring == SurfaceColouring::triangle_area ? "triangle area (log scale): small"
+                                                         : "sphere radius (log scale): small",
+         "large");
   }
 }
 
@@ -257,7 +374,7 @@ void parameters_panel(Controller& ctl, const AppState& st) {
 
 void export_panel(Controller& ctl, const AppState& st) {
   static std::string dir = "out/gui";
-  static bool vtk = false;
+  static bool vtk = false, wind = false;
   if (!st.scene || !st.scene->domain) {
     ImGui::TextDisabled("Open a valid surface or case file to export a mesh.");
     return;
@@ -266,9 +383,12 @@ void export_panel(Controller& ctl, const AppState& st) {
   ImGui::InputText("folder", &dir);
   ImGui::Checkbox("also mesh.vtu", &vtk);
   ImGui::SameLine();
+  ImGui::Checkbox("wind case", &wind);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("A simpleFoam case next to the mesh: 0/, constant/, system/ (--wind-case)");
   const auto& e = st.exporting;
   if (!e.running) {
-    if (ImGui::Button("Export polyMesh")) ctl.export_mesh(dir, vtk);
+    if (ImGui::Button("Export polyMesh")) ctl.export_mesh(dir, vtk, wind);
   } else {
     if (ImGui::Button("Cancel export")) ctl.cancel_export();
     ImGui::Text("%s %s", e.stage.c_str(), e.detail.c_str());
@@ -337,7 +457,10 @@ void draw_panels(Controller& ctl) {
     if (ImGui::CollapsingHeader("Refinement", ImGuiTreeNodeFlags_DefaultOpen))
       refinement_panel(ctl, st);
     if (ImGui::CollapsingHeader("Parameters")) parameters_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Voronoi slice", ImGuiTreeNodeFlags_DefaultOpen))
+      slice_panel(ctl, st);
     if (ImGui::CollapsingHeader("Export")) export_panel(ctl, st);
+    if (ImGui::CollapsingHeader("Views")) views_panel(ctl, st);
     if (ImGui::CollapsingHeader("Pick (click in the view)", ImGuiTreeNodeFlags_DefaultOpen))
       ImGui::TextWrapped("%s", st.pick.describe().c_str());
   }

@@ -12,10 +12,13 @@ class RefineSession {
  public:
   using Item = std::shared_ptr<const RefinementSnapshot>;
   /// `domain` must stay alive as long as the session (the Scene holds it).
-  RefineSession(std::shared_ptr<const Domain> domain, const CaseConfig& config)
-      : domain_(std::move(domain)), refiner_(*domain_, config) {}
+  /// `cancel` (may be null) interrupts a running step: Refiner::step then
+  /// throws Cancelled and is back at the previous iteration (nothing lost).
+  RefineSession(std::shared_ptr<const Domain> domain, const CaseConfig& config,
+                const std::atomic<bool>* cancel = nullptr)
+      : domain_(std::move(domain)), refiner_(*domain_, config), cancel_(cancel) {}
   Item step() {
-    refiner_.step();
+    refiner_.step(cancel_);
     return refiner_.snapshot();
   }
   bool finished() const { return refiner_.finished(); }
@@ -23,6 +26,7 @@ class RefineSession {
  private:
   std::shared_ptr<const Domain> domain_;
   Refiner refiner_;
+  const std::atomic<bool>* cancel_;
 };
 
 }  // namespace urbanvoro::gui

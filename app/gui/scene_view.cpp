@@ -1,9 +1,73 @@
 #include "app/gui/scene_view.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace urbanvoro::gui {
+
+static render::Rgba8 slice_colour(const AppState& s, double value) {
+  const SliceView& sl = s.slice;
+  if (sl.measure_log) value = std::log10(std::max(value, 1e-300));
+  return render::sequential_colour((value - sl.measure_lo) / (sl.measure_hi - sl.measure_lo));
+}
+
+void SceneView::upload_slice(const Controller& controller) {
+  const AppState& s = controller.state();
+  slice_fill_.clear();
+  slice_lines_.clear();
+  const BuiltMesh* built = s.mesh.built.get();
+  if (!s.scene || !built || !s.slice.enabled) return;
+  const PolyMesh& m = built->mesh;
+  std::vector<Vec3> points, ends;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<render::Rgba8> colours, line_colours;
+  // Polygons as triangle fans (cells are convex, so are their sections and faces).
+  auto add_polygon = [&](auto&& point_at, std::uint32_t n, render::Rgba8 colour) {
+    const auto base = static_cast<std::uint32_t>(points.size());
+    for (std::uint32_t k = 0; k < n; ++k) {
+      points.push_back(point_at(k));
+      ends.push_back(point_at(k));
+      ends.push_back(point_at((k + 1) % n));
+      line_colours.push_back(render::kSliceOutline);
+    }
+    for (std::uint32_t k = 1; k + 1 < n; ++k) {
+      tris.push_back({base, base + k, base + k + 1});
+      colours.push_back(colour);
+    }
+  };
+  if (s.slice.mode == SliceMode::polygons) {
+    const MeshSlice& sl = s.slice.polygons;
+    for (std::size_t i = 0; i < sl.size(); ++i) {
+      const std::uint32_t b = sl.offsets[i];
+      add_polygon([&](std::uint32_t k) { return sl.points[b + k]; }, sl.offsets[i + 1] - b,
+                  slice_colour(s, controller.cell_measure(sl.cell[i])));
+    }
+  } else {
+    // Only the faces between a shown cell and a hidden one (or the boundary) can be seen.
+    std::vector<std::uint8_t> shown(m.cell_count, 0);
+    for (auto c : s.slice.cells_behind) shown[c] = 1;
+    for (std::size_t f = 0; f < m.face_count(); ++f) {
+      const auto o = static_cast<std::size_t>(m.owner[f]);
+      const bool internal = f < m.internal_face_count();
+      const auto nb = internal ? static_cast<std::size_t>(m.neighbour[f]) : o;
+      if (internal && shown[o] == shown[nb]) continue;
+      if (!internal && !shown[o]) continue;
+      const std::size_t cell = shown[o] ? o : nb;
+      const std::uint32_t b = m.face_offsets[f];
+      add_polygon([&](std::uint32_t k) { return m.points[m.face_points[b + k]]; },
+                  m.face_offsets[f + 1] - b, slice_colour(s, controller.cell_measure(cell)));
+    }
+  }
+  slice_fill_.upload(points, tris, colours, s.scene->shift);
+  slice_lines_.upload(ends, line_colours, s.scene->shift);
+}
 
 void SceneView::sync(const Controller& controller) {
   const AppState& s = controller.state();
+  if (s.slice.version != slice_version_ || s.scene_version != scene_version_) {
+    slice_version_ = s.slice.version;
+    upload_slice(controller);
+  }
   if (s.scene_version == scene_version_ && s.style_version == style_version_ &&
       s.refinement.version == snapshot_version_)
     return;
@@ -133,6 +197,11 @@ void SceneView::draw(const AppState& state, int width, int height, int left_marg
     renderer_.draw(corners_, v, render::SphereStyle{});
   }
   if (snap && l.seeds) renderer_.draw(seeds_, v, render::SphereStyle{});
+  if (state.slice.enabled) {
+    render::SurfaceStyle fill;  // flat cells, outlined by their true edges (not the fans')
+    renderer_.draw(slice_fill_, v, fill);
+    renderer_.draw(slice_lines_, v, 1.0f);
+  }
   if (l.surface && surface.alpha < 1.0f) renderer_.draw(surface_, v, surface);
   if (snap && l.spheres) {
     render::SphereStyle spheres;

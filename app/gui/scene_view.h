@@ -21,6 +21,7 @@ class SceneView {
 
  private:
   void upload_snapshot(const AppState& state, const RefinementSnapshot& snap);
+  void upload_slice(const Controller& controller);
   render::Renderer renderer_;
   render::SurfaceLayer surface_;
   render::SurfaceLayer highlight_;  // uncovered triangles / faces named by diagnostics
@@ -28,7 +29,11 @@ class SceneView {
   render::SphereLayer corners_;
   render::SphereLayer seeds_;
   render::LineLayer edges_;
+  // Voronoi cross-section: cut polygons or whole cells, and their outlines.
+  render::SurfaceLayer slice_fill_;
+  render::LineLayer slice_lines_;
   std::uint64_t scene_version_ = ~0ull, style_version_ = ~0ull, snapshot_version_ = ~0ull;
+  std::uint64_t slice_version_ = ~0ull;
 };
 
 }  // namespace urbanvoro::gui

@@ -1,5 +1,7 @@
 #include "app/gui/script.h"
 
+#include <cmath>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -15,7 +17,7 @@ const std::map<std::string, VerbSpec>& verbs() {
   static const std::map<std::string, VerbSpec> v = {
       {"open", {1, 1, "open PATH"}},
       {"layer", {2, 2, "layer NAME on|off"}},
-      {"colour", {1, 1, "colour patch|area|radius"}},
+      {"colour", {1, 1, "colour patch|area|radius|condition"}},
       {"patch", {2, 2, "patch NAME on|off"}},
       {"alpha", {1, 1, "alpha A"}},
       {"camera", {1, 3, "camera fit | camera orbit YAW PITCH | camera zoom FACTOR"}},
@@ -29,8 +31,15 @@ const std::map<std::string, VerbSpec>& verbs() {
       {"iteration", {1, 1, "iteration INDEX|last|input"}},
       {"sphere_alpha", {1, 1, "sphere_alpha A"}},
       {"show_invalid", {0, 0, "show_invalid"}},
-      {"export", {1, 2, "export DIR [vtk]"}},
+      {"export", {1, 3, "export DIR [vtk] [wind]"}},
       {"pick", {2, 2, "pick X Y (pixels of a screenshot of the current size)"}},
+      {"mesh", {0, 0, "mesh"}},
+      {"slice", {1, 5, "slice on|off | slice x|y|z OFFSET | slice normal NX NY NZ OFFSET"}},
+      {"slice_mode", {1, 1, "slice_mode polygons|cells"}},
+      {"cell_colour", {1, 1, "cell_colour non_orthogonality|skewness|volume"}},
+      {"slice_drag", {2, 2, "slice_drag DX DY (pixels of a screenshot of the current size)"}},
+      {"slice_dump", {1, 1, "slice_dump FILE.csv"}},
+      {"view", {1, 2, "view save NAME | view restore NAME | view frame"}},
   };
   return v;
 }
@@ -54,6 +63,23 @@ float parse_float(const std::string& s, bool& ok) {
 }
 
 }  // namespace
+
+std::string write_slice_csv(const AppState& state, const std::string& path) {
+  const MeshSlice& s = state.slice.polygons;
+  if (!state.mesh.built) return "no Voronoi mesh: run `mesh` first";
+  std::ofstream out(path);
+  if (!out) return "cannot write " + path;
+  // User coordinates, like every other file the program writes.
+  const Vec3 o = state.mesh.built->mesh.origin;
+  out.precision(17);
+  out << "# polygon,cell,area,x,y,z (one row per polygon corner)\n";
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::uint32_t k = s.offsets[i]; k < s.offsets[i + 1]; ++k)
+      out << i << "," << s.cell[i] << "," << s.area(i) << "," << s.points[k].x + o.x << ","
+          << s.points[k].y + o.y << "," << s.points[k].z + o.z << "\n";
+  out.flush();
+  return out ? std::string() : "cannot write " + path;
+}
 
 void parse_size(const std::string& text, int& width, int& height) {
   const auto x = text.find('x');
@@ -121,7 +147,9 @@ bool ScriptRunner::step() {
   controller_.poll();
   // step / run / set wait for the engine before the next command runs, so
   // that a screenshot shows the iterations asked for.
-  if (waiting_ && (controller_.refining() || controller_.exporting())) return true;
+  if (waiting_ &&
+      (controller_.refining() || controller_.exporting() || controller_.building_mesh()))
+    return true;
   waiting_ = false;
   if (!controller_.state().refinement.error.empty()) refinement_failed_ = true;
   if (done()) return false;
@@ -144,8 +172,10 @@ bool ScriptRunner::step() {
       controller_.set_colouring(SurfaceColouring::triangle_area);
     else if (a[0] == "radius")
       controller_.set_colouring(SurfaceColouring::sphere_radius);
+    else if (a[0] == "condition")
+      controller_.set_colouring(SurfaceColouring::limiting_condition);
     else
-      fail(c, "expected patch, area or radius, got '" + a[0] + "'");
+      fail(c, "expected patch, area, radius or condition, got '" + a[0] + "'");
   } else if (c.verb == "patch") {
     if (!parse_on_off(a[1], on)) fail(c, "expected on or off, got '" + a[1] + "'");
     if (!controller_.set_patch_visible(a[0], on)) fail(c, "no patch named '" + a[0] + "'");
@@ -222,10 +252,80 @@ bool ScriptRunner::step() {
     if (!ok || !(v > 0 && v <= 1)) fail(c, "expected an opacity in (0, 1], got '" + a[0] + "'");
     controller_.set_sphere_alpha(v);
   } else if (c.verb == "export") {
-    if (a.size() == 2 && a[1] != "vtk") fail(c, "expected export DIR [vtk]");
-    if (!controller_.export_mesh(resolve(a[0]), a.size() == 2)) fail(c, controller_.state().status);
+    bool vtk = false, wind = false;
+    for (std::size_t i = 1; i < a.size(); ++i) {
+      if (a[i] == "vtk")
+        vtk = true;
+      else if (a[i] == "wind")
+        wind = true;
+      else
+        fail(c, "expected export DIR [vtk] [wind], got '" + a[i] + "'");
+    }
+    if (!controller_.export_mesh(resolve(a[0]), vtk, wind)) fail(c, controller_.state().status);
     waiting_ = true;
     exports_ += 1;
+  } else if (c.verb == "mesh") {
+    if (!controller_.build_mesh()) fail(c, controller_.state().status);
+    waiting_ = true;
+    meshes_ += 1;
+  } else if (c.verb == "slice") {
+    auto number = [&](const std::string& s) {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(s, &used);
+        if (used == s.size() && std::isfinite(v)) return v;
+      } catch (const std::exception&) {
+      }
+      fail(c, "expected a number, got '" + s + "'");
+    };
+    if (a.size() == 1 && parse_on_off(a[0], on)) {
+      controller_.set_slice_enabled(on);
+    } else if (a.size() == 2 && (a[0] == "x" || a[0] == "y" || a[0] == "z")) {
+      controller_.set_slice_axis(a[0][0] - 'x');
+      controller_.set_slice_offset(number(a[1]));
+      controller_.set_slice_enabled(true);
+    } else if (a.size() == 5 && a[0] == "normal") {
+      if (!controller_.set_slice_normal({number(a[1]), number(a[2]), number(a[3])}))
+        fail(c, "the normal must not be zero");
+      controller_.set_slice_offset(number(a[4]));
+      controller_.set_slice_enabled(true);
+    } else {
+      fail(c, "expected slice on|off | slice x|y|z OFFSET | slice normal NX NY NZ OFFSET");
+    }
+  } else if (c.verb == "slice_mode") {
+    if (a[0] == "polygons")
+      controller_.set_slice_mode(SliceMode::polygons);
+    else if (a[0] == "cells")
+      controller_.set_slice_mode(SliceMode::cells);
+    else
+      fail(c, "expected polygons or cells, got '" + a[0] + "'");
+  } else if (c.verb == "cell_colour") {
+    if (a[0] == "non_orthogonality")
+      controller_.set_cell_measure(CellMeasure::non_orthogonality);
+    else if (a[0] == "skewness")
+      controller_.set_cell_measure(CellMeasure::skewness);
+    else if (a[0] == "volume")
+      controller_.set_cell_measure(CellMeasure::volume);
+    else
+      fail(c, "expected non_orthogonality, skewness or volume, got '" + a[0] + "'");
+  } else if (c.verb == "slice_drag") {
+    bool ok2 = true;
+    const float dx = parse_float(a[0], ok), dy = parse_float(a[1], ok2);
+    if (!ok || !ok2) fail(c, "expected slice_drag DX DY in pixels");
+    controller_.drag_slice(dx, dy, width_, height_);
+  } else if (c.verb == "slice_dump") {
+    const std::string err = write_slice_csv(controller_.state(), resolve(a[0]));
+    if (!err.empty()) fail(c, err);
+  } else if (c.verb == "view") {
+    if (a[0] == "frame" && a.size() == 1) {
+      controller_.frame_selection();
+    } else if ((a[0] == "save" || a[0] == "restore") && a.size() == 2) {
+      const std::string err =
+          a[0] == "save" ? controller_.save_view(a[1]) : controller_.restore_view(a[1]);
+      if (!err.empty()) fail(c, err);
+    } else {
+      fail(c, "expected view save NAME | view restore NAME | view frame");
+    }
   } else if (c.verb == "pick") {
     bool ok2 = true;
     const float x = parse_float(a[0], ok), y = parse_float(a[1], ok2);

@@ -6,7 +6,7 @@
 //   open PATH                      read + validate an input (failure keeps the previous scene)
 //   layer NAME on|off              surface, wireframe, cut_away, spheres, protected_edges,
 //                                  uncovered, seeds
-//   colour patch|area|radius       surface colouring
+//   colour patch|area|radius|condition  surface colouring (condition: what limited the radius)
 //   step [N]                       N refinement iterations (waits for them)
 //   run                            refine until converged or stopped by a limit (waits)
 //   reset                          forget the iterations, back to the input surface
@@ -14,8 +14,20 @@
 //   iteration INDEX|last|input     which iteration the view shows (timeline)
 //   sphere_alpha A                 sphere opacity
 //   show_invalid                   show the input the last open rejected, faces highlighted
-//   export DIR [vtk]               mesh with the current parameters into DIR, as `urbanvoro
-//                                  mesh` does (waits; a failure ends the script with status 1)
+//   export DIR [vtk] [wind]        mesh with the current parameters into DIR, as `urbanvoro
+//                                  mesh` does (waits; a failure ends the script with status 1);
+//                                  wind: also the simpleFoam wind case (--wind-case)
+//   mesh                           build the Voronoi mesh of the shown iteration (waits; a
+//                                  failure ends the script with status 1)
+//   slice on|off                   the cross-section layer
+//   slice x|y|z OFFSET             an axis-aligned plane (user coordinates); turns it on
+//   slice normal NX NY NZ OFFSET   a free plane NX x + NY y + NZ z = OFFSET (normal normalised)
+//   slice_mode polygons|cells      cut polygons, or whole cells behind the plane
+//   cell_colour non_orthogonality|skewness|volume   what slices are coloured by
+//   slice_drag DX DY               drag the plane along its normal as a mouse drag would
+//   slice_dump FILE.csv            the cut polygons (polygon, cell, area, x, y, z per corner)
+//   view save NAME | view restore NAME   camera views in CASE.views.json next to the case
+//   view frame                     frame the pick, else the slice, else the scene
 //   pick X Y                       what is under pixel (X, Y) of a screenshot of the current
 //                                  size (printed, and shown in the Pick panel)
 //   patch NAME on|off              show / hide one patch
@@ -52,6 +64,10 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
 /// Parses "WxH" (e.g. "640x480"); throws std::invalid_argument with the accepted form.
 void parse_size(const std::string& text, int& width, int& height);
 
+/// Writes the slice polygons of `state` as CSV (see `slice_dump`); returns
+/// an empty string or what went wrong.
+std::string write_slice_csv(const AppState& state, const std::string& path);
+
 /// What a script needs from the window side (rendering), so the runner itself
 /// stays free of GL and can be tested.
 class ScriptHost {
@@ -76,6 +92,8 @@ class ScriptRunner {
   const std::vector<std::string>& picks() const { return picks_; }
   /// `export` commands run so far (the program checks their outcome).
   int exports() const { return exports_; }
+  /// `mesh` commands run so far (the program checks their outcome).
+  int meshes() const { return meshes_; }
   /// The refinement engine stopped with an error during the script.
   bool refinement_failed() const { return refinement_failed_; }
 
@@ -92,6 +110,7 @@ class ScriptRunner {
   bool refinement_failed_ = false;
   std::vector<std::string> picks_;
   int exports_ = 0;
+  int meshes_ = 0;
   int width_ = 1280, height_ = 800;
 };
 

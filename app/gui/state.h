@@ -8,11 +8,13 @@
 #include <vector>
 
 #include "app/gui/camera.h"
+#include "app/gui/mesh_job.h"
 #include "core/config/case_config.h"
 #include "core/domain/diagnostics.h"
 #include "core/domain/domain.h"
 #include "core/io/triangle_soup.h"
 #include "core/refine/refiner.h"
+#include "core/voronoi/slice.h"
 
 namespace urbanvoro::gui {
 
@@ -36,7 +38,17 @@ struct Scene {
   std::vector<std::uint32_t> highlight_faces;
 };
 
-enum class SurfaceColouring { patch, triangle_area, sphere_radius };
+/// `limiting_condition`: per triangle, the condition that limited the radius
+/// of its smallest corner sphere (thesis §4.2.1), in the sphere legend's colours.
+enum class SurfaceColouring { patch, triangle_area, sphere_radius, limiting_condition };
+
+/// What a slice shows (issue 6, "Voronoi cross-sections").
+enum class SliceMode {
+  polygons,  // the cut polygon of every cell the plane crosses
+  cells,     // whole cells behind the plane (on the side its normal points away from)
+};
+/// The per-cell quality measure slices are coloured by (core/quality, checkMesh's definitions).
+enum class CellMeasure { non_orthogonality, skewness, volume };
 
 /// Layer toggles of the 3D view (issue 6, "See").
 struct Layers {
@@ -67,6 +79,32 @@ struct RefinementView {
     return selected >= 0 && selected < static_cast<int>(history.size()) ? history[selected].get()
                                                                         : nullptr;
   }
+};
+
+/// The Voronoi mesh of one iteration, built on demand for the slice layers.
+struct MeshView {
+  bool running = false;
+  std::string stage;     // what the job is doing
+  double fraction = -1;  // of the stage; -1 when unknown
+  std::string error;     // why the last build failed
+  std::shared_ptr<const BuiltMesh> built;
+  std::uint64_t version = 0;  // bumped when `built` changes
+};
+
+/// The slice plane dot(normal, x) = offset (user coordinates) and its result.
+struct SliceView {
+  bool enabled = false;
+  int axis = 2;          // 0, 1, 2: normal along x, y, z; 3: free normal
+  Vec3 normal{0, 0, 1};  // unit
+  double offset = 0;
+  SliceMode mode = SliceMode::polygons;
+  CellMeasure measure = CellMeasure::non_orthogonality;
+  // Computed by the controller from the built mesh (local coordinates).
+  MeshSlice polygons;
+  std::vector<std::uint32_t> cells_behind;  // SliceMode::cells
+  double measure_lo = 0, measure_hi = 1;    // colour scale of `measure` over the whole mesh
+  bool measure_log = false;                 // volume: log scale
+  std::uint64_t version = 0;                // bumped when anything drawn changes
 };
 
 /// What the last open attempt said, for the status line and diagnostics panel.
@@ -115,10 +153,13 @@ struct AppState {
   RefinementView refinement;
 
   PickInfo pick;
+  MeshView mesh;
+  SliceView slice;
 
   /// The last export (polyMesh through the CLI's pipeline).
   struct ExportView {
     bool running = false, done = false, ok = false;
+    bool wind = false;  // with the simpleFoam wind case (issue 8)
     std::string dir, stage, detail, error, summary;
   } exporting;
 

@@ -29,7 +29,8 @@ class StepWorker {
   using Item = typename Session::Item;
   /// Builds the session on the worker thread (building it may be slow: the
   /// refiner computes the initial sphere radii). `cancel` turns true when the
-  /// worker is destroyed; a long step may poll it and throw Cancelled.
+  /// worker is destroyed or interrupt() is called; a long step may poll it and
+  /// throw Cancelled (after an interrupt the session must be as before the step).
   using Factory = std::function<std::unique_ptr<Session>(const std::atomic<bool>& cancel)>;
 
   struct Status {
@@ -37,6 +38,7 @@ class StepWorker {
     bool busy = false;      // a step is running or queued
     bool finished = false;  // the session has nothing more to do
     long queued = 0;        // steps still to run (-1: until finished)
+    long interrupted = 0;   // steps cancelled by interrupt() so far
     std::string error;      // what stopped the session, if anything
   };
 
@@ -65,6 +67,7 @@ class StepWorker {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (queued_ >= 0) queued_ += n;
+      if (!stop_ && !stepping_) cancel_ = false;  // an interrupt is over
     }
     wake_.notify_all();
   }
@@ -73,6 +76,7 @@ class StepWorker {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       queued_ = -1;
+      if (!stop_ && !stepping_) cancel_ = false;
     }
     wake_.notify_all();
   }
@@ -80,6 +84,13 @@ class StepWorker {
   void pause() {
     std::lock_guard<std::mutex> lock(mutex_);
     queued_ = 0;
+  }
+  /// Stops the step in progress too (the session throws Cancelled from it);
+  /// the worker stays, and the next step() or run() goes on from there.
+  void interrupt() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queued_ = 0;
+    if (stepping_) cancel_ = true;
   }
   /// Everything published since the last call, oldest first.
   std::vector<Item> take_published() {
@@ -95,6 +106,7 @@ class StepWorker {
     s.busy = stepping_ || (queued_ != 0 && !finished_ && error_.empty());
     s.finished = finished_;
     s.queued = queued_;
+    s.interrupted = interrupted_;
     s.error = error_;
     return s;
   }
@@ -124,6 +136,7 @@ class StepWorker {
         wake_.wait(lock, [&] { return stop_ || (queued_ != 0 && !finished_); });
         if (stop_) return;
         stepping_ = true;
+        cancel_ = false;  // an interrupt of an earlier step is over
       }
       try {
         Item item = session->step();
@@ -135,7 +148,12 @@ class StepWorker {
         if (done) queued_ = 0;
         stepping_ = false;
       } catch (const Cancelled&) {
-        return;  // the worker is being destroyed
+        std::lock_guard<std::mutex> lock(mutex_);
+        stepping_ = false;
+        if (stop_) return;  // the worker is being destroyed
+        queued_ = 0;        // interrupted: the session is as before the step
+        interrupted_ += 1;
+        continue;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex_);
         error_ = e.what();
@@ -153,6 +171,7 @@ class StepWorker {
   std::atomic<bool> exited_{false};
   bool stop_ = false, ready_ = false, stepping_ = false, finished_ = false;
   long queued_ = 0;
+  long interrupted_ = 0;
   std::string error_;
   std::vector<Item> published_;
   std::thread thread_;  // last: starts after every other member exists

@@ -241,6 +241,8 @@ class RefinerState {
   RefinerState(const Domain& domain, const CaseConfig& config);
 
   IterationReport step();
+  /// step() that can be interrupted: see Refiner::step(cancel).
+  IterationReport cancellable_step(const std::atomic<bool>* cancel);
   /// Another thread may call get_snapshot() while step() runs (the GUI).
   std::shared_ptr<const RefinementSnapshot> get_snapshot() const {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -264,13 +266,19 @@ class RefinerState {
  private:
   template <class F>
   void parallel(std::size_t n, F&& f) {
+    // The long loops of a step all run here, so this is where a cancel is
+    // seen: chunks after it are skipped and the step unwinds (cancellable_step).
+    const std::atomic<bool>* cancel = cancel_;
     arena_.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
                         [&](const tbb::blocked_range<std::size_t>& r) {
+                          if (cancel && cancel->load(std::memory_order_relaxed)) return;
                           for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
                         });
     });
+    if (cancel && cancel->load()) throw Cancelled();
   }
+  const std::atomic<bool>* cancel_ = nullptr;  // set during cancellable_step only
   void analyse_input(const Domain& domain);
   void build_mesh();
   void compute_radii();
@@ -1093,6 +1101,40 @@ IterationReport RefinerState::step() {
   return rep;
 }
 
+IterationReport RefinerState::cancellable_step(const std::atomic<bool>* cancel) {
+  if (!cancel || finished) return step();
+  // Everything that survives from one iteration to the next (radii, seeds
+  // and the point tree are recomputed from the mesh at the start of each
+  // step). A copy per step costs O(vertices), small against the step itself.
+  struct Checkpoint {
+    Mesh mesh;
+    int iteration;
+    std::size_t best_bad;
+    int since_best;
+    bool converged;
+    std::size_t history;
+    std::shared_ptr<const RefinementSnapshot> snapshot;
+  } saved{mesh_, iteration_, best_bad_, since_best_, converged_, history.size(), get_snapshot()};
+  cancel_ = cancel;
+  try {
+    IterationReport rep = step();
+    cancel_ = nullptr;
+    return rep;
+  } catch (...) {
+    cancel_ = nullptr;
+    mesh_ = std::move(saved.mesh);
+    iteration_ = saved.iteration;
+    best_bad_ = saved.best_bad;
+    since_best_ = saved.since_best;
+    converged_ = saved.converged;
+    history.resize(saved.history);
+    finished = false;
+    stop_reason.clear();
+    set_snapshot(std::move(saved.snapshot));
+    throw;
+  }
+}
+
 }  // namespace refine
 
 double Refiner::automatic_max_triangle_area(const Domain& domain) {
@@ -1107,8 +1149,8 @@ Refiner::Refiner(const Domain& domain, const CaseConfig& config)
     : state_(std::make_unique<refine::RefinerState>(domain, config)) {}
 Refiner::~Refiner() = default;
 
-IterationReport Refiner::step() {
-  return state_->step();
+IterationReport Refiner::step(const std::atomic<bool>* cancel) {
+  return state_->cancellable_step(cancel);
 }
 
 void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
@@ -1116,7 +1158,7 @@ void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
   int done = 0;
   while (!state_->finished && (max_iterations < 0 || done < max_iterations)) {
     if (cancel && cancel->load()) throw Cancelled();
-    const IterationReport rep = state_->step();
+    const IterationReport rep = state_->cancellable_step(cancel);
     ++done;
     if (progress) progress(rep);
   }

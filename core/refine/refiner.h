@@ -103,7 +103,11 @@ class Refiner {
   Refiner& operator=(const Refiner&) = delete;
 
   /// One iteration. After convergence (or termination) it only re-reports.
-  IterationReport step();
+  /// `cancel` (may be null) is polled inside the iteration's long loops; when
+  /// it turns true the step throws Cancelled and the refiner is back at the
+  /// state of the previous completed iteration (surface, snapshot, history,
+  /// counters), so a later step() redoes the cancelled one exactly.
+  IterationReport step(const std::atomic<bool>* cancel = nullptr);
   /// Steps until converged, stopped (limits, stagnation) or cancelled (then throws Cancelled).
   void run(int max_iterations = -1, const std::atomic<bool>* cancel = nullptr,
            const std::function<void(const IterationReport&)>& progress = {});

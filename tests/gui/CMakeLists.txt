@@ -6,7 +6,7 @@ if(NOT TARGET urbanvoro_gui_state)
   add_library(urbanvoro_gui_state STATIC
     ${CMAKE_SOURCE_DIR}/app/gui/camera.cpp ${CMAKE_SOURCE_DIR}/app/gui/controller.cpp
     ${CMAKE_SOURCE_DIR}/app/gui/load.cpp ${CMAKE_SOURCE_DIR}/app/gui/script.cpp
-    ${CMAKE_SOURCE_DIR}/app/gui/export_job.cpp)
+    ${CMAKE_SOURCE_DIR}/app/gui/export_job.cpp ${CMAKE_SOURCE_DIR}/app/gui/mesh_job.cpp)
   target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
 endif()

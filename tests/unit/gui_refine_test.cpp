@@ -128,20 +128,32 @@ TEST(GuiRefine, AbsurdParametersAreRefusedWithTheReason) {
   EXPECT_NE(c.set_parameter("lipshitz", 0.5).find("unknown parameter"), std::string::npos);
 }
 
-TEST(GuiRefine, CancelKeepsTheIterationsAndDoesNotWait) {
+TEST(GuiRefine, CancelInterruptsTheRunningStepAndSteppingGoesOnFromTheLastIteration) {
   AppState st;
   Controller c(st);
   ASSERT_TRUE(c.open(kSample));
+  // Fine triangles everywhere, so the run is still going when cancelled.
+  ASSERT_EQ(c.set_parameter("patch.*.max_triangle_area", 0.5), "");
+  ASSERT_EQ(c.set_parameter("patch.Buildings.max_triangle_area", 0.5), "");
   c.refine_run();
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const auto t0 = std::chrono::steady_clock::now();
   c.refine_cancel();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(200));
   EXPECT_FALSE(c.refining());
+  // The step in progress unwinds within its loops; a step that finished just
+  // before the cancel still arrives (it was complete), nothing after it.
+  wait_idle(c);
   const auto kept = st.refinement.history.size();
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   c.poll();
-  EXPECT_EQ(st.refinement.history.size(), kept);  // nothing arrives after a cancel
+  EXPECT_EQ(st.refinement.history.size(), kept);
+  ASSERT_FALSE(st.refinement.finished) << "the run ended before the cancel";
+  // Nothing was lost: the next step is the next iteration, not a restart.
+  ASSERT_TRUE(c.refine_step(1));
+  wait_idle(c);
+  ASSERT_EQ(st.refinement.history.size(), kept + 1);
+  EXPECT_EQ(st.refinement.history.back()->report.iteration, static_cast<int>(kept) + 1);
 }
 
 TEST(GuiRefine, AnInvalidInputIsExplainedShownHighlightedAndNotRefined) {

@@ -97,6 +97,28 @@ TEST(GuiWorker, DestroyingCancelsALongStepPromptly) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
 }
 
+TEST(GuiWorker, InterruptStopsTheStepInProgressAndTheWorkerGoesOn) {
+  StepWorker<CountingSession> w(factory(10, 300ms));
+  w.step(3);
+  ASSERT_TRUE(wait_until(w, [](auto& s) { return s.ready && s.busy; }));
+  std::this_thread::sleep_for(30ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  w.interrupt();
+  ASSERT_TRUE(wait_until(w, [](auto& s) { return !s.busy; }));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 150ms) << "waited for the step to finish";
+  EXPECT_EQ(w.status().interrupted, 1);
+  EXPECT_TRUE(w.status().error.empty());
+  EXPECT_TRUE(w.take_published().empty());  // the interrupted step published nothing
+  // The same session goes on; the interrupted step did not count.
+  w.interrupt();  // nothing running: the next steps are not affected
+  w.step(1);
+  ASSERT_TRUE(wait_until(w, [](auto& s) { return !s.busy && s.queued == 0; }));
+  const auto items = w.take_published();
+  ASSERT_EQ(items.size(), 1u);
+  EXPECT_EQ(*items[0], 1);
+  EXPECT_EQ(w.status().interrupted, 1);
+}
+
 TEST(GuiWorker, AnEngineErrorIsReportedNotThrown) {
   StepWorker<CountingSession> w(factory(10, 1ms, /*fail_at=*/2));
   w.run();

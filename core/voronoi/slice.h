@@ -1,0 +1,41 @@
+#pragma once
+// Cross-sections of a polyhedral mesh (issue 6, "Voronoi cross-sections"):
+// the polygon each cell leaves on a plane. Used by the GUI's slice layer and
+// usable by any tool that wants to look inside a mesh without a renderer.
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry/vec3.h"
+#include "core/voronoi/polymesh.h"
+
+namespace urbanvoro {
+
+/// The plane dot(normal, x) = offset, in the mesh's (local) coordinates.
+/// `normal` need not be unit length; it must not be zero.
+struct SlicePlane {
+  Vec3 normal{0, 0, 1};
+  double offset = 0;
+  /// dot(normal, x) − offset, scaled to a distance.
+  double signed_distance(const Vec3& x) const { return (dot(normal, x) - offset) / length(normal); }
+};
+
+/// Cut polygons, one per loop in which the plane crosses a cell (one per
+/// intersected cell for convex cells such as Voronoi cells), stored flat.
+/// Each polygon winds counter-clockwise seen from the side `normal` points to.
+struct MeshSlice {
+  std::vector<std::uint32_t> cell;        // per polygon: the cell it cuts
+  std::vector<std::uint32_t> offsets{0};  // polygon i is points[offsets[i] .. offsets[i+1])
+  std::vector<Vec3> points;
+  std::size_t size() const { return cell.size(); }
+  /// Area of polygon i (Newell's formula; exact for planar polygons).
+  double area(std::size_t i) const;
+};
+
+/// Cuts every cell of `mesh` by `plane`. A point exactly on the plane counts
+/// as being on its positive side (symbolic perturbation), so a plane through
+/// mesh vertices or along faces gives no degenerate (zero-area) polygons and
+/// each cut edge is cut once, shared by the faces around it. O(face points).
+/// Loops that cannot be closed (a mesh with open cells) are dropped.
+MeshSlice slice_mesh(const PolyMesh& mesh, const SlicePlane& plane);
+
+}  // namespace urbanvoro

@@ -1,0 +1,272 @@
+// The GUI's Voronoi stage and its cross-sections, camera views and the wind
+// case export, driven through the Controller as the panels and scripts do
+// (DESIGN.md testing tier 2), on the bundled single_block sample: a 60 x 40 x
+// 30 m box with one 20 x 10 x 12 m building.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "app/gui/controller.h"
+
+namespace urbanvoro::gui {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSample = URBANVORO_SOURCE_DIR "/assets/samples/single_block/case.json";
+
+template <class Busy>
+void wait_while(Controller& c, Busy busy) {
+  const auto t0 = std::chrono::steady_clock::now();
+  c.poll();
+  while (busy()) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120)) << "hangs";
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    c.poll();
+  }
+}
+
+// One converged refinement and its mesh, shared by the tests (a few seconds).
+class GuiMesh : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    state_ = new AppState;
+    controller_ = new Controller(*state_);
+    ASSERT_TRUE(controller_->open(kSample)) << state_->status;
+    ASSERT_FALSE(controller_->build_mesh());  // nothing refined yet
+    ASSERT_TRUE(controller_->refine_run());
+    wait_while(*controller_, [] { return controller_->refining(); });
+    ASSERT_TRUE(state_->refinement.history.back()->converged);
+    ASSERT_TRUE(controller_->build_mesh());
+    EXPECT_TRUE(controller_->building_mesh());
+    wait_while(*controller_, [] { return controller_->building_mesh(); });
+    ASSERT_TRUE(state_->mesh.built) << state_->mesh.error;
+  }
+  static void TearDownTestSuite() {
+    delete controller_;
+    delete state_;
+  }
+  static AppState* state_;
+  static Controller* controller_;
+};
+AppState* GuiMesh::state_ = nullptr;
+Controller* GuiMesh::controller_ = nullptr;
+
+double total_area(const MeshSlice& s) {
+  double a = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) a += s.area(i);
+  return a;
+}
+
+TEST_F(GuiMesh, TheMeshIsBuiltFromTheShownIterationWithItsQuality) {
+  const BuiltMesh& b = *state_->mesh.built;
+  EXPECT_EQ(b.iteration, state_->refinement.history.back()->report.iteration);
+  EXPECT_TRUE(b.converged);
+  EXPECT_GT(b.interior_sites, 0u);
+  ASSERT_GT(b.mesh.cell_count, 100u);
+  ASSERT_EQ(b.cell_volume.size(), b.mesh.cell_count);
+  double volume = 0, worst = 0;
+  for (std::size_t c = 0; c < b.mesh.cell_count; ++c) {
+    EXPECT_GT(b.cell_volume[c], 0) << "cell " << c;
+    volume += b.cell_volume[c];
+    worst = std::max(worst, b.cell_non_orthogonality_deg[c]);
+  }
+  EXPECT_NEAR(volume, 60.0 * 40 * 30 - 20.0 * 10 * 12, 1e-6 * volume);  // the fluid volume
+  EXPECT_DOUBLE_EQ(worst, b.max_non_orthogonality_deg);
+}
+
+TEST_F(GuiMesh, AHorizontalSliceThroughTheBuildingIsTheDomainMinusItsFootprint) {
+  Controller& c = *controller_;
+  c.set_slice_mode(SliceMode::polygons);
+  c.set_slice_axis(2);
+  c.set_slice_offset(6.0);  // user coordinates: z = 6 m, through the 12 m building
+  c.set_slice_enabled(true);
+  const MeshSlice& s = state_->slice.polygons;
+  // The cells cut by the plane, counted independently: points on both sides.
+  const PolyMesh& m = state_->mesh.built->mesh;
+  const double z_local = 6.0 - m.origin.z;
+  std::vector<std::uint8_t> below(m.cell_count, 0), above(m.cell_count, 0);
+  for (std::size_t f = 0; f < m.face_count(); ++f)
+    for (std::uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k) {
+      const bool up = m.points[m.face_points[k]].z >= z_local;
+      (up ? above : below)[m.owner[f]] = 1;
+      if (f < m.internal_face_count()) (up ? above : below)[m.neighbour[f]] = 1;
+    }
+  std::size_t cut = 0;
+  for (std::size_t i = 0; i < m.cell_count; ++i) cut += below[i] && above[i];
+  EXPECT_GT(cut, 20u);
+  EXPECT_EQ(s.size(), cut);
+  std::set<std::uint32_t> cells(s.cell.begin(), s.cell.end());
+  EXPECT_EQ(cells.size(), s.size());  // Voronoi cells are convex: one polygon each
+  // The boundary faces lie on the surface, so the section is the domain's.
+  EXPECT_NEAR(total_area(s), 60.0 * 40 - 20.0 * 10, 1e-6 * 2200);
+  for (const Vec3& p : s.points) EXPECT_NEAR(p.z, z_local, 1e-9);
+  // Above the building: the whole box.
+  c.set_slice_offset(20.0);
+  EXPECT_NEAR(total_area(state_->slice.polygons), 60.0 * 40, 1e-6 * 2400);
+  // Off: nothing drawn.
+  c.set_slice_enabled(false);
+  EXPECT_EQ(state_->slice.polygons.size(), 0u);
+}
+
+TEST_F(GuiMesh, AFreePlaneIsNormalisedAndItsSectionCrossesTheBox) {
+  Controller& c = *controller_;
+  EXPECT_FALSE(c.set_slice_normal({0, 0, 0}));
+  ASSERT_TRUE(c.set_slice_normal({2, 0, 2}));  // x + z = const, 45 degrees
+  EXPECT_EQ(state_->slice.axis, 3);
+  EXPECT_NEAR(length(state_->slice.normal), 1.0, 1e-12);
+  c.set_slice_mode(SliceMode::polygons);
+  // x + z = 70 (offset of the unit normal: 70 / sqrt 2) runs from (x 40, z 30) to
+  // (x 60, z 10) and misses the building (x + z <= 52 there).
+  c.set_slice_offset(70.0 / std::sqrt(2.0));
+  c.set_slice_enabled(true);
+  // A 40 m deep strip of the plane from (x=40, z=30) to (x=60, z=10): 40 * 20 sqrt 2.
+  EXPECT_NEAR(total_area(state_->slice.polygons), 40.0 * 20.0 * std::sqrt(2.0), 1e-6 * 1131);
+  c.set_slice_axis(2);
+}
+
+TEST_F(GuiMesh, CellsModeShowsTheCellsBehindThePlaneColouredByAMeasure) {
+  Controller& c = *controller_;
+  c.set_slice_axis(0);
+  c.set_slice_offset(30.0);
+  c.set_slice_mode(SliceMode::cells);
+  c.set_slice_enabled(true);
+  const BuiltMesh& b = *state_->mesh.built;
+  std::size_t behind = 0;
+  for (const Vec3& p : b.cell_centre) behind += p.x + b.mesh.origin.x < 30.0;
+  EXPECT_EQ(state_->slice.cells_behind.size(), behind);
+  EXPECT_GT(behind, 10u);
+  EXPECT_LT(behind, b.mesh.cell_count);
+  c.set_cell_measure(CellMeasure::skewness);
+  EXPECT_DOUBLE_EQ(state_->slice.measure_hi, b.max_skewness);
+  c.set_cell_measure(CellMeasure::volume);
+  EXPECT_TRUE(state_->slice.measure_log);
+  EXPECT_NEAR(state_->slice.measure_lo, std::log10(b.min_cell_volume), 1e-9);
+  EXPECT_NEAR(state_->slice.measure_hi, std::log10(b.max_cell_volume), 1e-9);
+  c.set_cell_measure(CellMeasure::non_orthogonality);
+  EXPECT_DOUBLE_EQ(state_->slice.measure_hi, b.max_non_orthogonality_deg);
+  c.set_slice_mode(SliceMode::polygons);
+}
+
+TEST_F(GuiMesh, DraggingMovesThePlaneAlongItsNormalOnScreen) {
+  Controller& c = *controller_;
+  c.fit();
+  c.set_view_angles(-90, 0);  // looking along +y: x to the right on screen
+  c.set_slice_axis(0);
+  c.set_slice_offset(30.0);
+  const double before = state_->slice.offset;
+  c.drag_slice(40, 0, 800, 600);
+  const double right = state_->slice.offset;
+  EXPECT_GT(right, before + 1.0) << "a drag to the right moves an x-plane towards +x";
+  c.drag_slice(-40, 0, 800, 600);
+  EXPECT_NEAR(state_->slice.offset, before, 1e-3 * 60);
+  c.drag_slice(0, 50, 800, 600);  // across the normal's direction on screen: no move
+  EXPECT_NEAR(state_->slice.offset, before, 1e-3 * 60);
+}
+
+TEST_F(GuiMesh, FrameSelectionFramesThePickThenTheSlice) {
+  Controller& c = *controller_;
+  c.fit();
+  const float whole = state_->camera.distance;
+  c.set_slice_axis(2);
+  c.set_slice_offset(6.0);
+  c.set_slice_enabled(true);
+  state_->pick = PickInfo{};
+  c.frame_selection();  // no pick: the slice, as wide as the box
+  EXPECT_LT(state_->camera.distance, whole * 1.01f);
+  ASSERT_TRUE(c.pick(400, 300, 800, 600)) << "the view centre shows the domain";
+  c.frame_selection();
+  EXPECT_LT(state_->camera.distance, whole * 0.35f) << "one triangle fills the view";
+  c.set_slice_enabled(false);
+}
+
+TEST(GuiViews, ASavedViewIsRestoredFromTheFileNextToTheCase) {
+  const fs::path dir = fs::temp_directory_path() / "urbanvoro_gui_views_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path sample = fs::path(kSample).parent_path();
+  fs::copy_file(sample / "case.json", dir / "case.json");
+  fs::copy_file(sample / "single_block.obj", dir / "single_block.obj");
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open((dir / "case.json").string()));
+  EXPECT_TRUE(c.view_names().empty());
+  c.set_view_angles(12, 34);
+  c.zoom(0.5f);
+  const OrbitCamera saved = st.camera;
+  EXPECT_EQ(c.save_view("street"), "");
+  EXPECT_TRUE(fs::exists(dir / "case.json.views.json"));
+  c.fit();
+  EXPECT_NE(st.camera.distance, saved.distance);
+  // A new session reads it back.
+  AppState st2;
+  Controller c2(st2);
+  ASSERT_TRUE(c2.open((dir / "case.json").string()));
+  EXPECT_EQ(c2.view_names(), std::vector<std::string>{"street"});
+  EXPECT_EQ(c2.restore_view("street"), "");
+  EXPECT_NEAR(st2.camera.yaw_deg, saved.yaw_deg, 1e-4);
+  EXPECT_NEAR(st2.camera.pitch_deg, saved.pitch_deg, 1e-4);
+  EXPECT_NEAR(st2.camera.distance, saved.distance, 1e-3);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(st2.camera.target[k], saved.target[k], 1e-3);
+  EXPECT_NE(c2.restore_view("nope").find("no view named 'nope'"), std::string::npos);
+  // A broken file is named, not a crash.
+  std::ofstream(dir / "case.json.views.json") << "{ not json";
+  EXPECT_NE(c2.restore_view("street").find("case.json.views.json"), std::string::npos);
+  EXPECT_NE(c2.save_view("x").find("not a views file"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(GuiColouring, LimitingConditionColoursEachTriangleByItsSmallestSphere) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  c.set_colouring(SurfaceColouring::limiting_condition);
+  // Before refinement there are no spheres: patch colours.
+  auto colours = c.triangle_colours();
+  ASSERT_FALSE(colours.empty());
+  EXPECT_EQ(colours[0], render::patch_colour(st.scene->surface.triangle_patch[0]));
+  ASSERT_TRUE(c.refine_step(2));
+  wait_while(c, [&] { return c.refining(); });
+  const RefinementSnapshot& s = *st.refinement.shown();
+  colours = c.triangle_colours();
+  ASSERT_EQ(colours.size(), s.surface.triangles.size());
+  std::set<int> seen;
+  for (std::size_t t = 0; t < colours.size(); ++t) {
+    std::uint32_t v = s.surface.triangles[t][0];
+    for (auto w : s.surface.triangles[t])
+      if (s.surface.radius[w] < s.surface.radius[v]) v = w;
+    const int cond = static_cast<int>(s.condition[v]);
+    seen.insert(cond);
+    ASSERT_EQ(colours[t], render::kConditionPalette[cond]) << "triangle " << t;
+  }
+  EXPECT_GE(seen.size(), 2u) << "a refined urban surface has more than one limiting condition";
+}
+
+TEST(GuiExport, TheWindCaseIsWrittenNextToThePolyMeshWithTheReportSummary) {
+  const fs::path dir = fs::temp_directory_path() / "urbanvoro_gui_wind_test";
+  fs::remove_all(dir);
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.export_mesh(dir.string(), false, true));
+  EXPECT_TRUE(st.exporting.wind);
+  wait_while(c, [&] { return c.exporting(); });
+  ASSERT_TRUE(st.exporting.ok) << st.exporting.error;
+  for (const char* f : {"0/U", "0/p", "0/k", "0/epsilon", "0/nut", "constant/transportProperties",
+                        "constant/turbulenceProperties", "system/controlDict", "system/fvSchemes",
+                        "system/fvSolution", "system/decomposeParDict", "constant/polyMesh/owner"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  std::ifstream control(dir / "system/controlDict");
+  std::string text((std::istreambuf_iterator<char>(control)), {});
+  EXPECT_NE(text.find("simpleFoam"), std::string::npos);
+  EXPECT_NE(st.exporting.summary.find("cells"), std::string::npos) << st.exporting.summary;
+  EXPECT_NE(st.exporting.summary.find("non-orthogonality max"), std::string::npos);
+  EXPECT_NE(st.exporting.summary.find("wind case"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace urbanvoro::gui
