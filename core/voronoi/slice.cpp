@@ -19,10 +19,11 @@ double MeshSlice::area(std::size_t i) const {
 MeshSlice slice_mesh(const PolyMesh& mesh, const SlicePlane& plane) {
   MeshSlice out;
   const Vec3 unit = normalized(plane.normal);
-  const double off = plane.offset / length(plane.normal);
   const std::size_t np = mesh.points.size();
+  // Only signs and ratios of these are used: no normalisation, so a point
+  // that lies on the plane as given (integer data, say) gets exactly 0.
   std::vector<double> s(np);
-  for (std::size_t p = 0; p < np; ++p) s[p] = dot(unit, mesh.points[p]) - off;
+  for (std::size_t p = 0; p < np; ++p) s[p] = dot(plane.normal, mesh.points[p]) - plane.offset;
   auto above = [&](std::uint32_t p) { return s[p] >= 0; };
 
   // One segment per crossing face and side: the face's two cut edges (keys)
@@ -111,14 +112,22 @@ MeshSlice slice_mesh(const PolyMesh& mesh, const SlicePlane& plane) {
         if (used[next]) break;
         seg = next;
       }
-      if (!closed || out.points.size() - first_point < 3) {
+      // Counter-clockwise seen from the normal's side.
+      Vec3 n{0, 0, 0};
+      double perimeter = 0;
+      for (std::size_t k = first_point; k < out.points.size(); ++k) {
+        const Vec3& p = out.points[k];
+        const Vec3& q = out.points[k + 1 < out.points.size() ? k + 1 : first_point];
+        n += cross(p - out.points[first_point], q - out.points[first_point]);
+        perimeter += distance(p, q);
+      }
+      // A cell that only touches the plane (a vertex or an edge on it, the rest
+      // below) leaves a loop of coincident points: a touch, not a section.
+      if (!closed || out.points.size() - first_point < 3 ||
+          !(0.5 * length(n) > 1e-12 * perimeter * perimeter)) {
         out.points.resize(first_point);
         continue;
       }
-      // Counter-clockwise seen from the normal's side.
-      Vec3 n{0, 0, 0};
-      for (std::size_t k = first_point; k < out.points.size(); ++k)
-        n += cross(out.points[k], out.points[k + 1 < out.points.size() ? k + 1 : first_point]);
       if (dot(n, unit) < 0)
         std::reverse(out.points.begin() + static_cast<long>(first_point), out.points.end());
       out.cell.push_back(segments[i].cell);

@@ -32,10 +32,11 @@ struct MeshSlice {
 };
 
 /// Cuts every cell of `mesh` by `plane`. A point exactly on the plane counts
-/// as being on its positive side (symbolic perturbation), so a plane through
-/// mesh vertices or along faces gives no degenerate (zero-area) polygons and
-/// each cut edge is cut once, shared by the faces around it. O(face points).
-/// Loops that cannot be closed (a mesh with open cells) are dropped.
+/// as being on its positive side (symbolic perturbation), so a plane along
+/// faces (an axis plane through a lattice) cuts each such face once, for the
+/// cell below it, and each cut edge is cut once, shared by the faces around
+/// it. Cells that only touch the plane in a vertex or an edge give no polygon
+/// (zero area), nor do loops that cannot be closed (open cells). O(face points).
 MeshSlice slice_mesh(const PolyMesh& mesh, const SlicePlane& plane);
 
 }  // namespace urbanvoro

@@ -78,6 +78,33 @@ add_test(NAME gui_script_invalid_input
           -- ${GUI_CHECK} ${GUI_TEST_OUT}/invalid_shown.png --size 480x360 --colour kUncovered:300
           --patch 0:1000 --background-fraction 0.2:0.95)
 
+# Slices of the Voronoi mesh, views and the wind case export, on a copy of
+# single_block (views are saved next to the case). The z = 6 m slice must be
+# the domain's cross-section minus the building's footprint: 60 x 40 - 20 x 10.
+configure_file(${CMAKE_SOURCE_DIR}/assets/samples/single_block/case.json
+  ${GUI_TEST_OUT}/slice_case/case.json COPYONLY)
+configure_file(${CMAKE_SOURCE_DIR}/assets/samples/single_block/single_block.obj
+  ${GUI_TEST_OUT}/slice_case/single_block.obj COPYONLY)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/slice_session.uvs.in ${GUI_TEST_OUT}/slice_session.uvs
+  @ONLY)
+set(GUI_SLICE_CHECK ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_slice_csv.py)
+add_test(NAME gui_script_slice
+  COMMAND ${GUI_DRIVER} expect 0 -- --script ${GUI_TEST_OUT}/slice_session.uvs
+          -- ${GUI_SLICE_CHECK} ${GUI_TEST_OUT}/slice_z6.csv --plane z=6 --area 2200
+          --min-polygons 20
+          -- ${GUI_SLICE_CHECK} ${GUI_TEST_OUT}/slice_dragged.csv --plane z --min-value 12.5 --area 2400
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/slice_polygons.png --size 480x360 --ramp 3000
+          --differs-from ${GUI_TEST_OUT}/slice_off.png:3000 --background-fraction 0.1:0.9
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/slice_cells.png --size 480x360 --ramp 8000
+          --background-fraction 0.1:0.9
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/slice_condition.png --size 480x360 --colour condition1:300
+          --colour condition2:5000 --colour condition4:3000
+          --differs-from ${GUI_TEST_OUT}/slice_condition_view.png:20000
+          -- cmp ${GUI_TEST_OUT}/slice_off.png ${GUI_TEST_OUT}/slice_condition_view.png
+          -- test -s ${GUI_TEST_OUT}/slice_wind/0/U
+          -- test -s ${GUI_TEST_OUT}/slice_wind/constant/polyMesh/owner
+          -- grep -q simpleFoam ${GUI_TEST_OUT}/slice_wind/system/controlDict)
+
 add_test(NAME gui_missing_input_exits_3
   COMMAND ${GUI_DRIVER} expect 3 -- /nonexistent/city.obj --screenshot ${GUI_TEST_OUT}/none.png
           --size 64x64 -- test ! -e ${GUI_TEST_OUT}/none.png)
@@ -87,7 +114,7 @@ add_test(NAME gui_without_display_exits_4
   COMMAND ${GUI_DRIVER} nodisplay 4 -- ${GUI_SAMPLE} --screenshot ${GUI_TEST_OUT}/nd.png
           --size 64x64)
 set_tests_properties(gui_screenshot_single_building gui_script_session gui_script_refinement
-  gui_script_invalid_input
+  gui_script_invalid_input gui_script_slice
   gui_missing_input_exits_3
   gui_bad_size_exits_2 gui_without_display_exits_4
   PROPERTIES LABELS gui ENVIRONMENT "${GUI_ENV}" TIMEOUT 120

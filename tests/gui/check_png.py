@@ -72,6 +72,17 @@ def read_palette(header):
              if re.search(name + r" = \{\{", text)}
     for i, c in enumerate(cond):
         extra[f"condition{i}"] = c
+    # The sequential colour map (sequential_colour's stops), sampled finely.
+    sblock = text[text.index("stops = {"):]
+    stops = [tuple(float(v) for v in m)
+             for m in re.findall(r"\{(\d+), (\d+), (\d+)\}", sblock[:sblock.index("}};")])]
+    ramp = []
+    for i in range(33):
+        x = i / 32 * (len(stops) - 1)
+        j = min(int(x), len(stops) - 2)
+        f = x - j
+        ramp.append(tuple(round(stops[j][k] + f * (stops[j + 1][k] - stops[j][k])) for k in range(3)))
+    extra["ramp"] = ramp
     return pal, tuple(int(v) for v in bg.groups()), extra
 
 
@@ -93,6 +104,10 @@ def main():
     ap.add_argument("--patch", action="append", default=[], help="INDEX:MIN_PIXELS")
     ap.add_argument("--no-patch", action="append", default=[], type=int)
     ap.add_argument("--colour", action="append", default=[], help="NAME:MIN_PIXELS (kUncovered, kSeedInside, conditionI for kConditionPalette[I], ...)")
+    ap.add_argument("--ramp", type=int, default=0,
+                    help="MIN_PIXELS in the colours of the sequential map (quantities, slices)")
+    ap.add_argument("--differs-from", action="append", default=[],
+                    help="OTHER.png:MIN_PIXELS: at least that many pixels differ from OTHER")
     ap.add_argument("--background-fraction", default="0.05:0.95")
     ap.add_argument("--ui", action="store_true",
                     help="panels cover the corners and the left 380 px: the view is right of them")
@@ -138,6 +153,22 @@ def main():
         report.append(f"{name} {extra[name]}: {n} px (need >= {need})")
         if n < int(need):
             failures.append(f"{name} {extra[name]}: {n} pixels, expected >= {need}")
+    if a.ramp:
+        ramp = extra["ramp"]
+        n = sum(1 for p in pixels if p != bg and any(shade_of(p, c, tol=10) for c in ramp))
+        report.append(f"sequential map: {n} px (need >= {a.ramp})")
+        if n < a.ramp:
+            failures.append(f"sequential map colours: {n} pixels, expected >= {a.ramp}")
+    for spec in a.differs_from:
+        other, need = spec.rsplit(":", 1)
+        ow, oh, orows = read_png(other)
+        if (ow, oh) != (width, height):
+            failures.append(f"{other} is {ow}x{oh}, cannot compare")
+            continue
+        n = sum(1 for r1, r2 in zip(rows, orows) for p, q in zip(r1, r2) if p != q)
+        report.append(f"differs from {other}: {n} px (need >= {need})")
+        if n < int(need):
+            failures.append(f"only {n} pixels differ from {other}, expected >= {need}")
     print("\n".join(report))
     if failures:
         print("FAILED:\n  " + "\n  ".join(failures))

@@ -85,15 +85,17 @@ TEST_F(GuiMesh, AHorizontalSliceThroughTheBuildingIsTheDomainMinusItsFootprint) 
   c.set_slice_offset(6.0);  // user coordinates: z = 6 m, through the 12 m building
   c.set_slice_enabled(true);
   const MeshSlice& s = state_->slice.polygons;
-  // The cells cut by the plane, counted independently: points on both sides.
+  // The cells cut by the plane, counted independently: points strictly on
+  // both sides (a cell touching it in a vertex or an edge is not cut).
   const PolyMesh& m = state_->mesh.built->mesh;
   const double z_local = 6.0 - m.origin.z;
   std::vector<std::uint8_t> below(m.cell_count, 0), above(m.cell_count, 0);
   for (std::size_t f = 0; f < m.face_count(); ++f)
     for (std::uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k) {
-      const bool up = m.points[m.face_points[k]].z >= z_local;
-      (up ? above : below)[m.owner[f]] = 1;
-      if (f < m.internal_face_count()) (up ? above : below)[m.neighbour[f]] = 1;
+      const double z = m.points[m.face_points[k]].z;
+      if (z == z_local) continue;
+      (z > z_local ? above : below)[m.owner[f]] = 1;
+      if (f < m.internal_face_count()) (z > z_local ? above : below)[m.neighbour[f]] = 1;
     }
   std::size_t cut = 0;
   for (std::size_t i = 0; i < m.cell_count; ++i) cut += below[i] && above[i];

@@ -43,6 +43,13 @@ TEST(GuiSlice, APlaneThroughGridPointsCutsOneLayerOnceNotTwice) {
   EXPECT_NEAR(total_area(s), 9.0, 1e-12);
 }
 
+TEST(GuiSlice, ACellThatOnlyTouchesThePlaneAtACornerGivesNoPolygon) {
+  const PolyMesh m = test::hex_block(1, 1, 1);
+  EXPECT_EQ(slice_mesh(m, {{1, 1, 1}, 3.0}).size(), 0u);  // through corner (1,1,1) only
+  EXPECT_EQ(slice_mesh(m, {{1, 1, 0}, 2.0}).size(), 0u);  // along the edge x = y = 1
+  EXPECT_EQ(slice_mesh(m, {{1, 1, 1}, 2.9}).size(), 1u);  // just inside: a small triangle
+}
+
 TEST(GuiSlice, ATiltedPlaneCoversTheBlocksSectionAndWindsAlongTheNormal) {
   const PolyMesh m = test::hex_block(6, 6, 6);
   const double theta = 0.2;  // the plane stays between z = 2.0 and 3.2 across y
