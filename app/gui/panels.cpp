@@ -70,14 +70,13 @@ void layers_panel(Controller& ctl, const AppState& st) {
   if (ImGui::RadioButton("radius", &colouring, 2))
     ctl.set_colouring(SurfaceColouring::sphere_radius);
   ImGui::SameLine();
-  if (ImGui::RadioButton("condition", &colouring, 3))
+  if (ImGui::RadioButton("limit", &colouring, 3))
     ctl.set_colouring(SurfaceColouring::limiting_condition);
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("The condition that limited the smallest sphere of each triangle");
   if (st.refinement.shown()) {
     // Sphere legend: the condition that limited each radius (thesis §4.2.1).
-    ImGui::TextUnformatted("Spheres:");
-    ImGui::SameLine();
+    ImGui::TextUnformatted("Spheres by the condition that limited the radius:");
     condition_legend();
   }
   if (ImGui::Button("Fit view (F)")) ctl.fit();
@@ -88,7 +87,7 @@ void layers_panel(Controller& ctl, const AppState& st) {
 void condition_legend() {
   static const char* names[] = {"sizing", "C1", "C2", "C3", "C4", "shrunk", "floor"};
   for (int i = 0; i < 7; ++i) {
-    if (i > 0) ImGui::SameLine();
+    if (i > 0 && i != 4) ImGui::SameLine();  // two rows: the panel is narrow
     ImGui::ColorButton(names[i], to_imgui(render::kConditionPalette[i]), 0, ImVec2(10, 10));
     ImGui::SameLine(0, 2);
     ImGui::TextUnformatted(names[i]);
@@ -447,9 +446,13 @@ void draw_panels(Controller& ctl) {
   AppState& st = const_cast<AppState&>(ctl.state());
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
   const ImGuiViewport* main_vp = ImGui::GetMainViewport();
+  // The panel spans the window's height; when the window is resized it follows.
+  static float last_height = -1;
+  const bool resized = main_vp->Size.y != last_height;
+  last_height = main_vp->Size.y;
   ImGui::SetNextWindowSize(ImVec2(kPanelWidth * ImGui::GetIO().FontGlobalScale,
                                   main_vp->Size.y - 50 * ImGui::GetIO().FontGlobalScale),
-                           ImGuiCond_FirstUseEver);
+                           resized ? ImGuiCond_Always : ImGuiCond_FirstUseEver);
   if (ImGui::Begin("UrbanVoro")) {
     if (ImGui::CollapsingHeader("Open", ImGuiTreeNodeFlags_DefaultOpen)) open_panel(ctl, st);
     if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) layers_panel(ctl, st);
