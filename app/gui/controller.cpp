@@ -37,6 +37,14 @@ std::shared_ptr<Scene> make_scene(std::string source, TriangleSoup surface, bool
 std::string PickInfo::describe() const {
   if (!hit) return "nothing under the cursor";
   char buf[256];
+  if (cell >= 0) {
+    std::snprintf(buf, sizeof buf,
+                  "Voronoi cell %lld at (%.3f, %.3f, %.3f): volume %.4g, non-orthogonality max "
+                  "%.1f deg, skewness max %.3g",
+                  static_cast<long long>(cell), point.x, point.y, point.z, cell_volume,
+                  cell_non_orthogonality_deg, cell_skewness);
+    return buf;
+  }
   std::snprintf(buf, sizeof buf, "%s %u on %s at (%.3f, %.3f, %.3f)",
                 sphere ? "sphere of triangle" : "triangle", triangle, patch.c_str(), point.x,
                 point.y, point.z);
@@ -118,6 +126,42 @@ bool Controller::pick(float x, float y, int width, int height) {
         best_tri = -1;
       }
     }
+  }
+  // The slice's cut polygons (they hide what lies behind them, as drawn).
+  std::int64_t best_polygon = -1;
+  const SliceView& sl = state_.slice;
+  const BuiltMesh* built = state_.mesh.built.get();
+  if (sl.enabled && built && sl.mode == SliceMode::polygons && sl.polygons.size() > 0) {
+    const Vec3 n = sl.normal;
+    const double off = sl.offset - dot(n, built->mesh.origin) - dot(n, shift);  // scene coords
+    const double denom = dot(n, dir);
+    const double d = std::abs(denom) > 1e-12 ? (off - dot(n, origin)) / denom : -1;
+    if (d > 0 && d < best) {
+      const Vec3 q = origin + dir * d + shift;  // local coordinates, like the polygons
+      const MeshSlice& ms = sl.polygons;
+      for (std::size_t i = 0; i < ms.size() && best_polygon < 0; ++i) {
+        bool inside = true;  // convex, counter-clockwise about n
+        for (std::uint32_t k = ms.offsets[i]; k < ms.offsets[i + 1] && inside; ++k) {
+          const Vec3& a = ms.points[k];
+          const Vec3& b = ms.points[k + 1 < ms.offsets[i + 1] ? k + 1 : ms.offsets[i]];
+          inside = dot(cross(b - a, q - a), n) >= 0;
+        }
+        if (inside) best_polygon = static_cast<std::int64_t>(i);
+      }
+      if (best_polygon >= 0) best = d;
+    }
+  }
+  if (best_polygon >= 0) {
+    PickInfo& p = state_.pick;
+    p.hit = true;
+    const auto c = sl.polygons.cell[static_cast<std::size_t>(best_polygon)];
+    p.cell = c;
+    p.point = origin + dir * best + shift + built->mesh.origin;
+    p.cell_volume = built->cell_volume[c];
+    p.cell_non_orthogonality_deg = built->cell_non_orthogonality_deg[c];
+    p.cell_skewness = built->cell_skewness[c];
+    state_.status = "picked " + p.describe();
+    return true;
   }
   if (best_tri < 0 && best_sphere < 0) return false;
   PickInfo& p = state_.pick;
@@ -263,6 +307,13 @@ void Controller::refine_cancel() {
 
 void Controller::refine_reset() {
   retire_worker();
+  // The mesh belongs to iterations that are gone (or to other parameters).
+  if (mesh_job_) mesh_job_->cancel();
+  if (state_.mesh.built || state_.mesh.running) {
+    state_.mesh = MeshView{};
+    ++state_.mesh.version;
+    recompute_slice();
+  }
   auto& r = state_.refinement;
   const bool had = !r.history.empty();
   r = RefinementView{};

@@ -99,6 +99,9 @@ void MeshBuildJob::run(std::shared_ptr<const RefinementSnapshot> snapshot, CaseC
     end.error = "mesh build cancelled";
   } catch (const std::exception& e) {
     end.error = e.what();
+    if (!snapshot->converged)
+      end.error += " (iteration " + std::to_string(snapshot->report.iteration) +
+                   " still has uncovered triangles: refine to convergence first)";
   }
   end.done = true;
   std::lock_guard<std::mutex> lock(mutex_);

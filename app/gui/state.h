@@ -129,6 +129,9 @@ struct PickInfo {
   std::int64_t vertex = -1;  // the sphere's vertex, or the triangle's nearest corner
   double radius = 0;         // that vertex's sphere radius (iterations only)
   std::string condition;     // what limited it (iterations only)
+  /// A cut polygon of the slice was hit: its Voronoi cell and the cell's measures.
+  std::int64_t cell = -1;
+  double cell_volume = 0, cell_non_orthogonality_deg = 0, cell_skewness = 0;
   std::string describe() const;
 };
 

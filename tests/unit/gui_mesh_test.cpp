@@ -4,6 +4,7 @@
 // 30 m box with one 20 x 10 x 12 m building.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -183,6 +184,68 @@ TEST_F(GuiMesh, FrameSelectionFramesThePickThenTheSlice) {
   c.frame_selection();
   EXPECT_LT(state_->camera.distance, whole * 0.35f) << "one triangle fills the view";
   c.set_slice_enabled(false);
+}
+
+TEST_F(GuiMesh, PickingACutPolygonShowsItsCellAndMeasures) {
+  Controller& c = *controller_;
+  c.set_slice_mode(SliceMode::polygons);
+  c.set_slice_axis(2);
+  c.set_slice_offset(6.0);
+  c.set_slice_enabled(true);
+  c.fit();
+  c.set_view_angles(-90, 89);  // from above: the Top is cut away, the slice is the first hit
+  c.set_layer("spheres", false);
+  // Left of the building (which rises above the plane in the middle).
+  ASSERT_TRUE(c.pick(300, 300, 800, 600));
+  const PickInfo& p = state_->pick;
+  ASSERT_GE(p.cell, 0) << p.describe();
+  EXPECT_NEAR(p.point.z, 6.0, 1e-6);
+  const BuiltMesh& b = *state_->mesh.built;
+  EXPECT_EQ(p.cell_volume, b.cell_volume[static_cast<std::size_t>(p.cell)]);
+  EXPECT_EQ(p.cell_skewness, b.cell_skewness[static_cast<std::size_t>(p.cell)]);
+  // The hit point lies in that cell's polygon, the one the slice has for it.
+  const MeshSlice& s = state_->slice.polygons;
+  const auto it = std::find(s.cell.begin(), s.cell.end(), static_cast<std::uint32_t>(p.cell));
+  ASSERT_NE(it, s.cell.end());
+  BoundingBox box;
+  const auto i = static_cast<std::size_t>(it - s.cell.begin());
+  for (std::uint32_t k = s.offsets[i]; k < s.offsets[i + 1]; ++k)
+    box.add(s.points[k] + b.mesh.origin);
+  EXPECT_TRUE(p.point.x >= box.min.x - 1e-9 && p.point.x <= box.max.x + 1e-9);
+  EXPECT_TRUE(p.point.y >= box.min.y - 1e-9 && p.point.y <= box.max.y + 1e-9);
+  EXPECT_NE(p.describe().find("Voronoi cell"), std::string::npos);
+  c.set_slice_enabled(false);
+  ASSERT_TRUE(c.pick(300, 300, 800, 600));
+  EXPECT_EQ(state_->pick.cell, -1) << "without the slice the terrain is hit";
+  EXPECT_EQ(state_->pick.patch, "Terrain");
+  c.set_layer("spheres", true);
+}
+
+TEST(GuiMeshBuild, AnUnconvergedIterationIsExplainedAndAParameterEditDropsTheMesh) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.refine_step(1));
+  wait_while(c, [&] { return c.refining(); });
+  ASSERT_FALSE(st.refinement.history.back()->converged);
+  ASSERT_TRUE(c.build_mesh());
+  wait_while(c, [&] { return c.building_mesh(); });
+  if (!st.mesh.built)  // the first iteration's seeds cannot enclose the interior
+    EXPECT_NE(st.mesh.error.find("refine to convergence first"), std::string::npos)
+        << st.mesh.error;
+  ASSERT_TRUE(c.refine_run());
+  wait_while(c, [&] { return c.refining(); });
+  ASSERT_TRUE(c.build_mesh());
+  wait_while(c, [&] { return c.building_mesh(); });
+  ASSERT_TRUE(st.mesh.built) << st.mesh.error;
+  EXPECT_TRUE(st.mesh.error.empty());
+  c.set_slice_enabled(true);
+  EXPECT_GT(st.slice.polygons.size(), 0u);
+  // New parameters: the iterations are re-run, so their old mesh is dropped.
+  ASSERT_EQ(c.set_parameter("patch.Buildings.max_triangle_area", 5.0), "");
+  EXPECT_FALSE(st.mesh.built);
+  EXPECT_EQ(st.slice.polygons.size(), 0u);
+  wait_while(c, [&] { return c.refining(); });
 }
 
 TEST(GuiViews, ASavedViewIsRestoredFromTheFileNextToTheCase) {
