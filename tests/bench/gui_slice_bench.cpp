@@ -1,0 +1,60 @@
+// Cost of a Voronoi cross-section (core/voronoi/slice.h): the GUI recomputes
+// the slice on the UI thread while the plane is dragged, so this says up to
+// which mesh size dragging stays interactive (one slice per frame).
+//   build/bench/gui_slice_bench
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <random>
+
+#include "core/voronoi/build_voronoi.h"
+#include "core/voronoi/slice.h"
+
+namespace urbanvoro {
+namespace {
+
+// The Voronoi mesh of a jittered n^3 lattice of inside sites in a ring of
+// outside ones (convex cells of ~14 faces, like the interior of a real mesh).
+const PolyMesh& lattice_mesh(int n) {
+  static std::map<int, std::unique_ptr<PolyMesh>> cache;
+  auto& m = cache[n];
+  if (!m) {
+    DualSites sites;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+    for (int i = -1; i <= n; ++i)
+      for (int j = -1; j <= n; ++j)
+        for (int k = -1; k <= n; ++k) {
+          const bool inside = i >= 0 && i < n && j >= 0 && j < n && k >= 0 && k < n;
+          sites.points.push_back({i + jitter(rng), j + jitter(rng), k + jitter(rng)});
+          sites.inside.push_back(inside ? 1 : 0);
+          sites.triangle.push_back(-1);
+          sites.patch.push_back(0);
+        }
+    VoronoiOptions options;
+    options.threads = 0;
+    m = std::make_unique<PolyMesh>(build_voronoi_dual(sites, {"outside"}, nullptr, options));
+  }
+  return *m;
+}
+
+void BM_SliceVoronoiMesh(benchmark::State& bs) {
+  const int n = static_cast<int>(bs.range(0));
+  const PolyMesh& m = lattice_mesh(n);
+  const SlicePlane plane{normalized(Vec3{0.2, 0.3, 1.0}), 0.5 * n};
+  std::size_t polygons = 0;
+  for (auto _ : bs) {
+    const MeshSlice s = slice_mesh(m, plane);
+    polygons = s.size();
+    benchmark::DoNotOptimize(s.points.data());
+  }
+  bs.counters["cells"] = static_cast<double>(m.cell_count);
+  bs.counters["polygons"] = static_cast<double>(polygons);
+}
+BENCHMARK(BM_SliceVoronoiMesh)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace urbanvoro
+
+BENCHMARK_MAIN();
