@@ -766,6 +766,12 @@ void Controller::set_cell_measure(CellMeasure measure) {
   recompute_slice();
 }
 
+void Controller::set_cell_threshold(double value) {
+  if (!std::isfinite(value)) return;
+  state_.slice.threshold = std::max(value, 0.0);
+  recompute_slice();
+}
+
 double Controller::cell_measure(std::size_t c) const {
   const BuiltMesh* m = state_.mesh.built.get();
   if (!m || c >= m->mesh.cell_count) return 0;
@@ -793,7 +799,8 @@ void Controller::recompute_slice() {
   } else {
     // A cell is behind when its centroid is (what one sees looking along the normal).
     for (std::size_t c = 0; c < m->mesh.cell_count; ++c)
-      if (plane.signed_distance(m->cell_centre[c]) < 0)
+      if (plane.signed_distance(m->cell_centre[c]) < 0 &&
+          (sl.threshold <= 0 || cell_measure(c) >= sl.threshold))
         sl.cells_behind.push_back(static_cast<std::uint32_t>(c));
   }
   // One colour scale for the whole mesh, so moving the plane keeps colours comparable.

@@ -104,6 +104,8 @@ class Controller {
   void drag_slice(float dx_px, float dy_px, int width, int height);
   void set_slice_mode(SliceMode mode);
   void set_cell_measure(CellMeasure measure);
+  /// Cells mode: only cells whose measure is >= `value` (0 or less: all).
+  void set_cell_threshold(double value);
   /// The offsets at which the plane touches the scene's bounding box.
   void slice_range(double& lo, double& hi) const;
   /// The measure the slice colours cell `c` by (raw value: degrees, skewness, volume).

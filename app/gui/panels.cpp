@@ -173,6 +173,13 @@ void slice_panel(Controller& ctl, const AppState& st) {
                 : sl.measure_log                             ? " (log)"
                                                              : "");
   ramp(a, b);
+  if (sl.mode == SliceMode::cells) {
+    double t = sl.threshold, zero = 0, top = vhi;
+    ImGui::SetNextItemWidth(-80);
+    if (ImGui::SliderScalar("at least", ImGuiDataType_Double, &t, &zero, &top, "%.3g"))
+      ctl.set_cell_threshold(t);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Show only the cells this bad or worse");
+  }
   if (sl.enabled) {
     if (sl.mode == SliceMode::polygons)
       ImGui::Text("%zu cut polygons", sl.polygons.size());

@@ -37,6 +37,7 @@ const std::map<std::string, VerbSpec>& verbs() {
       {"slice", {1, 5, "slice on|off | slice x|y|z OFFSET | slice normal NX NY NZ OFFSET"}},
       {"slice_mode", {1, 1, "slice_mode polygons|cells"}},
       {"cell_colour", {1, 1, "cell_colour non_orthogonality|skewness|volume"}},
+      {"cell_threshold", {1, 1, "cell_threshold VALUE (cells mode: only cells at or above it)"}},
       {"slice_drag", {2, 2, "slice_drag DX DY (pixels of a screenshot of the current size)"}},
       {"slice_dump", {1, 1, "slice_dump FILE.csv"}},
       {"view", {1, 2, "view save NAME | view restore NAME | view frame"}},
@@ -308,6 +309,10 @@ bool ScriptRunner::step() {
       controller_.set_cell_measure(CellMeasure::volume);
     else
       fail(c, "expected non_orthogonality, skewness or volume, got '" + a[0] + "'");
+  } else if (c.verb == "cell_threshold") {
+    const float v = parse_float(a[0], ok);
+    if (!ok || !(v >= 0)) fail(c, "expected a value >= 0, got '" + a[0] + "'");
+    controller_.set_cell_threshold(v);
   } else if (c.verb == "slice_drag") {
     bool ok2 = true;
     const float dx = parse_float(a[0], ok), dy = parse_float(a[1], ok2);

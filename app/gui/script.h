@@ -24,6 +24,7 @@
 //   slice normal NX NY NZ OFFSET   a free plane NX x + NY y + NZ z = OFFSET (normal normalised)
 //   slice_mode polygons|cells      cut polygons, or whole cells behind the plane
 //   cell_colour non_orthogonality|skewness|volume   what slices are coloured by
+//   cell_threshold VALUE           cells mode: only cells whose measure is >= VALUE
 //   slice_drag DX DY               drag the plane along its normal as a mouse drag would
 //   slice_dump FILE.csv            the cut polygons (polygon, cell, area, x, y, z per corner)
 //   view save NAME | view restore NAME   camera views in CASE.views.json next to the case

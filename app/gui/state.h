@@ -99,6 +99,9 @@ struct SliceView {
   double offset = 0;
   SliceMode mode = SliceMode::polygons;
   CellMeasure measure = CellMeasure::non_orthogonality;
+  /// SliceMode::cells shows only cells whose measure is at least this (raw
+  /// value: degrees, skewness, volume), to find the bad ones; 0: all.
+  double threshold = 0;
   // Computed by the controller from the built mesh (local coordinates).
   MeshSlice polygons;
   std::vector<std::uint32_t> cells_behind;  // SliceMode::cells

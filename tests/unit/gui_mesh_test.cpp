@@ -151,6 +151,16 @@ TEST_F(GuiMesh, CellsModeShowsTheCellsBehindThePlaneColouredByAMeasure) {
   EXPECT_NEAR(state_->slice.measure_hi, std::log10(b.max_cell_volume), 1e-9);
   c.set_cell_measure(CellMeasure::non_orthogonality);
   EXPECT_DOUBLE_EQ(state_->slice.measure_hi, b.max_non_orthogonality_deg);
+  // Only the worst cells: those at or above 30 degrees.
+  c.set_cell_threshold(30);
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < b.mesh.cell_count; ++i)
+    bad += b.cell_centre[i].x + b.mesh.origin.x < 30.0 && b.cell_non_orthogonality_deg[i] >= 30;
+  EXPECT_EQ(state_->slice.cells_behind.size(), bad);
+  EXPECT_LT(bad, behind);
+  for (auto i : state_->slice.cells_behind) EXPECT_GE(b.cell_non_orthogonality_deg[i], 30);
+  c.set_cell_threshold(0);
+  EXPECT_EQ(state_->slice.cells_behind.size(), behind);
   c.set_slice_mode(SliceMode::polygons);
 }
 

@@ -115,6 +115,58 @@ TEST(GuiScript, RunTimeArgumentErrorsNameTheLine) {
   }
 }
 
+// Runs `script` to its end; returns the first error (empty when none).
+std::string replay_error(const std::string& script) {
+  AppState st;
+  Controller c(st, fake_loader);
+  RecordingHost host;
+  ScriptRunner run(parse_script(script, "s"), "", c, host);
+  try {
+    while (run.step()) {
+    }
+  } catch (const ScriptError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(GuiScript, SliceCommandsSetThePlaneAndRejectNonsenseWithTheLine) {
+  AppState st;
+  Controller c(st, fake_loader);
+  RecordingHost host;
+  ScriptRunner run(parse_script("open a.obj\nslice y 0.25\nslice_mode cells\n"
+                                "cell_colour skewness\ncell_threshold 0.5\n"
+                                "slice normal 0 3 4 2\nslice off\n",
+                                "s"),
+                   "", c, host);
+  for (int i = 0; i < 3; ++i) run.step();
+  EXPECT_TRUE(st.slice.enabled);
+  EXPECT_EQ(st.slice.axis, 1);
+  EXPECT_EQ(st.slice.offset, 0.25);
+  EXPECT_EQ(st.slice.mode, SliceMode::cells);
+  while (run.step()) {
+  }
+  EXPECT_EQ(st.slice.measure, CellMeasure::skewness);
+  EXPECT_EQ(st.slice.threshold, 0.5);
+  EXPECT_EQ(st.slice.axis, 3);
+  EXPECT_NEAR(st.slice.normal.y, 0.6, 1e-12);
+  EXPECT_NEAR(st.slice.normal.z, 0.8, 1e-12);
+  EXPECT_FALSE(st.slice.enabled);
+
+  EXPECT_NE(replay_error("open a.obj\nslice w 3\n").find("line 2"), std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\nslice normal 0 0 0 1\n").find("must not be zero"),
+            std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\nslice z high\n").find("expected a number"),
+            std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\ncell_colour beauty\n").find("skewness"), std::string::npos);
+  // The mesh is built from an iteration: none yet.
+  EXPECT_NE(replay_error("open a.obj\nmesh\n").find("refine first"), std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\nslice_dump x.csv\n").find("run `mesh` first"),
+            std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\nexport out tvk\n").find("[vtk] [wind]"), std::string::npos);
+  EXPECT_NE(replay_error("open a.obj\nview turn\n").find("view save NAME"), std::string::npos);
+}
+
 TEST(GuiScript, SizesAreCheckedStrictly) {
   int w = 0, h = 0;
   parse_size("640x480", w, h);
