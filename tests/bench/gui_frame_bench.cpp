@@ -52,6 +52,15 @@ struct RefinedSample {
       controller.poll();
     }
     ok = state.refinement.shown() != nullptr;
+    // Its Voronoi mesh, for the slice layers.
+    if (ok && controller.build_mesh()) {
+      controller.poll();
+      while (controller.building_mesh()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        controller.poll();
+      }
+    }
+    controller.set_slice_enabled(false);
   }
 };
 
@@ -84,6 +93,40 @@ void BM_FrameSampleSpheresOff(benchmark::State& s) {
 }
 BENCHMARK(BM_FrameSampleAllLayers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FrameSampleSpheresOff)->Unit(benchmark::kMillisecond);
+
+// The sample with the slice layer on (spheres off, as when one looks at the
+// mesh): cut polygons at z = 8 m, or the cells behind x = 60 m.
+void slice_frame(benchmark::State& bs, SliceMode mode) {
+  if (!gl().window) return bs.SkipWithError("no display: run under xvfb-run");
+  static RefinedSample sample;
+  if (!sample.ok || !sample.state.mesh.built) return bs.SkipWithError("no Voronoi mesh");
+  Controller& c = sample.controller;
+  sample.state.layers.spheres = false;
+  c.set_slice_mode(mode);
+  c.set_slice_axis(mode == SliceMode::polygons ? 2 : 0);
+  c.set_slice_offset(mode == SliceMode::polygons ? 8.0 : 60.0);
+  c.set_slice_enabled(true);
+  SceneView view;
+  render::OffscreenTarget target(kW, kH);
+  view.sync(c);
+  target.bind();
+  for (auto _ : bs) {
+    view.draw(sample.state, kW, kH);
+    glFinish();
+  }
+  bs.counters["cells"] = static_cast<double>(sample.state.mesh.built->mesh.cell_count);
+  bs.counters["polygons"] =
+      static_cast<double>(mode == SliceMode::polygons ? sample.state.slice.polygons.size()
+                                                      : sample.state.slice.cells_behind.size());
+}
+void BM_FrameSampleSlicePolygons(benchmark::State& s) {
+  slice_frame(s, SliceMode::polygons);
+}
+void BM_FrameSampleSliceCells(benchmark::State& s) {
+  slice_frame(s, SliceMode::cells);
+}
+BENCHMARK(BM_FrameSampleSlicePolygons)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrameSampleSliceCells)->Unit(benchmark::kMillisecond);
 
 // Impostor scaling: N spheres (the renderer's cost alone) filling the view,
 // half transparent as the GUI draws them by default.
