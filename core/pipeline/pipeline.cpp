@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include "core/export/surface_distance.h"
@@ -195,9 +196,16 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   if (job.progress)
     for (const auto& w : unmatched_patch_keys(job.config, domain.surface.patch_names))
       job.progress->note("warning: " + w);
+  {
+    // Sizing that cannot fit in memory is a case error (exit 2) now, with the
+    // key to change, rather than an out-of-memory kill an hour into refinement.
+    std::map<std::string, double> patch_area;
+    for (const auto& p : domain.patches) patch_area[p.name] = p.area;
+    check_scale(job.config, domain.bbox, patch_area);
+  }
 #endif
 
-      // --- refine
+  // --- refine
 #ifndef URBANVORO_HAVE_REFINER
   missing_stage("refinement");
 #else

@@ -78,6 +78,25 @@ TEST(E2eCli, BadCaseFileExitsTwoNamingTheKey) {
   fs::remove_all(scratch);
 }
 
+TEST(E2eCli, SizingThatCannotFitInMemoryExitsTwoNamingTheKeyBeforeRefining) {
+  // A typo in the sizing (1e-12 instead of 1e-2) would ask for ~1e13 surface
+  // triangles: the user must hear which key to change, not see an OOM kill.
+  const fs::path scratch = e2e::fresh_dir("cli_scale");
+  {
+    std::ofstream f(scratch / "case.json");
+    f << "{ \"input\": \"" << (kData / "plc/cube.off").string()
+      << "\", \"patch_defaults\": { \"max_triangle_area\": 1e-12 } }\n";
+  }
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
+                              e2e::quote(scratch / "out"),
+                          scratch);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("/patch_defaults/max_triangle_area"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("raise max_triangle_area"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch / "out"));
+  fs::remove_all(scratch);
+}
+
 TEST(E2eCli, UnwritableOutputExitsTwoBeforeAnyWork) {
   const fs::path scratch = e2e::fresh_dir("cli_output");
   { std::ofstream(scratch / "a_file") << "x"; }
