@@ -1,7 +1,6 @@
 #pragma once
-// Test-only: a minimal ASCII polyMesh writer and a checkMesh runner, so the
-// Voronoi tests can ask OpenFOAM itself about a mesh before the export
-// engineer's writer (core/export) is merged. Not for production use.
+// Test-only: write a PolyMesh as an OpenFOAM case and run checkMesh on it, so
+// the Voronoi tests can ask OpenFOAM itself about a mesh.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -9,81 +8,17 @@
 #include <regex>
 #include <string>
 
+#include "core/export/polymesh_writer.h"
 #include "core/voronoi/polymesh.h"
 
 namespace urbanvoro::test {
 
-inline void foam_header(std::ostream& o, const char* cls, const char* object) {
-  o << "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class " << cls
-    << ";\n    location \"constant/polyMesh\";\n    object " << object << ";\n}\n";
-}
-
+/// The product's writer (validated, shortest round-trip decimals) plus the
+/// minimal system/ files, into a fresh `dir`.
 inline void write_test_case(const PolyMesh& m, const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  fs::remove_all(dir);
-  fs::create_directories(dir / "constant" / "polyMesh");
-  fs::create_directories(dir / "system");
-  const fs::path pm = dir / "constant" / "polyMesh";
-  {
-    std::ofstream o(pm / "points");
-    o.precision(17);
-    foam_header(o, "vectorField", "points");
-    o << m.points.size() << "\n(\n";
-    for (const Vec3& p : m.points)
-      o << "(" << p.x + m.origin.x << " " << p.y + m.origin.y << " " << p.z + m.origin.z << ")\n";
-    o << ")\n";
-  }
-  {
-    std::ofstream o(pm / "faces");
-    foam_header(o, "faceList", "faces");
-    o << m.face_count() << "\n(\n";
-    for (std::size_t f = 0; f < m.face_count(); ++f) {
-      o << m.face_size(f) << "(";
-      for (std::uint32_t i = m.face_offsets[f]; i < m.face_offsets[f + 1]; ++i)
-        o << (i > m.face_offsets[f] ? " " : "") << m.face_points[i];
-      o << ")\n";
-    }
-    o << ")\n";
-  }
-  auto labels = [&](const char* name, const std::vector<std::int32_t>& v) {
-    std::ofstream o(pm / name);
-    foam_header(o, "labelList", name);
-    o << v.size() << "\n(\n";
-    for (auto x : v) o << x << "\n";
-    o << ")\n";
-  };
-  labels("owner", m.owner);
-  labels("neighbour", m.neighbour);
-  {
-    std::ofstream o(pm / "boundary");
-    foam_header(o, "polyBoundaryMesh", "boundary");
-    o << m.patches.size() << "\n(\n";
-    for (const auto& p : m.patches)
-      o << p.name << "\n{\n    type " << p.type << ";\n    nFaces " << p.size << ";\n    startFace "
-        << p.start << ";\n}\n";
-    o << ")\n";
-  }
-  {
-    std::ofstream o(dir / "system" / "controlDict");
-    o << "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object "
-         "controlDict;\n}\n"
-         "application simpleFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime "
-         "1;\n"
-         "deltaT 1;\nwriteControl timeStep;\nwriteInterval 1;\n";
-  }
-  {
-    std::ofstream o(dir / "system" / "fvSchemes");
-    o << "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object "
-         "fvSchemes;\n}\n"
-         "ddtSchemes { default steadyState; }\ngradSchemes { default Gauss linear; }\n"
-         "divSchemes { default none; }\nlaplacianSchemes { default Gauss linear corrected; }\n"
-         "interpolationSchemes { default linear; }\nsnGradSchemes { default corrected; }\n";
-  }
-  {
-    std::ofstream o(dir / "system" / "fvSolution");
-    o << "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object "
-         "fvSolution;\n}\n";
-  }
+  std::filesystem::remove_all(dir);
+  write_polymesh(m, dir);
+  write_foam_system_files(dir);
 }
 
 struct CheckMeshResult {

@@ -2,8 +2,8 @@
 // Test meshes for the wind case: a hex box with City4CFD patch names, built in
 // code as a PolyMesh in OpenFOAM order, optionally with a block of cells cut
 // out as a building and with points mapped (sheared) to make it
-// non-orthogonal. Plus a minimal ASCII polyMesh writer so that the e2e test
-// needs no other stage.
+// non-orthogonal. Tests write it with the product's writer
+// (core/export/polymesh_writer.h).
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -135,65 +135,6 @@ inline PolyMesh make_box_mesh(const BoxSpec& s) {
   }
   m.cell_count = static_cast<std::size_t>(cells);
   return m;
-}
-
-/// constant/polyMesh in ASCII, for the e2e test only (the product uses the
-/// export stage's writer).
-inline void write_polymesh_ascii(const PolyMesh& m, const std::filesystem::path& case_dir) {
-  const auto dir = case_dir / "constant" / "polyMesh";
-  std::filesystem::create_directories(dir);
-  auto open = [&](const char* name, const char* cls, const std::string& note = "") {
-    std::ofstream out(dir / name);
-    if (!out) throw std::runtime_error("cannot write " + (dir / name).string());
-    out.precision(17);
-    out << "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class " << cls << ";\n";
-    if (!note.empty()) out << "    note \"" << note << "\";\n";
-    out << "    location \"constant/polyMesh\";\n    object " << name << ";\n}\n\n";
-    return out;
-  };
-  {
-    auto out = open("points", "vectorField");
-    out << m.points.size() << "\n(\n";
-    for (const Vec3& p : m.points)
-      out << "(" << p.x + m.origin.x << " " << p.y + m.origin.y << " " << p.z + m.origin.z << ")\n";
-    out << ")\n";
-  }
-  {
-    auto out = open("faces", "faceList");
-    out << m.face_count() << "\n(\n";
-    for (std::size_t f = 0; f < m.face_count(); ++f) {
-      out << m.face_size(f) << "(";
-      for (std::uint32_t i = m.face_offsets[f]; i < m.face_offsets[f + 1]; ++i)
-        out << (i > m.face_offsets[f] ? " " : "") << m.face_points[i];
-      out << ")\n";
-    }
-    out << ")\n";
-  }
-  const std::string note = "nPoints:" + std::to_string(m.points.size()) +
-                           " nCells:" + std::to_string(m.cell_count) +
-                           " nFaces:" + std::to_string(m.face_count()) +
-                           " nInternalFaces:" + std::to_string(m.internal_face_count());
-  {
-    auto out = open("owner", "labelList", note);
-    out << m.owner.size() << "\n(\n";
-    for (auto o : m.owner) out << o << "\n";
-    out << ")\n";
-  }
-  {
-    auto out = open("neighbour", "labelList", note);
-    out << m.neighbour.size() << "\n(\n";
-    for (auto n : m.neighbour) out << n << "\n";
-    out << ")\n";
-  }
-  {
-    auto out = open("boundary", "polyBoundaryMesh");
-    out << m.patches.size() << "\n(\n";
-    for (const auto& p : m.patches)
-      out << "    " << p.name << "\n    {\n        type " << p.type << ";\n"
-          << (p.type == "wall" ? "        inGroups 1(wall);\n" : "") << "        nFaces " << p.size
-          << ";\n        startFace " << p.start << ";\n    }\n";
-    out << ")\n";
-  }
 }
 
 }  // namespace urbanvoro::windtest

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/export/polymesh_writer.h"
 #include "core/windcase/wind_case.h"
 #include "tests/unit/wind_box_mesh.h"
 
@@ -93,7 +94,7 @@ class WindSimpleFoam : public ::testing::Test {
   // Meshes, writes the case, runs simpleFoam, checks the run.
   void run_and_check(PolyMesh mesh, const WindParams& wind, Options opt = Options()) {
     prepare_wind_mesh(mesh, wind);
-    windtest::write_polymesh_ascii(mesh, dir_);
+    write_polymesh(mesh, dir_);
     WindCaseInputs inputs = wind_case_inputs(mesh, wind);
     inputs.wind.iterations = kIterations;
     write_wind_case(dir_, inputs);  // also the system/ files the tools need
