@@ -40,6 +40,8 @@ inline constexpr Rgba8 kSeedOutside = {{255, 150, 0, 255}};
 
 /// Outlines of slice polygons and cell faces (issue 6, Voronoi cross-sections).
 inline constexpr Rgba8 kSliceOutline = {{15, 15, 15, 255}};
+/// The slice plane's outline in the domain's bounding box.
+inline constexpr Rgba8 kSlicePlane = {{255, 255, 255, 255}};
 
 /// Sphere colours by the condition that limited the radius, in the order of
 /// urbanvoro::LimitingCondition: sizing, C1, C2, C3, C4, shrunk, floor.

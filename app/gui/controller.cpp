@@ -729,6 +729,27 @@ void Controller::slice_range(double& lo, double& hi) const {
   }
 }
 
+std::vector<Vec3> Controller::slice_outline() const {
+  std::vector<Vec3> out;
+  if (!state_.scene) return out;
+  // The box as a one-cell mesh: its section is the outline (core/voronoi/slice.h).
+  const BoundingBox& b = state_.scene->bbox;
+  PolyMesh box;
+  for (int i = 0; i < 8; ++i)
+    box.points.push_back(
+        {i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z});
+  box.face_points = {0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5};
+  box.face_offsets = {0, 4, 8, 12, 16, 20, 24};
+  box.owner.assign(6, 0);
+  box.patches.push_back({"box", "patch", 0, 6});
+  box.cell_count = 1;
+  const Vec3 n = state_.slice.normal;
+  const MeshSlice s =
+      slice_mesh(box, {n, state_.slice.offset - dot(n, state_.scene->surface.origin)});
+  if (s.size() == 1) out = s.points;
+  return out;
+}
+
 void Controller::drag_slice(float dx_px, float dy_px, int width, int height) {
   if (!state_.scene || width <= 0 || height <= 0) return;
   const OrbitCamera& cam = state_.camera;

@@ -108,6 +108,10 @@ class Controller {
   void set_cell_threshold(double value);
   /// The offsets at which the plane touches the scene's bounding box.
   void slice_range(double& lo, double& hi) const;
+  /// Where the plane meets the scene's bounding box (a convex polygon, local
+  /// coordinates; empty when it misses it), drawn so the plane is seen
+  /// before a mesh exists and while it is dragged.
+  std::vector<Vec3> slice_outline() const;
   /// The measure the slice colours cell `c` by (raw value: degrees, skewness, volume).
   double cell_measure(std::size_t c) const;
 

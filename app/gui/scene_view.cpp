@@ -16,11 +16,22 @@ void SceneView::upload_slice(const Controller& controller) {
   slice_fill_.clear();
   slice_lines_.clear();
   const BuiltMesh* built = s.mesh.built.get();
-  if (!s.scene || !built || !s.slice.enabled) return;
-  const PolyMesh& m = built->mesh;
+  if (!s.scene || !s.slice.enabled) return;
   std::vector<Vec3> points, ends;
   std::vector<std::array<std::uint32_t, 3>> tris;
   std::vector<render::Rgba8> colours, line_colours;
+  // The plane's outline in the domain's box, with or without a mesh.
+  const std::vector<Vec3> outline = controller.slice_outline();
+  for (std::size_t k = 0; k < outline.size(); ++k) {
+    ends.push_back(outline[k]);
+    ends.push_back(outline[(k + 1) % outline.size()]);
+    line_colours.push_back(render::kSlicePlane);
+  }
+  if (!built) {
+    slice_lines_.upload(ends, line_colours, s.scene->shift);
+    return;
+  }
+  const PolyMesh& m = built->mesh;
   // Polygons as triangle fans (cells are convex, so are their sections and faces).
   auto add_polygon = [&](auto&& point_at, std::uint32_t n, render::Rgba8 colour) {
     const auto base = static_cast<std::uint32_t>(points.size());

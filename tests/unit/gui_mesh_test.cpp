@@ -258,6 +258,27 @@ TEST(GuiMeshBuild, AnUnconvergedIterationIsExplainedAndAParameterEditDropsTheMes
   wait_while(c, [&] { return c.refining(); });
 }
 
+TEST(GuiSliceOutline, ThePlaneIsOutlinedInTheDomainBoxBeforeAnyMesh) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  c.set_slice_axis(2);
+  c.set_slice_offset(6.0);
+  std::vector<Vec3> o = c.slice_outline();
+  ASSERT_EQ(o.size(), 4u);
+  BoundingBox box;
+  for (const Vec3& p : o) box.add(p + st.scene->surface.origin);
+  EXPECT_NEAR(box.max.x - box.min.x, 60.0, 1e-9);
+  EXPECT_NEAR(box.max.y - box.min.y, 40.0, 1e-9);
+  EXPECT_NEAR(box.min.z, 6.0, 1e-9);
+  EXPECT_NEAR(box.max.z, 6.0, 1e-9);
+  ASSERT_TRUE(c.set_slice_normal({1, 1, 1}));
+  c.set_slice_offset(std::sqrt(3.0) * 3.0);  // x + y + z = 9: the triangle cut off a corner
+  EXPECT_EQ(c.slice_outline().size(), 3u);
+  c.set_slice_offset(-5);  // beyond the box
+  EXPECT_TRUE(c.slice_outline().empty());
+}
+
 TEST(GuiViews, ASavedViewIsRestoredFromTheFileNextToTheCase) {
   const fs::path dir = fs::temp_directory_path() / "urbanvoro_gui_views_test";
   fs::remove_all(dir);
