@@ -205,6 +205,7 @@ Controller::Controller(AppState& state, Loader loader)
 Controller::~Controller() {
   if (export_) export_->cancel();
   if (mesh_job_) mesh_job_->cancel();
+  for (auto& j : retiring_jobs_) j->cancel();
   if (worker_) worker_->request_stop();
   for (auto& w : retiring_) w->request_stop();
   // Destruction joins: at exit we wait for at most one iteration per worker.
@@ -217,9 +218,10 @@ void Controller::adopt_scene(std::shared_ptr<const Scene> scene) {
   ++state_.scene_version;
   ++state_.style_version;
   state_.patch_visible.assign(state_.scene->patches.size(), 1);
-  if (mesh_job_) mesh_job_->cancel();
+  retire_mesh_job();
   state_.mesh = MeshView{};
   ++state_.mesh.version;
+  read_view_names();
   const bool slice_on = state_.slice.enabled;
   state_.slice = SliceView{};
   state_.slice.enabled = slice_on;
@@ -308,7 +310,7 @@ void Controller::refine_cancel() {
 void Controller::refine_reset() {
   retire_worker();
   // The mesh belongs to iterations that are gone (or to other parameters).
-  if (mesh_job_) mesh_job_->cancel();
+  retire_mesh_job();
   if (state_.mesh.built || state_.mesh.running) {
     state_.mesh = MeshView{};
     ++state_.mesh.version;
@@ -386,6 +388,9 @@ void Controller::poll() {
       }
     }
   }
+  retiring_jobs_.erase(std::remove_if(retiring_jobs_.begin(), retiring_jobs_.end(),
+                                      [](const auto& j) { return j->status().done; }),
+                       retiring_jobs_.end());
   // Ended workers are destroyed here (their threads are done: no waiting).
   retiring_.erase(std::remove_if(retiring_.begin(), retiring_.end(),
                                  [](const auto& w) { return w->stopped(); }),
@@ -666,7 +671,7 @@ bool Controller::build_mesh() {
     state_.status = "refine first: the Voronoi mesh is built from a refinement iteration";
     return false;
   }
-  mesh_job_.reset();  // a finished job: its thread has ended
+  retire_mesh_job();  // a finished job (its thread has ended): destroyed in poll()
   mesh_job_ = std::make_unique<MeshBuildJob>(snap, state_.config);
   state_.mesh.running = true;
   state_.mesh.error.clear();
@@ -859,13 +864,18 @@ nlohmann::json read_views(const std::string& path, std::string& error) {
 }
 }  // namespace
 
-std::vector<std::string> Controller::view_names() const {
-  std::vector<std::string> names;
+void Controller::read_view_names() {
+  view_names_.clear();
   std::string error;
   const nlohmann::json j = read_views(views_file(), error);
   if (j.contains("views") && j["views"].is_object())
-    for (const auto& [name, v] : j["views"].items()) names.push_back(name);
-  return names;
+    for (const auto& [name, v] : j["views"].items()) view_names_.push_back(name);
+}
+
+void Controller::retire_mesh_job() {
+  if (!mesh_job_) return;
+  mesh_job_->cancel();
+  retiring_jobs_.push_back(std::move(mesh_job_));
 }
 
 std::string Controller::save_view(const std::string& name) {
@@ -891,6 +901,7 @@ std::string Controller::save_view(const std::string& name) {
     if (!out) return "cannot write " + tmp + " (is the case folder writable?)";
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) return "cannot write " + path;
+  read_view_names();
   state_.status = "saved view '" + name + "' in " + path;
   return {};
 }

@@ -120,8 +120,9 @@ class Controller {
   /// Returns an empty string, or what went wrong (with the file).
   std::string save_view(const std::string& name);
   std::string restore_view(const std::string& name);
-  /// Names of the saved views of this case (empty when none or unreadable).
-  std::vector<std::string> view_names() const;
+  /// Names of the saved views of this case (empty when none or unreadable),
+  /// as read when the case was opened or a view saved (the panel asks every frame).
+  const std::vector<std::string>& view_names() const { return view_names_; }
   /// SCENE.views.json next to the opened file.
   std::string views_file() const;
   /// Frames what is selected: the picked triangle or sphere, else the slice
@@ -170,6 +171,12 @@ class Controller {
   std::unique_ptr<Worker> worker_;
   std::unique_ptr<ExportJob> export_;
   std::unique_ptr<MeshBuildJob> mesh_job_;
+  /// Cancelled mesh builds still finishing a stage: kept until done, so that
+  /// a reset or a new build never waits for them.
+  std::vector<std::unique_ptr<MeshBuildJob>> retiring_jobs_;
+  void retire_mesh_job();
+  std::vector<std::string> view_names_;
+  void read_view_names();
   void recompute_slice();
   void frame_box(const BoundingBox& scene_box);
   /// Workers told to stop whose thread may still be finishing a step; kept
