@@ -12,7 +12,7 @@ PACKAGES=(
   clang libclang-rt-14-dev
   xvfb xauth xfonts-base libgl1-mesa-dri mesa-utils
   zlib1g-dev
-  openfoam time python3
+  openfoam time python3 python3-matplotlib
 )
 
 missing=()

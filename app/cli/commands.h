@@ -21,5 +21,6 @@ using Runner = std::function<int()>;
 void add_check_command(CLI::App& app, Runner& runner);  // cmd_check.cpp
 void add_mesh_command(CLI::App& app, Runner& runner);    // cmd_mesh.cpp
 void add_assemble_command(CLI::App& app, Runner& runner);  // cmd_assemble.cpp
+void add_conformity_command(CLI::App& app, Runner& runner);  // cmd_conformity.cpp
 
 }  // namespace urbanvoro::cli

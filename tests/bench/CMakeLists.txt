@@ -1,6 +1,27 @@
 # Benchmarks (Google Benchmark): every tests/bench/*_bench.cpp becomes its own
 # executable in build/bench/ linked against urbanvoro_core. Timings live here,
 # never in the unit tests. Built only with -DURBANVORO_BUILD_BENCH=ON.
+
+# The snappyHexMesh comparison harness (compare/compare.py) is a benchmark,
+# but its parsers, writers and one run on the smallest sample (~10 s) are
+# tested in every build so that it cannot rot silently.
+if(URBANVORO_BUILD_TESTS)
+  # Debian's interpreter first: python3-matplotlib (the chart) lives there.
+  if(EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME bench_compare_harness
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare/test_compare.py)
+    set_tests_properties(bench_compare_harness PROPERTIES LABELS unit TIMEOUT 60)
+    add_test(NAME bench_compare_e2e
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare/test_compare.py --e2e)
+    set_tests_properties(bench_compare_e2e PROPERTIES LABELS e2e TIMEOUT 300
+      ENVIRONMENT "URBANVORO_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  endif()
+endif()
+
 if(NOT URBANVORO_BUILD_BENCH)
   return()
 endif()
