@@ -16,8 +16,10 @@ import sys
 _UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
-def points(doc):
-    """{family: [(n, seconds), ...]}: medians where repetitions ran, else runs."""
+def points(doc, field="real_time"):
+    """{family: [(n, seconds), ...]}: medians where repetitions ran, else runs.
+    `field`: "real_time" (wall; the phase time for manual-time benchmarks) or
+    "cpu_time" (this process's CPU: steadier on a loaded, shared machine)."""
     fams = {}
     medians = set()
     for b in doc.get("benchmarks", []):
@@ -29,10 +31,10 @@ def points(doc):
             continue
         if not agg and b.get("run_name", b["name"]) in medians:
             continue
-        if "n" not in b or "real_time" not in b:
+        if "n" not in b or field not in b:
             continue
         fam = b["name"].split("/")[0]
-        t = b["real_time"] * _UNIT[b.get("time_unit", "ns")]
+        t = b[field] * _UNIT[b.get("time_unit", "ns")]
         fams.setdefault(fam, []).append((float(b["n"]), t))
     return fams
 
@@ -50,9 +52,9 @@ def fit(pts):
     return k, my - k * mx
 
 
-def table(doc):
+def table(doc, field="real_time"):
     rows = []
-    for fam, pts in points(doc).items():
+    for fam, pts in points(doc, field).items():
         f = fit(pts)
         pts.sort()
         rows.append((fam, f[0] if f else None, pts))
@@ -65,17 +67,22 @@ def main(argv):
         return 2
     doc = json.load(open(argv[1]))
     md = "--markdown" in argv
+    cpu = {fam: (k, pts) for fam, k, pts in table(doc, "cpu_time")}
     if md:
-        print("| kernel | sizes n | seconds | fitted exponent k (t ~ n^k) |")
-        print("|---|---|---|---|")
+        print("| kernel | sizes n | wall s | k wall | CPU s | k CPU |")
+        print("|---|---|---|---|---|---|")
     for fam, k, pts in table(doc):
+        kc, pc = cpu.get(fam, (None, []))
         sizes = ", ".join("%d" % n for n, _ in pts)
         secs = ", ".join("%.3g" % t for _, t in pts)
+        csecs = ", ".join("%.3g" % t for _, t in pc)
         ks = "%.2f" % k if k is not None else "–"
+        kcs = "%.2f" % kc if kc is not None else "–"
         if md:
-            print("| %s | %s | %s | %s |" % (fam, sizes, secs, ks))
+            print("| %s | %s | %s | %s | %s | %s |" % (fam, sizes, secs, ks, csecs, kcs))
         else:
-            print("%-24s k = %5s   n = %s   s = %s" % (fam, ks, sizes, secs))
+            print("%-24s k_wall = %5s  k_cpu = %5s   n = %s   wall s = %s   cpu s = %s" % (
+                fam, ks, kcs, sizes, secs, csecs))
     return 0
 
 

@@ -113,7 +113,8 @@ def count_json_settings(obj):
 
 COLUMNS = [
     ("case", "case"), ("mesher", "mesher"), ("status", "status"),
-    ("cells", "cells"), ("boundary_faces", "boundary faces"), ("wall_s", "mesh wall s"), ("peak_mb", "peak MiB"),
+    ("cells", "cells"), ("boundary_faces", "boundary faces"), ("wall_s", "mesh wall s"),
+    ("cpu_s", "mesh CPU s"), ("peak_mb", "peak MiB"),
     ("checkmesh", "checkMesh"), ("max_non_orthogonality", "max non-orth °"),
     ("mean_non_orthogonality", "mean non-orth °"), ("max_skewness", "max skew"),
     ("hausdorff_relative", "Hausdorff / diag"), ("volume_relative_error", "volume err"),
@@ -133,7 +134,7 @@ def _fmt(key, v):
         if key in ("hausdorff_relative", "volume_relative_error",
                    "max_patch_area_relative_error") or key.startswith("final_residual"):
             return "%.2e" % v
-        if key in ("wall_s", "solver_s_per_iter"):
+        if key in ("wall_s", "cpu_s", "solver_s_per_iter"):
             return "%.3g" % v if v < 10 else "%.1f" % v
         return "%.3g" % v if abs(v) < 100 else "%.0f" % v
     return str(v)
@@ -158,7 +159,7 @@ def write_markdown(rows):
 
 # Figures where smaller is better, and their names in the verdict sentences.
 _SMALLER_BETTER = [
-    ("cells", "cells"), ("wall_s", "meshing wall time"), ("peak_mb", "peak memory"),
+    ("wall_s", "meshing wall time"), ("cpu_s", "meshing CPU time"), ("peak_mb", "peak memory"),
     ("max_non_orthogonality", "max non-orthogonality"),
     ("mean_non_orthogonality", "mean non-orthogonality"), ("max_skewness", "max skewness"),
     ("hausdorff_relative", "Hausdorff distance"), ("volume_relative_error", "volume error"),
@@ -197,5 +198,16 @@ def verdicts(rows):
         line = "- **%s**: UrbanVoro **loses** on %s" % (case, ", ".join(loses) if loses else
                                                          "nothing measured")
         line += "; wins on %s." % (", ".join(wins) if wins else "nothing")
+        # Cell counts follow the sizing, so they are context, not a score.
+        if uv.get("cells") and sn.get("cells") and uv.get("boundary_faces") and \
+                sn.get("boundary_faces"):
+            line += " Sizes: snappyHexMesh has %.2f× the cells and %.2f× the boundary faces." % (
+                sn["cells"] / uv["cells"], sn["boundary_faces"] / uv["boundary_faces"])
+        if uv.get("solver_s_per_iter") and sn.get("solver_s_per_iter") and uv.get("cells") \
+                and sn.get("cells"):
+            a = 1e6 * uv["solver_s_per_iter"] / uv["cells"]
+            b = 1e6 * sn["solver_s_per_iter"] / sn["cells"]
+            line += " simpleFoam per cell and iteration: %.1f µs (UrbanVoro) vs %.1f µs%s." % (
+                a, b, " — UrbanVoro's polyhedra cost more per cell" if a > b else "")
         out.append(line)
     return "\n".join(out) + "\n"

@@ -88,10 +88,10 @@ class Parsers(unittest.TestCase):
 
 class Writers(unittest.TestCase):
     ROWS = [
-        {"case": "c", "mesher": "urbanvoro", "status": "ok", "cells": 100, "wall_s": 1.0,
+        {"case": "c", "mesher": "urbanvoro", "status": "ok", "cells": 100, "boundary_faces": 50, "wall_s": 1.0,
          "checkmesh": "failed 1", "max_skewness": 5.0, "hausdorff_relative": 0.0,
          "parameters": 3},
-        {"case": "c", "mesher": "snappyHexMesh", "status": "ok", "cells": 800, "wall_s": 4.0,
+        {"case": "c", "mesher": "snappyHexMesh", "status": "ok", "cells": 800, "boundary_faces": 200, "wall_s": 4.0,
          "checkmesh": "OK", "max_skewness": 2.0, "hausdorff_relative": 0.006,
          "parameters": 46},
         {"case": "d", "mesher": "urbanvoro", "status": "failed: timeout after 9 s"},
@@ -116,7 +116,8 @@ class Writers(unittest.TestCase):
         v = foam_logs.verdicts(self.ROWS)
         self.assertIn("**c**: UrbanVoro **loses** on max skewness (5 vs 2)", v)
         self.assertIn("checkMesh verdict (failed 1 vs OK)", v)
-        self.assertIn("wins on cells, meshing wall time, Hausdorff distance, parameters set", v)
+        self.assertIn("wins on meshing wall time, Hausdorff distance, parameters set", v)
+        self.assertIn("snappyHexMesh has 8.00× the cells and 4.00× the boundary faces", v)
         self.assertIn("**d**: no comparison", v)
 
 
