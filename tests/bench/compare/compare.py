@@ -62,6 +62,12 @@ def urbanvoro_bin(args):
     return os.path.join(args.build, "bin", "urbanvoro")
 
 
+# The assembled Delft domain with a triangle cap: refinement does not
+# converge there (sliver faces from the corefinement), and without a cap it
+# grows past a million triangles in 7 iterations.
+DELFT_CASE = {"refinement": {"max_triangles": 300000}}
+
+
 def cases(args):
     out = [
         ("single_block", os.path.join(ROOT, "assets/samples/single_block/case.json")),
@@ -175,24 +181,35 @@ def fill_wind(row, w):
         row["solver_error"] = w["error"]
 
 
-def limit_ratio(name, input_path, uv_wall, work, args):
-    """Pipeline wall time over CGAL's bare Delaunay insertion of the same sites."""
+def seeds_run(input_path, work, args):
+    """`urbanvoro mesh --stop-after seeds`: the final site set (for the
+    limit) and the refined surface and lattice spacing (snappy's sizing),
+    also when the full pipeline fails later."""
     seeds_dir = os.path.join(work, "uv_seeds")
     shutil.rmtree(seeds_dir, ignore_errors=True)
     run([urbanvoro_bin(args), "mesh", input_path, "-o", seeds_dir, "--stop-after", "seeds",
          "--quiet", "--threads", str(args.threads)], os.path.join(work, "uv_seeds.log"),
         timeout=args.timeout)
-    sites = [os.path.join(seeds_dir, f) for f in os.listdir(seeds_dir) if "sites" in f and
-             f.endswith(".csv")]
-    if not sites:
-        raise StepFailed("no sites CSV in %s" % seeds_dir)
+    return seeds_dir
+
+
+def bare_delaunay(seeds_dir, args):
+    """CGAL's bare Delaunay insertion of the same sites (bench_limit_bench)."""
     exe = os.path.join(args.build, "bench", "bench_limit_bench")
-    p = subprocess.run(["nice", "-n", "10", exe, sites[0]], capture_output=True, text=True,
-                       timeout=args.timeout)
+    if not os.path.exists(exe):
+        raise StepFailed("%s not built (configure with -DURBANVORO_BUILD_BENCH=ON)" % exe)
+    p = subprocess.run(["nice", "-n", "10", exe, os.path.join(seeds_dir, "sites.csv")],
+                       capture_output=True, text=True, timeout=args.timeout)
     if p.returncode != 0:
         raise StepFailed("bench_limit_bench: " + p.stderr.strip())
-    bare = json.loads(p.stdout)
-    return bare, uv_wall / bare["seconds"]
+    return json.loads(p.stdout)
+
+
+# OpenFOAM patch types by City4CFD name, as UrbanVoro writes them when the
+# case file sets none (README, "Outputs of mesh").
+def city4cfd_type(name):
+    return "wall" if name in ("Terrain", "Water", "Vegetation") or \
+        name.startswith("Buildings") else "patch"
 
 
 def run_case(name, input_path, args):
@@ -203,51 +220,74 @@ def run_case(name, input_path, args):
     sn_row = {"case": name, "mesher": "snappyHexMesh", "status": "ok"}
     if input_path == "delft":
         raw = os.path.join(DATA, "real", "delft_city4cfd", "Delft_lod12.obj")
-        input_path = os.path.join(work, "delft_domain.obj")
-        t, _ = run([urbanvoro_bin(args), "assemble", raw, "-o", input_path],
+        domain = os.path.join(work, "delft_domain.obj")
+        t, _ = run([urbanvoro_bin(args), "assemble", raw, "-o", domain],
                    os.path.join(work, "assemble.log"), timeout=args.timeout)
         uv_row["assemble_wall_s"] = t["wall_s"]
+        input_path = os.path.join(work, "delft_case.json")
+        with open(input_path, "w") as f:
+            json.dump(dict(DELFT_CASE, input="delft_domain.obj"), f, indent=1)
     surface, cfg = surface_of(input_path)
     uv_row["parameters"] = foam_logs.count_json_settings(
         {k: v for k, v in cfg.items() if k != "wind"})
 
-    # --- UrbanVoro
+    # --- UrbanVoro up to the sites: sizing for snappy, sites for the limit
+    try:
+        seeds = seeds_run(input_path, work, args)
+    except StepFailed as e:
+        uv_row["status"] = "failed: " + str(e)
+        sn_row["status"] = "not run: needs UrbanVoro's refined surface for its sizing"
+        return [uv_row, sn_row]
+    seeds_report = json.load(open(os.path.join(seeds, "report.json")))
+    uv_row["converged"] = seeds_report.get("refinement", {}).get("converged")
+    uv_row["refined_triangles"] = seeds_report.get("refinement", {}).get("surface_triangles")
+    uv_row["uncovered_triangles"] = seeds_report.get("refinement", {}).get("uncovered_triangles")
+    try:
+        bare = bare_delaunay(seeds, args)
+        uv_row["bare_delaunay_s"] = bare["seconds"]
+        uv_row["sites"] = bare["sites"]
+    except StepFailed as e:
+        bare = None
+        uv_row["limit_error"] = str(e)
+
+    # --- UrbanVoro, the whole pipeline
     uv = os.path.join(work, "urbanvoro")
+    uv_ok = False
     try:
         t, _ = run([urbanvoro_bin(args), "mesh", input_path, "-o", uv, "--wind-case", "--quiet",
                     "--threads", str(args.threads)], os.path.join(work, "uv_mesh.log"),
                    timeout=args.timeout)
         uv_row.update(t)
-        report = json.load(open(os.path.join(uv, "report.json")))
-        uv_row["converged"] = report.get("refinement", {}).get("converged")
+        if bare:
+            uv_row["limit_ratio"] = t["wall_s"] / bare["seconds"]
+            uv_row["limit_ratio_cpu"] = t["cpu_s"] / bare["seconds"]
         fill_quality(uv_row, checkmesh(uv, os.path.join(work, "uv_checkMesh.log"), args),
                      conformity(uv, surface, os.path.join(work, "uv_conformity.json"), args))
+        uv_ok = True
     except StepFailed as e:
-        uv_row["status"] = "failed: " + str(e)
-        sn_row["status"] = "not run: UrbanVoro's sizing is needed"
-        return [uv_row, sn_row]
-    try:
-        bare, ratio = limit_ratio(name, input_path, uv_row["wall_s"], work, args)
-        uv_row["limit_ratio"] = ratio
-        uv_row["bare_delaunay_s"] = bare["seconds"]
-        uv_row["sites"] = bare["sites"]
-    except StepFailed as e:
-        uv_row["limit_error"] = str(e)
+        log = os.path.join(work, "uv_mesh.log")
+        why = [l for l in open(log, errors="replace").read().splitlines()
+               if l.startswith(("error", "internal error"))] if os.path.exists(log) else []
+        uv_row["status"] = "failed: " + str(e) + (" — " + why[0][:300] if why else "")
+        if uv_row.get("converged") is False:
+            uv_row["status"] += " (refinement did not converge: %s uncovered of %s triangles)" % (
+                uv_row.get("uncovered_triangles"), uv_row.get("refined_triangles"))
 
     # --- snappyHexMesh at UrbanVoro's sizing
-    verts, groups = snappy_case.read_obj_groups(os.path.join(uv, "refined_surface.obj"))
-    refined_area = snappy_case.mean_area_per_group(verts, groups)
-    in_verts, in_groups = snappy_case.read_obj_groups(surface)
-    spacing = interior_spacing(report)
-    types = boundary_types(uv)
-    p = snappy_case.plan(in_verts, in_groups, refined_area, spacing, types)
     sn = os.path.join(work, "snappy")
-    dicts = snappy_case.write_case(sn, surface, p)
-    sn_row["parameters"] = sum(foam_logs.count_dict_entries(d) for d in dicts.values())
-    sn_row["levels"] = p["levels"]
-    sn_row["background_cell"] = spacing
+    types = {}
     total = {"wall_s": 0.0, "peak_mb": 0.0, "cpu_s": 0.0}
     try:
+        verts, groups = snappy_case.read_obj_groups(os.path.join(seeds, "refined_surface.obj"))
+        refined_area = snappy_case.mean_area_per_group(verts, groups)
+        in_verts, in_groups = snappy_case.read_obj_groups(surface)
+        spacing = interior_spacing(seeds_report)
+        types = boundary_types(uv) if uv_ok else {g: city4cfd_type(g) for g in in_groups}
+        p = snappy_case.plan(in_verts, in_groups, refined_area, spacing, types)
+        dicts = snappy_case.write_case(sn, surface, p)
+        sn_row["parameters"] = sum(foam_logs.count_dict_entries(d) for d in dicts.values())
+        sn_row["levels"] = p["levels"]
+        sn_row["background_cell"] = spacing
         for step in (["blockMesh"], ["surfaceFeatureExtract"], ["snappyHexMesh", "-overwrite"]):
             t, _ = run(step + ["-case", sn], os.path.join(work, "sn_%s.log" % step[0]),
                        timeout=args.timeout)
@@ -262,7 +302,7 @@ def run_case(name, input_path, args):
         sn_row["status"] = "failed: " + str(e)
 
     # --- the same wind case on both meshes (issue 8)
-    if args.iterations > 0:
+    if args.iterations > 0 and uv_ok:
         fill_wind(uv_row, wind_run(uv, "urbanvoro", args, work))
         if sn_row["status"] == "ok":
             for sub in ("0", os.path.join("constant", "transportProperties"),
@@ -277,6 +317,8 @@ def run_case(name, input_path, args):
                     shutil.copy(os.path.join(uv, "system", f), os.path.join(sn, "system", f))
             rename_snappy_patches(sn, types)
             fill_wind(sn_row, wind_run(sn, "snappy", args, work))
+    elif args.iterations > 0 and sn_row["status"] == "ok":
+        sn_row["solver_status"] = "not run: the wind case comes from UrbanVoro's mesh"
     return [uv_row, sn_row]
 
 
@@ -340,6 +382,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cases", nargs="*", help="only these case names")
     ap.add_argument("--delft", action="store_true", help="also the assembled Delft LoD1.2 domain")
+    ap.add_argument("--readme", action="store_true",
+                    help="replace README.md's \"How it compares\" section with the results")
     args = ap.parse_args()
     args.results = os.path.abspath(args.results)
     args.work = os.path.abspath(args.work or os.path.join(args.build, "compare-work"))
@@ -359,8 +403,26 @@ def main():
             "%s %s cells=%s" % (r["mesher"], r["status"], r.get("cells")) for r in rows[-2:])),
             flush=True)
         write_outputs(rows, args, started, load)
-    write_outputs(rows, args, started, load)
+    md = write_outputs(rows, args, started, load)
+    if args.readme:
+        update_readme(md, args)
     return 0
+
+
+def update_readme(md, args):
+    """README.md's "## How it compares" section becomes `md` (only that
+    section; it is inserted before "## Tests and benchmarks" when absent)."""
+    path = os.path.join(ROOT, "README.md")
+    text = open(path).read()
+    png = os.path.relpath(os.path.join(args.results, "compare.png"), ROOT)
+    section = "## How it compares\n\n" + md + "\n![cells and meshing time per mesher and case](%s)\n\n" % png
+    m = re.search(r"^## How it compares\n.*?(?=^## |\Z)", text, flags=re.M | re.S)
+    if m:
+        text = text[:m.start()] + section + text[m.end():]
+    else:
+        i = text.find("## Tests and benchmarks")
+        text = (text[:i] + section + text[i:]) if i >= 0 else text + "\n" + section
+    open(path, "w").write(text)
 
 
 def write_outputs(rows, args, started, load):
@@ -377,9 +439,11 @@ def write_outputs(rows, args, started, load):
          "each mesh.\n\n" % (started.strftime("%Y-%m-%d %H:%M"), os.cpu_count(), load,
                              command.strip(), args.iterations)
     md += foam_logs.write_markdown(rows) + "\n" + foam_logs.verdicts(rows)
+    if not chart(rows, os.path.join(args.results, "compare.png")):
+        md += "\n(No chart: python3-matplotlib is not installed.)\n"
     with open(os.path.join(args.results, "compare.md"), "w") as f:
         f.write(md)
-    chart(rows, os.path.join(args.results, "compare.png"))
+    return md
 
 
 if __name__ == "__main__":

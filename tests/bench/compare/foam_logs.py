@@ -149,12 +149,34 @@ def write_csv(rows):
     return buf.getvalue()
 
 
-def write_markdown(rows):
-    lines = ["| " + " | ".join(h for _, h in COLUMNS) + " |",
-             "|" + "|".join("---" for _ in COLUMNS) + "|"]
-    for r in rows:
-        lines.append("| " + " | ".join(_fmt(k, r.get(k)) for k, _ in COLUMNS) + " |")
-    return "\n".join(lines) + "\n"
+# The Markdown tables: one per question (cost, cell quality and
+# conformity, the wind case); the CSV has every column.
+TABLES = [
+    ("Meshing cost", ["cells", "boundary_faces", "wall_s", "cpu_s", "peak_mb", "parameters",
+                      "limit_ratio"]),
+    ("Cell quality and boundary conformity", [
+        "checkmesh", "max_non_orthogonality", "mean_non_orthogonality", "max_skewness",
+        "hausdorff_relative", "volume_relative_error", "max_patch_area_relative_error"]),
+    ("The same simpleFoam wind case", ["cells", "solver_status", "solver_iterations",
+                                       "solver_s_per_iter", "final_residual_Ux",
+                                       "final_residual_p"]),
+]
+
+
+def write_markdown(rows, tables=None):
+    heads = dict(COLUMNS)
+    out = []
+    for title, keys in tables or TABLES:
+        keys = ["case", "mesher"] + keys
+        if any(r.get("status", "ok") != "ok" for r in rows):
+            keys.insert(2, "status")
+        out.append("**%s**\n" % title)
+        out.append("| " + " | ".join(heads[k] for k in keys) + " |")
+        out.append("|" + "|".join("---" for _ in keys) + "|")
+        for r in rows:
+            out.append("| " + " | ".join(_fmt(k, r.get(k)) for k in keys) + " |")
+        out.append("")
+    return "\n".join(out)
 
 
 # Figures where smaller is better, and their names in the verdict sentences.

@@ -106,11 +106,13 @@ class Writers(unittest.TestCase):
         self.assertEqual(list(rows[0].keys()), [k for k, _ in foam_logs.COLUMNS])
 
     def test_markdown(self):
-        md = foam_logs.write_markdown(self.ROWS).splitlines()
-        self.assertEqual(len(md), 2 + 4)
-        self.assertEqual(md[0].count("|"), len(foam_logs.COLUMNS) + 1)
-        self.assertIn("| 800 |", md[3])
-        self.assertIn("failed: timeout", md[4])
+        md = foam_logs.write_markdown(self.ROWS, [("Cost", ["cells", "wall_s"])]).splitlines()
+        self.assertEqual(md[0], "**Cost**")
+        self.assertEqual(md[2], "| case | mesher | status | cells | mesh wall s |")
+        self.assertEqual(len(md), 2 + 2 + 4)
+        self.assertEqual(md[5], "| c | snappyHexMesh | ok | 800 | 4 |")
+        self.assertIn("failed: timeout", md[6])
+        self.assertEqual(foam_logs.write_markdown(self.ROWS).count("**"), 2 * len(foam_logs.TABLES))
 
     def test_verdict_says_where_urbanvoro_loses(self):
         v = foam_logs.verdicts(self.ROWS)
