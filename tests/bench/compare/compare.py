@@ -17,6 +17,7 @@ that fails or runs past --timeout is recorded as such and the case marked.
 
 import argparse
 import datetime
+import fnmatch
 import json
 import os
 import platform
@@ -41,6 +42,12 @@ class StepFailed(Exception):
     pass
 
 
+def shown(path):
+    """A path as the tables print it: relative to the checkout when inside."""
+    rel = os.path.relpath(path, ROOT)
+    return path if rel.startswith("..") else rel
+
+
 def run(cmd, log, cwd=None, timeout=None, nice=True, timed=True):
     """Runs `cmd` under nice and /usr/bin/time -v, output to `log`; returns
     the time -v figures. Raises StepFailed naming the log on failure."""
@@ -51,10 +58,12 @@ def run(cmd, log, cwd=None, timeout=None, nice=True, timed=True):
             p = subprocess.run(full, cwd=cwd, stdout=out, stderr=subprocess.STDOUT,
                                env=FOAM_ENV, timeout=timeout)
         except subprocess.TimeoutExpired:
-            raise StepFailed("timeout after %d s: %s (log %s)" % (timeout, cmd[0], log))
+            raise StepFailed("timeout after %d s: %s (log %s)" % (timeout, os.path.basename(cmd[0]),
+                                                                 shown(log)))
     text = open(log, errors="replace").read()
     if p.returncode != 0:
-        raise StepFailed("%s exited %d (log %s)" % (os.path.basename(cmd[0]), p.returncode, log))
+        raise StepFailed("%s exited %d (log %s)" % (os.path.basename(cmd[0]), p.returncode,
+                                                    shown(log)))
     return foam_logs.parse_time_v(text) if timed else {}, text
 
 
@@ -62,10 +71,37 @@ def urbanvoro_bin(args):
     return os.path.join(args.build, "bin", "urbanvoro")
 
 
-# The assembled Delft domain with a triangle cap: refinement does not
-# converge there (sliver faces from the corefinement), and without a cap it
-# grows past a million triangles in 7 iterations.
-DELFT_CASE = {"refinement": {"max_triangles": 300000}}
+# The assembled Delft domain (250 x 215 x 100 m), sized like a City4CFD
+# study: 5 m faces on the ground, 2 m on buildings, 8 m interior lattice. A
+# triangle cap, because refinement does not converge there (sliver faces
+# from the corefinement): with automatic sizing it grew past 0.8 million
+# triangles in 6 iterations, 45 % of them uncovered.
+DELFT_CASE = {
+    "patch_defaults": {"max_triangle_area": 25.0},
+    "patches": {"Buildings*": {"max_triangle_area": 4.0}, "Side*": {"max_triangle_area": 400.0},
+                "Top": {"max_triangle_area": 400.0}},
+    "interior": {"spacing": 8.0},
+    "refinement": {"max_triangles": 300000},
+}
+
+
+def target_area(cfg, patch):
+    """The case file's max_triangle_area of `patch` (exact name over the
+    glob with the most literal characters, as the case file defines), or None."""
+    best, best_len = None, -1
+    for key, entry in cfg.get("patches", {}).items():
+        if key.startswith("//") or not isinstance(entry, dict) or \
+                "max_triangle_area" not in entry:
+            continue
+        if key == patch:
+            return entry["max_triangle_area"]
+        if fnmatch.fnmatchcase(patch, key):
+            n = len(key.replace("*", "").replace("?", ""))
+            if n > best_len:
+                best, best_len = entry["max_triangle_area"], n
+    if best is not None:
+        return best
+    return cfg.get("patch_defaults", {}).get("max_triangle_area") or None
 
 
 def cases(args):
@@ -151,7 +187,7 @@ def conformity(case_dir, surface, log, args, prefix=""):
                        timeout=args.timeout)
     open(log, "w").write(p.stdout + p.stderr)
     if p.returncode != 0:
-        raise StepFailed("conformity exited %d (log %s)" % (p.returncode, log))
+        raise StepFailed("conformity exited %d (log %s)" % (p.returncode, shown(log)))
     return json.loads(p.stdout)
 
 
@@ -266,9 +302,15 @@ def run_case(name, input_path, args):
         uv_ok = True
     except StepFailed as e:
         log = os.path.join(work, "uv_mesh.log")
-        why = [l for l in open(log, errors="replace").read().splitlines()
-               if l.startswith(("error", "internal error"))] if os.path.exists(log) else []
-        uv_row["status"] = "failed: " + str(e) + (" — " + why[0][:300] if why else "")
+        lines = open(log, errors="replace").read().splitlines() if os.path.exists(log) else []
+        why = ""
+        for i, l in enumerate(lines):
+            if l.startswith(("error", "internal error")):
+                # The message, and its first detail line ("  - face 12 has zero area").
+                why = l.strip() + (" " + lines[i + 1].strip() if i + 1 < len(lines) and
+                                   lines[i + 1].startswith("  ") else "")
+                break
+        uv_row["status"] = "failed: " + str(e) + (" — " + why[:300] if why else "")
         if uv_row.get("converged") is False:
             uv_row["status"] += " (refinement did not converge: %s uncovered of %s triangles)" % (
                 uv_row.get("uncovered_triangles"), uv_row.get("refined_triangles"))
@@ -281,6 +323,14 @@ def run_case(name, input_path, args):
         verts, groups = snappy_case.read_obj_groups(os.path.join(seeds, "refined_surface.obj"))
         refined_area = snappy_case.mean_area_per_group(verts, groups)
         in_verts, in_groups = snappy_case.read_obj_groups(surface)
+        if uv_row.get("converged") is False:
+            # A refinement stopped early has split its problem regions far
+            # below the sizing; snappy gets the case file's target instead.
+            for g in refined_area:
+                a = target_area(cfg, g)
+                if a:
+                    refined_area[g] = a
+            sn_row["sizing"] = "case file targets (UrbanVoro did not converge)"
         spacing = interior_spacing(seeds_report)
         types = boundary_types(uv) if uv_ok else {g: city4cfd_type(g) for g in in_groups}
         p = snappy_case.plan(in_verts, in_groups, refined_area, spacing, types)
@@ -365,6 +415,25 @@ def chart(rows, path):
     return True
 
 
+LEGEND = """Both meshers get the same closed, patch-grouped surface. snappyHexMesh's
+background cell is UrbanVoro's interior lattice spacing, and each patch's surface level L makes
+its faces (background / 2^L)^2 as large as UrbanVoro's mean refined triangle on that patch (the
+case file's target where refinement did not converge); feature edges at the finest level.
+*mesh wall/CPU s, peak MiB*: `/usr/bin/time -v` of `urbanvoro mesh --wind-case`, and of
+blockMesh + surfaceFeatureExtract + snappyHexMesh summed (peak: the largest). *params set*: leaf
+values of the case file (1 = only the input; the wind section not counted) vs entries of the
+three dictionaries the script writes for snappy (its minimal set). *× bare Delaunay*: UrbanVoro's
+wall time over CGAL's bare `Delaunay_triangulation_3` insertion of the same final sites
+(`bench_limit_bench`). *checkMesh* and non-orthogonality / skewness: OpenFOAM's `checkMesh`.
+*Hausdorff / diag, volume err, worst patch area err*: `urbanvoro conformity`, the mesh boundary
+against the input surface. *simpleFoam*: %(n)d iterations of the same case (UrbanVoro's
+`--wind-case` files, copied to the snappy mesh with its patches renamed; the non-orthogonal
+correctors are those chosen for UrbanVoro's mesh); s/iter excludes the first iteration; *Ux res,
+p res*: initial residuals of the last iteration.
+
+"""
+
+
 def load_note():
     try:
         return "load average %s at the start" % " ".join(open("/proc/loadavg").read().split()[:3])
@@ -438,6 +507,7 @@ def write_outputs(rows, args, started, load):
          "`nice -n 10`), by `%s`. simpleFoam: %d iterations of UrbanVoro's `--wind-case` on "\
          "each mesh.\n\n" % (started.strftime("%Y-%m-%d %H:%M"), os.cpu_count(), load,
                              command.strip(), args.iterations)
+    md += LEGEND % {"n": args.iterations}
     md += foam_logs.write_markdown(rows) + "\n" + foam_logs.verdicts(rows)
     if not chart(rows, os.path.join(args.results, "compare.png")):
         md += "\n(No chart: python3-matplotlib is not installed.)\n"

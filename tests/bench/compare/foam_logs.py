@@ -166,7 +166,7 @@ TABLES = [
 def write_markdown(rows, tables=None):
     heads = dict(COLUMNS)
     out = []
-    for title, keys in tables or TABLES:
+    for i, (title, keys) in enumerate(tables or TABLES):
         keys = ["case", "mesher"] + keys
         if any(r.get("status", "ok") != "ok" for r in rows):
             keys.insert(2, "status")
@@ -174,7 +174,14 @@ def write_markdown(rows, tables=None):
         out.append("| " + " | ".join(heads[k] for k in keys) + " |")
         out.append("|" + "|".join("---" for _ in keys) + "|")
         for r in rows:
-            out.append("| " + " | ".join(_fmt(k, r.get(k)) for k in keys) + " |")
+            cells = []
+            for k in keys:
+                v = r.get(k)
+                # The reason of a failure once, in the first table.
+                if k == "status" and i > 0 and v != "ok":
+                    v = v.split(":")[0]
+                cells.append(_fmt(k, v).replace("|", "/"))
+            out.append("| " + " | ".join(cells) + " |")
         out.append("")
     return "\n".join(out)
 
@@ -199,6 +206,11 @@ def verdicts(rows):
     out = []
     for case, m in by_case.items():
         uv, sn = m.get("urbanvoro"), m.get("snappyHexMesh")
+        if uv and sn and uv.get("status") != "ok" and sn.get("status") == "ok":
+            out.append("- **%s**: UrbanVoro **loses**: it made no mesh (%s); snappyHexMesh made "
+                       "%s cells (checkMesh %s)." % (case, uv.get("status"), sn.get("cells"),
+                                                     sn.get("checkmesh")))
+            continue
         if not uv or not sn or uv.get("status") != "ok" or sn.get("status") != "ok":
             out.append("- **%s**: no comparison (%s)." % (
                 case, "; ".join("%s: %s" % (k, v.get("status")) for k, v in m.items())))

@@ -121,6 +121,9 @@ class Writers(unittest.TestCase):
         self.assertIn("wins on meshing wall time, Hausdorff distance, parameters set", v)
         self.assertIn("snappyHexMesh has 8.00× the cells and 4.00× the boundary faces", v)
         self.assertIn("**d**: no comparison", v)
+        lost = foam_logs.verdicts([dict(self.ROWS[2]), dict(self.ROWS[1], case="d")])
+        self.assertIn("**d**: UrbanVoro **loses**: it made no mesh (failed: timeout after 9 s); "
+                      "snappyHexMesh made 800 cells (checkMesh OK).", lost)
 
 
 class SnappyCase(unittest.TestCase):
@@ -156,6 +159,18 @@ class SnappyCase(unittest.TestCase):
             self.assertIn("includedAngle       150;", dicts["surfaceFeatureExtractDict"])
             self.assertTrue(os.path.exists(os.path.join(d, "case", "constant", "triSurface",
                                                         "domain.obj")))
+
+
+class CaseFile(unittest.TestCase):
+    def test_target_area_resolution(self):
+        import compare
+        cfg = {"patch_defaults": {"max_triangle_area": 25.0},
+               "patches": {"Buildings*": {"max_triangle_area": 4.0}, "B*": {"max_triangle_area": 9},
+                           "Top": {"max_triangle_area": 400.0}, "//": "comment"}}
+        self.assertEqual(compare.target_area(cfg, "Buildings_2"), 4.0)  # longest pattern
+        self.assertEqual(compare.target_area(cfg, "Top"), 400.0)
+        self.assertEqual(compare.target_area(cfg, "Terrain"), 25.0)
+        self.assertIsNone(compare.target_area({}, "Terrain"))
 
 
 class Fit(unittest.TestCase):
@@ -220,5 +235,5 @@ if __name__ == "__main__":
     else:
         suite = unittest.TestSuite(
             unittest.defaultTestLoader.loadTestsFromTestCase(c)
-            for c in (Parsers, Writers, SnappyCase, Fit))
+            for c in (Parsers, Writers, SnappyCase, CaseFile, Fit))
     sys.exit(0 if unittest.TextTestRunner(verbosity=2).run(suite).wasSuccessful() else 1)
