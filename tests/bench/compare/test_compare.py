@@ -220,6 +220,17 @@ class WholeScript(unittest.TestCase):
             self.assertIn("UrbanVoro **loses** on", open(os.path.join(d, "compare.md")).read())
 
 
+    def test_conformity_names_what_is_missing(self):
+        root = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+        exe = os.path.join(os.environ.get("URBANVORO_BUILD_DIR", os.path.join(root, "build")),
+                           "bin", "urbanvoro")
+        obj = os.path.join(root, "assets", "samples", "single_block", "single_block.obj")
+        with tempfile.TemporaryDirectory() as d:
+            p = subprocess.run([exe, "conformity", d, obj], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 3)
+            self.assertIn("constant/polyMesh", p.stderr)
+
+
 def _have_matplotlib():
     try:
         import matplotlib  # noqa: F401
