@@ -22,5 +22,6 @@ void add_check_command(CLI::App& app, Runner& runner);  // cmd_check.cpp
 void add_mesh_command(CLI::App& app, Runner& runner);    // cmd_mesh.cpp
 void add_assemble_command(CLI::App& app, Runner& runner);  // cmd_assemble.cpp
 void add_conformity_command(CLI::App& app, Runner& runner);  // cmd_conformity.cpp
+void add_windcase_command(CLI::App& app, Runner& runner);  // cmd_windcase.cpp
 
 }  // namespace urbanvoro::cli

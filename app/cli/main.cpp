@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::add_mesh_command(app, runner);
   cli::add_assemble_command(app, runner);
   cli::add_conformity_command(app, runner);
+  cli::add_windcase_command(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -368,7 +368,18 @@ def run_case(name, input_path, args):
             rename_snappy_patches(sn, types)
             fill_wind(sn_row, wind_run(sn, "snappy", args, work))
     elif args.iterations > 0 and sn_row["status"] == "ok":
-        sn_row["solver_status"] = "not run: the wind case comes from UrbanVoro's mesh"
+        # No UrbanVoro case to copy: UrbanVoro's writer makes the same case
+        # (same case file, same roles) on the snappy mesh itself.
+        rename_snappy_patches(sn, types)
+        cmd = [urbanvoro_bin(args), "windcase", sn]
+        if input_path.endswith(".json"):
+            cmd += ["--case", input_path]
+        try:
+            run(cmd, os.path.join(work, "sn_windcase.log"), timeout=args.timeout, timed=False)
+            fill_wind(sn_row, wind_run(sn, "snappy", args, work))
+            sn_row["wind_case_from"] = "urbanvoro windcase"
+        except StepFailed as e:
+            sn_row["solver_status"] = "failed: " + str(e)
     return [uv_row, sn_row]
 
 
@@ -428,7 +439,8 @@ wall time over CGAL's bare `Delaunay_triangulation_3` insertion of the same fina
 *Hausdorff / diag, volume err, worst patch area err*: `urbanvoro conformity`, the mesh boundary
 against the input surface. *simpleFoam*: %(n)d iterations of the same case (UrbanVoro's
 `--wind-case` files, copied to the snappy mesh with its patches renamed; the non-orthogonal
-correctors are those chosen for UrbanVoro's mesh); s/iter excludes the first iteration; *Ux res,
+correctors are those chosen for UrbanVoro's mesh; where UrbanVoro made no mesh, `urbanvoro
+windcase` writes the same case on the snappy mesh); s/iter excludes the first iteration; *Ux res,
 p res*: initial residuals of the last iteration.
 
 """
