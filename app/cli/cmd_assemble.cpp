@@ -10,6 +10,7 @@
 
 #include "app/cli/commands.h"
 #include "core/assemble/assemble.h"
+#include "core/assemble/assemble_json.h"
 #include "core/io/read.h"
 #include "core/util/errors.h"
 
@@ -26,6 +27,8 @@ struct AssembleArgs {
   std::string stl_axes = "z_up";
   std::string building_prefix = "building";
   std::size_t max_problems = 20;
+  double collapse_edges_relative = 1e-4;
+  int close_holes_max_edges = 64;
 };
 
 std::string fmt(double v, const char* f = "%.6g") {
@@ -34,67 +37,14 @@ std::string fmt(double v, const char* f = "%.6g") {
   return buf;
 }
 
-nlohmann::json json_vec(const Vec3& p) {
-  return nlohmann::json::array({p.x, p.y, p.z});
-}
-
 nlohmann::json report_json(const AssembleArgs& args, const AssembleResult& r, double seconds,
                            bool written) {
-  const AssembleReport& rep = r.report;
   nlohmann::json j;
   j["inputs"] = args.inputs;
   j["output"] = args.output;
   j["written"] = written;
-  j["valid"] = r.valid();
   j["seconds"] = seconds;
-  j["triangles_in"] = rep.triangles_in;
-  j["triangles_out"] = rep.triangles_out;
-  j["points_merged"] = rep.points_merged;
-  j["identical_copies_removed"] = rep.identical_copies_removed;
-  j["coincident_pairs_removed"] = rep.coincident_pairs_removed;
-  j["coincident_building_on_other_patch"] = rep.coincident_building_terrain;
-  j["coincident_partition_walls"] = rep.coincident_building_building;
-  j["intersecting_pairs_after_coincidences"] = rep.intersecting_pairs_after_coincidences;
-  j["coplanar_overlaps_after_coincidences"] = rep.coplanar_overlaps_after_coincidences;
-  j["intersections_resolved"] = rep.intersections_resolved;
-  j["building_solids_united"] = rep.solids_united;
-  j["building_clusters"] = rep.solid_clusters;
-  j["buildings_in"] = rep.buildings_in;
-  j["buildings_out"] = rep.buildings_out;
-  j["buildings_skipped"] = rep.buildings_skipped;
-  j["volume_before"] =
-      rep.volume_before_defined ? nlohmann::json(rep.volume_before) : nlohmann::json(nullptr);
-  j["volume_after"] = r.valid() ? nlohmann::json(rep.volume_after) : nlohmann::json(nullptr);
-  j["patches_in"] = rep.patch_names_in;
-  nlohmann::json patches = nlohmann::json::array();
-  if (r.valid())
-    for (const auto& p : r.validation.domain.patches)
-      if (p.faces > 0) patches.push_back({{"name", p.name}, {"faces", p.faces}, {"area", p.area}});
-  j["patches_out"] = patches;
-  j["notes"] = rep.notes;
-  nlohmann::json probs = nlohmann::json::array();
-  for (const auto& p : rep.problems)
-    probs.push_back({{"building", p.building},
-                     {"location", json_vec(p.location)},
-                     {"bbox_min", json_vec(p.bbox.min)},
-                     {"bbox_max", json_vec(p.bbox.max)},
-                     {"faces", p.faces},
-                     {"open_edges_as_read", p.open_edges},
-                     {"intersecting_pairs", p.intersecting_pairs},
-                     {"coplanar_overlaps", p.coplanar_overlaps},
-                     {"non_manifold_edges", p.non_manifold_edges},
-                     {"border_edges", p.border_edges},
-                     {"partners", p.partners},
-                     {"what", p.what},
-                     {"skipped", p.skipped}});
-  j["building_problems"] = probs;
-  nlohmann::json diags = nlohmann::json::array();
-  for (const auto& d : r.validation.diagnostics.items)
-    diags.push_back({{"severity", to_string(d.severity)},
-                     {"kind", d.kind},
-                     {"count", d.count},
-                     {"message", d.message}});
-  j["validation"] = diags;
+  j.update(assembly_report_json(r));
   return j;
 }
 
@@ -109,6 +59,8 @@ int run_assemble(const AssembleArgs& args) {
   AssembleOptions ao;
   ao.skip_bad_buildings = args.skip_bad_buildings;
   ao.building_prefix = args.building_prefix;
+  ao.collapse_edges_relative = args.collapse_edges_relative;
+  ao.close_holes_max_edges = args.close_holes_max_edges;
   const AssembleResult r = assemble(std::move(soup), ao);
   const AssembleReport& rep = r.report;
   const double seconds =
@@ -122,6 +74,12 @@ int run_assemble(const AssembleArgs& args) {
   else
     std::cout << "  fluid volume as read: undefined (the input is not a valid domain)\n";
 
+  for (const auto& h : rep.holes)
+    if (!h.closed)
+      std::cout << "  gap in " << h.where << " at (" << fmt(h.location.x, "%.2f") << ", "
+                << fmt(h.location.y, "%.2f") << ", " << fmt(h.location.z, "%.2f") << "), "
+                << h.edges << " edges, perimeter " << fmt(h.perimeter, "%.3g")
+                << ", not closed: " << h.what << "\n";
   bool written = false;
   if (r.valid()) {
     const auto& dom = r.validation.domain;
@@ -198,6 +156,13 @@ void add_assemble_command(CLI::App& app, Runner& runner) {
                   "patches whose names start with this (any case) are buildings (default "
                   "'building')");
   cmd->add_option("--max-problems", args->max_problems, "buildings to list (default 20)");
+  cmd->add_option("--collapse-edges-relative", args->collapse_edges_relative,
+                  "collapse edges shorter than this fraction of the bounding-box diagonal where "
+                  "no patch boundary, sharp edge or corner moves (default 1e-4; 0 = none)")
+      ->check(CLI::Range(0.0, 0.01));
+  cmd->add_option("--close-holes-max-edges", args->close_holes_max_edges,
+                  "close planar gaps of at most this many edges (default 64; 0 = none)")
+      ->check(CLI::Range(0, 100000));
   cmd->callback([&runner, args] { runner = [args] { return run_assemble(*args); }; });
 }
 

@@ -4,7 +4,6 @@
 // Sorted key arrays and union-find keep it O(n log n); the face-pair
 // intersection sweep is validation's (core/domain/self_intersections.cpp).
 #include "core/assemble/assemble.h"
-#include "core/util/topology.h"
 
 #include <algorithm>
 #include <cctype>
@@ -16,6 +15,7 @@
 #include "core/assemble/boolean.h"
 #include "core/domain/geometry_tests.h"
 #include "core/io/read.h"
+#include "core/util/topology.h"
 
 namespace urbanvoro {
 namespace {
@@ -296,7 +296,22 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   std::vector<std::vector<std::uint32_t>> faces_of(nb);
   for (std::uint32_t t = 0; t < input.triangles.size(); ++t)
     (building_of[t] == UINT32_MAX ? ground : faces_of[building_of[t]]).push_back(t);
-  ValidationResult dv = validate(extract(input, ground), options.validation);
+  TriangleSoup ground_soup = extract(input, ground);
+  ValidationResult dv = validate(ground_soup, options.validation);
+  if (!dv.valid() && dv.diagnostics.find("open_boundary", Severity::error) &&
+      options.close_holes_max_edges > 0) {
+    // LoD2.2: the terrain has gaps under buildings whose bottoms do not
+    // duplicate terrain triangles; the gap is the footprint, flat.
+    std::size_t added = 0;
+    auto holes = close_planar_holes(ground_soup, options.close_holes_max_edges,
+                                    "the domain without buildings", &added);
+    for (auto& h : holes) {
+      rep.holes_closed += h.closed;
+      rep.holes.push_back(std::move(h));
+    }
+    rep.hole_faces_added += added;
+    if (added > 0) dv = validate(ground_soup, options.validation);
+  }
   if (!dv.valid()) {
     rep.notes.push_back(
         "cannot subtract the buildings from the domain: the domain without its buildings is not "
@@ -311,7 +326,19 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   std::vector<std::size_t> not_solid;
   for (std::size_t b = 0; b < nb; ++b) {
     if (skipped[b]) continue;
-    ValidationResult bv = validate(extract(input, faces_of[b]), quiet);
+    TriangleSoup solid = extract(input, faces_of[b]);
+    ValidationResult bv = validate(solid, quiet);
+    if (!bv.valid() && info[b].open_edges > 0 && options.close_holes_max_edges > 0) {
+      std::size_t added = 0;
+      auto holes = close_planar_holes(solid, options.close_holes_max_edges,
+                                      "building " + std::to_string(b), &added);
+      for (auto& h : holes) {
+        rep.holes_closed += h.closed;
+        rep.holes.push_back(std::move(h));
+      }
+      rep.hole_faces_added += added;
+      if (added > 0) bv = validate(solid, quiet);
+    }
     if (!bv.valid()) {
       info[b].what = "not a valid closed solid by itself (" + first_error(bv) + ")";
       not_solid.push_back(b);
@@ -603,6 +630,36 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     for (auto& p : rep.problems) p.skipped = skipped[p.building];
   }
 
+  if (result.valid() && options.collapse_edges_relative > 0) {
+    // Needles and slivers (issue 5, "Clean what is left"): City4CFD's
+    // terrain TIN meets building footprints in edges of millimetres.
+    TriangleSoup surface = result.validation.domain.surface;
+    BoundingBox box;
+    for (const auto& p : surface.points) box.add(p);
+    ValidationResult collapsed;
+    rep.collapse = collapse_short_edges(surface, options.collapse_edges_relative * box.diagonal(),
+                                        options.sharp_angle_deg, options.validation, &collapsed);
+    if (rep.collapse.collapsed > 0) result.validation = std::move(collapsed);
+    if (!rep.collapse.note.empty()) rep.notes.push_back(rep.collapse.note);
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "collapsed %zu of %zu edges shorter than %.3g (%zu kept: both ends on features, "
+                  "%zu kept: would bend a face); shortest edge %.3g -> %.3g, smallest angle "
+                  "%.3g -> %.3g deg, volume change %.3g",
+                  rep.collapse.collapsed, rep.collapse.candidates, rep.collapse.max_length,
+                  rep.collapse.kept_feature, rep.collapse.kept_geometry,
+                  rep.collapse.shortest_edge_before, rep.collapse.shortest_edge_after,
+                  rep.collapse.smallest_angle_deg_before, rep.collapse.smallest_angle_deg_after,
+                  rep.collapse.volume_change);
+    rep.notes.push_back(buf);
+  }
+  if (!rep.holes.empty()) {
+    std::size_t open = 0;
+    for (const auto& h : rep.holes) open += !h.closed;
+    rep.notes.push_back("closed " + std::to_string(rep.holes_closed) + " planar gaps with " +
+                        std::to_string(rep.hole_faces_added) + " faces" +
+                        (open ? "; " + std::to_string(open) + " gaps could not be closed" : ""));
+  }
   const TriangleSoup& out = result.valid() ? result.validation.domain.surface : result.assembled;
   rep.triangles_out = out.triangles.size();
   if (result.valid()) {

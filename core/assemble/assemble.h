@@ -29,8 +29,55 @@ struct AssembleOptions {
   /// the union of the building solids from the domain without buildings with
   /// CGAL corefinement (exact constructions).
   bool resolve_intersections = true;
+  /// Needles and slivers: edges shorter than this fraction of the bounding-
+  /// box diagonal are collapsed where that moves no patch boundary, sharp
+  /// edge or corner (collapse_short_edges); 0 = none.
+  double collapse_edges_relative = 1e-4;
+  /// Angle between face normals above which an edge is sharp for the
+  /// collapse (the refiner's default threshold, thesis §4.1.1).
+  double sharp_angle_deg = 30.0;
+  /// Open loops of at most this many edges in the domain without buildings or
+  /// in one building are closed when planar (close_planar_holes); 0 = none.
+  int close_holes_max_edges = 64;
   ValidationOptions validation;
 };
+
+/// An open loop (gap) of the input: closed, or why not.
+struct HoleReport {
+  std::string where;  // "Terrain", "building 17"
+  Vec3 location;      // centre of its vertices, user coordinates
+  std::size_t edges = 0;
+  double perimeter = 0;
+  double extent = 0;           // largest distance of a vertex from the centre
+  double plane_deviation = 0;  // largest distance of a vertex from its best plane
+  bool closed = false;
+  std::string what;  // why not closed (empty when closed)
+};
+
+/// Edge collapse of needles and slivers (see collapse_short_edges).
+struct CollapseReport {
+  double max_length = 0;  // edges shorter than this were candidates
+  std::size_t candidates = 0;
+  std::size_t collapsed = 0;
+  std::size_t kept_feature = 0;   // both ends fixed (corners or off the feature line)
+  std::size_t kept_geometry = 0;  // would flip or bend a face, or break the manifold
+  double volume_change = 0;       // enclosed volume after minus before
+  double shortest_edge_before = 0, shortest_edge_after = 0;
+  double smallest_angle_deg_before = 0, smallest_angle_deg_after = 0;
+  bool reverted = false;  // the collapsed surface did not validate: the input is kept
+  std::string note;
+};
+
+/// Signs that a surface is City4CFD's raw output rather than a domain
+/// (issue 5): faces with exactly the same three points (after merging points
+/// by coordinate). A valid domain has none, so assembling on this test can
+/// never alter a valid input; City4CFD writes one per building-bottom
+/// triangle and per partition-wall triangle.
+struct RawInputSigns {
+  std::size_t coincident_faces = 0;  // faces that share their three points with another
+  bool raw() const { return coincident_faces > 0; }
+};
+RawInputSigns detect_raw_city4cfd(const TriangleSoup& soup);
 
 /// One building (a connected set of building faces as read) that keeps the
 /// domain from being valid.
@@ -72,6 +119,10 @@ struct AssembleReport {
   double volume_before = 0;  // fluid volume of the input, when it is valid as read
   double volume_after = 0;   // fluid volume of the result (valid only)
   std::vector<BuildingProblem> problems;
+  std::vector<HoleReport> holes;  // open loops found, closed or not
+  std::size_t holes_closed = 0;
+  std::size_t hole_faces_added = 0;
+  CollapseReport collapse;
   std::vector<std::string> patch_names_in;  // patches with faces, as read
   std::vector<std::string> notes;           // what was done, in order, for the log
 };
@@ -96,6 +147,27 @@ AssembleResult assemble(TriangleSoup soup, const AssembleOptions& options = {});
 /// orientation are reduced to one first). Counts go into `report`.
 TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>& is_building_patch,
                                      AssembleReport& report);
+
+/// Collapses the edges of a valid domain surface (closed, 2-manifold,
+/// oriented) shorter than `max_length`, one endpoint into the other, where
+/// the moving endpoint lies on no feature (a smooth vertex: its faces stay
+/// within a small angle of their plane) or slides along the one feature line
+/// it lies on without leaving it (patch boundaries and sharp edges stay
+/// where they are; corners never move). Thesis §4.1: short edges force the
+/// refinement's spheres down to their length. The result is validated; when
+/// it is not valid the surface is left unchanged (report.reverted); when it
+/// is and `validated` is given, it receives that validation.
+CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
+                                    double sharp_angle_deg, const ValidationOptions& validation,
+                                    ValidationResult* validated = nullptr);
+
+/// Closes the open loops of `soup` with at most `max_edges` edges whose
+/// points lie in one plane (within 1e-6 of the bounding-box diagonal), by
+/// triangulating the loop in that plane; the new faces take the patch of
+/// the faces along the loop (the most common) and the orientation the
+/// loop's faces imply. `where` names the surface in the reports.
+std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
+                                           const std::string& where, std::size_t* faces_added);
 
 /// Writes `surface` as OBJ in user coordinates (origin added back, shortest
 /// round-trip decimals), one `g` per patch with faces, via a temporary file

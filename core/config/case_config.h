@@ -92,6 +92,25 @@ struct WindParams {
   Vec3 flow_unit() const { return normalized(flow_direction); }
 };
 
+/// Whether `mesh` first assembles its input into a valid domain (issue 5):
+/// automatic when the input is recognised as City4CFD's raw output (it has
+/// exactly coincident faces: a building bottom on the terrain, a shared
+/// partition wall), which no valid domain has.
+enum class AssemblyMode { automatic, on, off };
+
+struct AssemblyParams {
+  AssemblyMode mode = AssemblyMode::automatic;
+  /// Leave out buildings that cannot be joined (each one named), instead of
+  /// refusing the input.
+  bool skip_bad_buildings = false;
+  /// Collapse edges shorter than this fraction of the bounding-box diagonal
+  /// where that moves no patch boundary, sharp edge or corner; 0 = none.
+  double collapse_edges_relative = 1e-4;
+  /// Close open loops (gaps) of at most this many edges that are planar;
+  /// 0 = none.
+  int close_holes_max_edges = 64;
+};
+
 struct CaseConfig {
   std::vector<std::filesystem::path> inputs;  // files or folders, resolved against the case dir
   double merge_tolerance = 0.0;               // vertex merging across files (0 = exact)
@@ -108,6 +127,7 @@ struct CaseConfig {
   std::uint64_t random_seed = 1;
   int threads = 0;                  // 0 = all cores
   WindParams wind;                  // the wind case (issue 8)
+  AssemblyParams assembly;          // raw City4CFD output into a domain (issue 5)
   std::filesystem::path case_dir;   // folder the case file was read from
   std::filesystem::path case_file;  // the case file itself; empty when built in code
 

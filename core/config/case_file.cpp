@@ -25,8 +25,8 @@ namespace {
 // found the mistake.
 
 const std::vector<std::string> kTopKeys = {
-    "input",      "merge_tolerance", "stl_axes",    "patch_defaults", "patches",
-    "refinement", "interior",        "random_seed", "threads",        "wind"};
+    "input",    "merge_tolerance", "stl_axes", "patch_defaults", "patches", "refinement",
+    "interior", "random_seed",     "threads",  "wind",           "assembly"};
 const std::vector<std::string> kPatchKeys = {"sharp_angle_deg", "max_triangle_area",
                                              "boundary_type", "boundary_name"};
 const std::vector<std::string> kRefinementKeys = {"lipschitz",
@@ -42,6 +42,8 @@ const std::vector<std::string> kWindKeys = {
     "reference_height", "roughness_length", "kinematic_viscosity",
     "iterations",       "processors",       "patches"};
 const std::vector<std::string> kWindPatchKeys = {"role", "roughness_length"};
+const std::vector<std::string> kAssemblyKeys = {"mode", "skip_bad_buildings",
+                                                "collapse_edges_relative", "close_holes_max_edges"};
 const std::vector<std::string> kInteriorKeys = {"method", "spacing", "density", "graded_iterations",
                                                 "growth"};
 
@@ -53,7 +55,8 @@ const Section kSections[] = {{"", &kTopKeys},
                              {"patch_defaults", &kPatchKeys},
                              {"refinement", &kRefinementKeys},
                              {"interior", &kInteriorKeys},
-                             {"wind", &kWindKeys}};
+                             {"wind", &kWindKeys},
+                             {"assembly", &kAssemblyKeys}};
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -114,9 +117,13 @@ const RealRange kPatchRoughness{0, kInf, false, false};
 const RealRange kViscosity{0, kInf, true, false};
 const IntRange kWindIterations{1, 1000000};
 const IntRange kProcessors{1, 4096};
+const RealRange kCollapseRelative{0, 0.01, false, false};
+const IntRange kCloseHolesMaxEdges{0, 100000};
 
 const std::vector<std::string> kInteriorMethods = {"random", "graded", "lattice"};
 const std::vector<std::string> kStlAxes = {"z_up", "y_up"};
+// In AssemblyMode order.
+const std::vector<std::string> kAssemblyModes = {"auto", "on", "off"};
 // In WindRole order.
 const std::vector<std::string> kWindRoles = {"auto",     "inlet",      "outlet",     "slip",
                                              "symmetry", "rough_wall", "smooth_wall"};
@@ -380,6 +387,9 @@ const char* const kMeanPatchRoughness = "roughness length z0 in m; 0 = the wind 
 const char* const kMeanViscosity = "kinematic viscosity of air in m^2/s";
 const char* const kMeanWindIterations = "simpleFoam iterations";
 const char* const kMeanProcessors = "subdomains for mpirun -np N simpleFoam -parallel";
+const char* const kMeanCollapse =
+    "edges shorter than this fraction of the bounding-box diagonal collapse; 0 = none";
+const char* const kMeanCloseHoles = "largest planar gap (edges around it) that is closed; 0 = none";
 
 // ---------------------------------------------------------------------------
 // Values.
@@ -608,6 +618,43 @@ void check_wind(const WindParams& w) {
   }
 }
 
+void check_assembly(const AssemblyParams& a) {
+  const int mode = static_cast<int>(a.mode);
+  if (mode < 0 || mode >= static_cast<int>(kAssemblyModes.size()))
+    throw CaseError("/assembly/mode", "mode must be one of " + quoted_list(kAssemblyModes));
+  check_real(a.collapse_edges_relative, "/assembly/collapse_edges_relative",
+             "collapse_edges_relative", kCollapseRelative, kMeanCollapse);
+  check_int(a.close_holes_max_edges, "/assembly/close_holes_max_edges", "close_holes_max_edges",
+            kCloseHolesMaxEdges, kMeanCloseHoles);
+}
+
+AssemblyParams read_assembly(const json& x) {
+  const std::string p = "/assembly";
+  require_object(x, p, "the assembly parameters (mode, skip_bad_buildings, ...)");
+  check_keys(x, p, kAssemblyKeys, "\"assembly\"");
+  AssemblyParams a;
+  if (auto* v = member(x, "mode"))
+    a.mode = static_cast<AssemblyMode>(get_choice(*v, p + "/mode", "mode", kAssemblyModes));
+  if (auto* v = member(x, "skip_bad_buildings")) {
+    if (!v->is_boolean())
+      throw CaseError(p + "/skip_bad_buildings",
+                      "skip_bad_buildings must be true or false (leave out buildings that cannot "
+                      "be joined)" +
+                          got(*v));
+    a.skip_bad_buildings = v->get<bool>();
+  }
+  if (auto* v = member(x, "collapse_edges_relative"))
+    a.collapse_edges_relative =
+        get_real(*v, p + "/collapse_edges_relative", "collapse_edges_relative", kCollapseRelative,
+                 kMeanCollapse);
+  if (auto* v = member(x, "close_holes_max_edges"))
+    a.close_holes_max_edges =
+        static_cast<int>(get_int(*v, p + "/close_holes_max_edges", "close_holes_max_edges",
+                                 kCloseHolesMaxEdges, kMeanCloseHoles));
+  check_assembly(a);
+  return a;
+}
+
 WindParams read_wind(const json& x) {
   const std::string p = "/wind";
   require_object(x, p, "the wind-case parameters");
@@ -806,6 +853,7 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
     cfg.threads = static_cast<int>(get_int(*x, "/threads", "threads", kThreads, kMeanThreads));
 
   if (auto* x = member(root, "wind")) cfg.wind = read_wind(*x);
+  if (auto* x = member(root, "assembly")) cfg.assembly = read_assembly(*x);
 
   validate(cfg);
   return cfg;
@@ -900,6 +948,7 @@ void validate(const CaseConfig& c) {
   check_real(c.interior.growth, "/interior/growth", "growth", kGrowth, kMeanGrowth);
   check_int(c.threads, "/threads", "threads", kThreads, kMeanThreads);
   check_wind(c.wind);
+  check_assembly(c.assembly);
 }
 
 namespace {
@@ -960,6 +1009,13 @@ json to_json(const CaseConfig& c) {
       {"iterations", w.iterations},
       {"processors", w.processors},
       {"patches", wind_patches}};
+  const int mode = static_cast<int>(c.assembly.mode);
+  j["assembly"] = json{
+      {"mode",
+       mode >= 0 && mode < static_cast<int>(kAssemblyModes.size()) ? kAssemblyModes[mode] : "?"},
+      {"skip_bad_buildings", c.assembly.skip_bad_buildings},
+      {"collapse_edges_relative", c.assembly.collapse_edges_relative},
+      {"close_holes_max_edges", c.assembly.close_holes_max_edges}};
   return j;
 }
 

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <optional>
 
+#include "core/assemble/assemble.h"
+#include "core/assemble/assemble_json.h"
 #include "core/export/surface_distance.h"
 #include "core/export/surface_writers.h"
 #include "core/export/vtk_writer.h"
@@ -176,11 +178,79 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   for (const auto& name : soup.patch_names) data.input_patches[name] = 0;
   for (auto p : soup.triangle_patch) ++data.input_patches[soup.patch_names[p]];
 
+  // --- assemble (issue 5): City4CFD's raw output into a valid domain
+  nlohmann::json assembly_json;
+  std::optional<ValidationResult> assembled;
+  {
+    const AssemblyParams& ap = job.config.assembly;
+    const RawInputSigns signs =
+        ap.mode == AssemblyMode::off ? RawInputSigns{} : detect_raw_city4cfd(soup);
+    const bool run =
+        ap.mode == AssemblyMode::on || (ap.mode == AssemblyMode::automatic && signs.raw());
+    const std::string reason =
+        ap.mode == AssemblyMode::off  ? "assembly mode \"off\" in the case file"
+        : ap.mode == AssemblyMode::on ? "assembly mode \"on\" in the case file"
+        : signs.raw() ? "raw City4CFD output: " + std::to_string(signs.coincident_faces) +
+                            " faces coincide exactly with another (building bottoms on the "
+                            "terrain, shared partition walls)"
+                      : "no coincident faces: not raw City4CFD output";
+    assembly_json = {{"ran", run},
+                     {"mode", ap.mode == AssemblyMode::off  ? "off"
+                              : ap.mode == AssemblyMode::on ? "on"
+                                                            : "auto"},
+                     {"reason", reason},
+                     {"coincident_faces", signs.coincident_faces}};
+    if (run) {
+      StageScope stage(job, timings, "assemble");
+      if (job.progress) job.progress->note("assembling the input first (" + reason + ")");
+      AssembleOptions options;
+      options.skip_bad_buildings = ap.skip_bad_buildings;
+      options.collapse_edges_relative = ap.collapse_edges_relative;
+      options.close_holes_max_edges = ap.close_holes_max_edges;
+      options.sharp_angle_deg = job.config.patch_defaults.sharp_angle_deg;
+      AssembleResult r = assemble(std::move(soup), options);
+      stage.done();
+      assembly_json.update(assembly_report_json(r));
+      if (job.progress)
+        for (const auto& n : r.report.notes) job.progress->note("assembly: " + n);
+      if (!r.valid()) {
+        // What assembly could not repair, per building, before what
+        // validation says about the assembled surface.
+        Diagnostic d;
+        d.kind = "assembly_failed";
+        d.message =
+            "the input looks like raw City4CFD output but could not be assembled into a "
+            "valid domain (`urbanvoro assemble --report R.json` gives the details; "
+            "\"assembly\": {\"skip_bad_buildings\": true} leaves out the buildings "
+            "named here)";
+        for (const auto& n : r.report.notes) d.message += "; " + n;
+        d.count = r.report.problems.size();
+        for (const auto& p : r.report.problems) {
+          DiagnosticLocation w;
+          w.has_point = true;
+          w.point = p.location;
+          w.detail = "building " + std::to_string(p.building) + ": " + p.what;
+          if (d.where.size() >= 20) break;
+          d.where.push_back(w);
+        }
+        outcome.diagnostics.items.push_back(d);
+        for (auto& item : r.validation.diagnostics.items) outcome.diagnostics.items.push_back(item);
+        outcome.input_valid = false;
+        return outcome;
+      }
+      if (job.progress)
+        job.progress->note("assembly: valid domain of " + std::to_string(r.report.triangles_out) +
+                           " triangles, fluid volume " + std::to_string(r.report.volume_after));
+      assembled = std::move(r.validation);
+    }
+  }
+
   // --- validate
   Domain domain;
   {
     StageScope stage(job, timings, "validate");
-    ValidationResult result = validate(std::move(soup));
+    // Assembly ends with the validation of its result.
+    ValidationResult result = assembled ? std::move(*assembled) : validate(std::move(soup));
     stage.done();
     outcome.diagnostics = result.diagnostics;
     if (!result.valid()) {
@@ -258,6 +328,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     data.timings = timings.seconds;
     data.peak_memory_mb = peak_memory_mb();
     outcome.report = make_report(data);
+    outcome.report["assembly"] = assembly_json;
     if (!wind_notes.empty() || job.config.wind.enabled)
       outcome.report["wind_case"] = {{"enabled", job.config.wind.enabled}, {"notes", wind_notes}};
     write_file_atomic(staging.file("report.json"), outcome.report.dump(2) + "\n");

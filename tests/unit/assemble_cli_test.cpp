@@ -86,22 +86,33 @@ TEST(AssembleCli, OpenBuildingExits3AndWritesNothing) {
   const fs::path out = fs::temp_directory_path() / "assemble_cli_open_out.obj";
   fs::remove(out);
   std::string log;
-  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string(), &log), 3) << log;
+  // Gap closing off (by default the missing roof triangle is closed).
+  const std::string no_closing = " --close-holes-max-edges 0";
+  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string() + no_closing, &log), 3) << log;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_NE(log.find("building 0 at (1.50, 1.50, 0.50)"), std::string::npos) << log;
   EXPECT_NE(log.find("not a valid closed solid by itself"), std::string::npos) << log;
   EXPECT_NE(log.find("--skip-bad-buildings"), std::string::npos) << log;
   // Left out on request: valid, the building named in the output.
-  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string() + " --skip-bad-buildings", &log),
-            0)
+  EXPECT_EQ(
+      run("assemble " + in.string() + " -o " + out.string() + no_closing + " --skip-bad-buildings",
+          &log),
+      0)
       << log;
   EXPECT_NE(log.find("left out building 0"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(out));
   // --force writes the invalid result but still exits 3.
   fs::remove(out);
-  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string() + " --force", &log), 3) << log;
+  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string() + no_closing + " --force", &log),
+            3)
+      << log;
   EXPECT_TRUE(fs::exists(out));
   EXPECT_EQ(run("check " + out.string()), 3);
+  // With gap closing (the default) the roof is closed and `check` accepts it.
+  fs::remove(out);
+  EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string(), &log), 0) << log;
+  EXPECT_NE(log.find("closed 1 planar gaps with 1 faces"), std::string::npos) << log;
+  EXPECT_EQ(run("check " + out.string()), 0);
   fs::remove(in);
   fs::remove(out);
 }

@@ -196,7 +196,9 @@ TEST(AssembleCoincident, OpenBuildingIsReported) {
       break;
     }
   }
-  const AssembleResult r = assemble(s);
+  AssembleOptions no_closing;
+  no_closing.close_holes_max_edges = 0;
+  const AssembleResult r = assemble(s, no_closing);
   ASSERT_FALSE(r.valid());
   ASSERT_EQ(r.report.problems.size(), 1u);
   EXPECT_EQ(r.report.problems[0].open_edges, 3u);
@@ -205,12 +207,59 @@ TEST(AssembleCoincident, OpenBuildingIsReported) {
   EXPECT_NE(r.report.problems[0].what.find("not a valid closed solid by itself (open_boundary"),
             std::string::npos)
       << r.report.problems[0].what;
-  AssembleOptions skip;
+  AssembleOptions skip = no_closing;
   skip.skip_bad_buildings = true;
   const AssembleResult k = assemble(s, skip);
   ASSERT_TRUE(k.valid());
   EXPECT_EQ(k.report.buildings_skipped, 1u);
   EXPECT_NEAR(k.report.volume_after, 48, 1e-9);
+  // By default the planar gap (one roof triangle missing) is closed, with
+  // the roof's patch, and the building stays.
+  const AssembleResult c = assemble(s);
+  ASSERT_TRUE(c.valid());
+  EXPECT_EQ(c.report.holes_closed, 1u);
+  EXPECT_EQ(c.report.hole_faces_added, 1u);
+  ASSERT_EQ(c.report.holes.size(), 1u);
+  EXPECT_TRUE(c.report.holes[0].closed);
+  EXPECT_EQ(c.report.holes[0].edges, 3u);
+  EXPECT_EQ(c.report.holes[0].where, "building 0");
+  EXPECT_EQ(c.report.buildings_skipped, 0u);
+  EXPECT_NEAR(c.report.volume_after, 47, 1e-9);
+  EXPECT_EQ(faces_of(c.validation.domain, "Buildings"), 10u);
+}
+
+TEST(AssembleCoincident, NonPlanarGapIsReportedWithItsLocation) {
+  TriangleSoup s = city_box();
+  add_building(s, {1, 1, 0}, {2, 2, 1});
+  // Lift one roof corner and drop both roof triangles: the gap's four points
+  // are no longer in one plane (0.5 off a 1 x 1 roof).
+  std::uint32_t corner = UINT32_MAX;
+  for (std::uint32_t v = 0; v < s.points.size(); ++v)
+    if (s.points[v] == Vec3{2, 2, 1}) corner = v;
+  ASSERT_NE(corner, UINT32_MAX);
+  s.points[corner].z = 1.5;
+  const std::size_t first_building_face = s.triangles.size() - 12;
+  for (std::size_t t = s.triangles.size(); t-- > first_building_face;) {
+    bool roof = true;
+    for (auto v : s.triangles[t]) roof &= s.points[v].z >= 1;
+    if (roof) {
+      s.triangles.erase(s.triangles.begin() + t);
+      s.triangle_patch.erase(s.triangle_patch.begin() + t);
+      s.triangle_source.erase(s.triangle_source.begin() + t);
+    }
+  }
+  const AssembleResult r = assemble(s);
+  ASSERT_FALSE(r.valid());
+  ASSERT_EQ(r.report.holes.size(), 1u);
+  const HoleReport& h = r.report.holes[0];
+  EXPECT_FALSE(h.closed);
+  EXPECT_EQ(h.edges, 4u);
+  EXPECT_EQ(h.where, "building 0");
+  EXPECT_NEAR(h.location.x, 1.5, 1e-12);
+  EXPECT_NEAR(h.location.y, 1.5, 1e-12);
+  EXPECT_NEAR(h.perimeter, 2 + 2 * std::sqrt(1.25), 1e-12);
+  EXPECT_GT(h.plane_deviation, 0.1);
+  EXPECT_NE(h.what.find("not planar"), std::string::npos) << h.what;
 }
 
 TEST(AssembleCoincident, WrittenObjReadsBackAsTheValidDomain) {

@@ -1,0 +1,92 @@
+#include "core/assemble/assemble_json.h"
+
+namespace urbanvoro {
+namespace {
+
+nlohmann::json json_vec(const Vec3& p) {
+  return nlohmann::json::array({p.x, p.y, p.z});
+}
+
+}  // namespace
+
+nlohmann::json assembly_report_json(const AssembleResult& r) {
+  const AssembleReport& rep = r.report;
+  nlohmann::json j;
+  j["valid"] = r.valid();
+  j["triangles_in"] = rep.triangles_in;
+  j["triangles_out"] = rep.triangles_out;
+  j["points_merged"] = rep.points_merged;
+  j["identical_copies_removed"] = rep.identical_copies_removed;
+  j["coincident_pairs_removed"] = rep.coincident_pairs_removed;
+  j["coincident_building_on_other_patch"] = rep.coincident_building_terrain;
+  j["coincident_partition_walls"] = rep.coincident_building_building;
+  j["intersecting_pairs_after_coincidences"] = rep.intersecting_pairs_after_coincidences;
+  j["coplanar_overlaps_after_coincidences"] = rep.coplanar_overlaps_after_coincidences;
+  j["intersections_resolved"] = rep.intersections_resolved;
+  j["building_solids_united"] = rep.solids_united;
+  j["building_clusters"] = rep.solid_clusters;
+  j["buildings_in"] = rep.buildings_in;
+  j["buildings_out"] = rep.buildings_out;
+  j["buildings_skipped"] = rep.buildings_skipped;
+  j["holes_closed"] = rep.holes_closed;
+  j["hole_faces_added"] = rep.hole_faces_added;
+  nlohmann::json holes = nlohmann::json::array();
+  for (const auto& h : rep.holes)
+    holes.push_back({{"where", h.where},
+                     {"location", json_vec(h.location)},
+                     {"edges", h.edges},
+                     {"perimeter", h.perimeter},
+                     {"extent", h.extent},
+                     {"plane_deviation", h.plane_deviation},
+                     {"closed", h.closed},
+                     {"what", h.what}});
+  j["holes"] = holes;
+  const CollapseReport& c = rep.collapse;
+  j["short_edges"] = {{"max_length", c.max_length},
+                      {"candidates", c.candidates},
+                      {"collapsed", c.collapsed},
+                      {"kept_both_ends_on_features", c.kept_feature},
+                      {"kept_would_bend_a_face", c.kept_geometry},
+                      {"reverted", c.reverted},
+                      {"volume_change", c.volume_change},
+                      {"shortest_edge_before", c.shortest_edge_before},
+                      {"shortest_edge_after", c.shortest_edge_after},
+                      {"smallest_angle_deg_before", c.smallest_angle_deg_before},
+                      {"smallest_angle_deg_after", c.smallest_angle_deg_after}};
+  j["volume_before"] =
+      rep.volume_before_defined ? nlohmann::json(rep.volume_before) : nlohmann::json(nullptr);
+  j["volume_after"] = r.valid() ? nlohmann::json(rep.volume_after) : nlohmann::json(nullptr);
+  j["patches_in"] = rep.patch_names_in;
+  nlohmann::json patches = nlohmann::json::array();
+  if (r.valid())
+    for (const auto& p : r.validation.domain.patches)
+      if (p.faces > 0) patches.push_back({{"name", p.name}, {"faces", p.faces}, {"area", p.area}});
+  j["patches_out"] = patches;
+  j["notes"] = rep.notes;
+  nlohmann::json probs = nlohmann::json::array();
+  for (const auto& p : rep.problems)
+    probs.push_back({{"building", p.building},
+                     {"location", json_vec(p.location)},
+                     {"bbox_min", json_vec(p.bbox.min)},
+                     {"bbox_max", json_vec(p.bbox.max)},
+                     {"faces", p.faces},
+                     {"open_edges_as_read", p.open_edges},
+                     {"intersecting_pairs", p.intersecting_pairs},
+                     {"coplanar_overlaps", p.coplanar_overlaps},
+                     {"non_manifold_edges", p.non_manifold_edges},
+                     {"border_edges", p.border_edges},
+                     {"partners", p.partners},
+                     {"what", p.what},
+                     {"skipped", p.skipped}});
+  j["building_problems"] = probs;
+  nlohmann::json diags = nlohmann::json::array();
+  for (const auto& d : r.validation.diagnostics.items)
+    diags.push_back({{"severity", to_string(d.severity)},
+                     {"kind", d.kind},
+                     {"count", d.count},
+                     {"message", d.message}});
+  j["validation"] = diags;
+  return j;
+}
+
+}  // namespace urbanvoro

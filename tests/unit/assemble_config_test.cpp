@@ -1,0 +1,64 @@
+// The case file's "assembly" section (issue 5): every key, its default, and
+// mistakes named by their JSON path.
+#include <gtest/gtest.h>
+
+#include "core/config/case_file.h"
+#include "core/util/errors.h"
+
+namespace urbanvoro {
+namespace {
+
+TEST(AssembleConfig, DefaultsEveryKeyAndRoundTrip) {
+  const CaseConfig d = parse_case_text(R"({"input": "a"})", "");
+  EXPECT_EQ(d.assembly.mode, AssemblyMode::automatic);
+  EXPECT_FALSE(d.assembly.skip_bad_buildings);
+  EXPECT_DOUBLE_EQ(d.assembly.collapse_edges_relative, 1e-4);
+  EXPECT_EQ(d.assembly.close_holes_max_edges, 64);
+  const CaseConfig c = parse_case_text(R"({"input": "a", "assembly": {"mode": "off",
+      "skip_bad_buildings": true, "collapse_edges_relative": 0, "close_holes_max_edges": 8}})",
+                                       "");
+  EXPECT_EQ(c.assembly.mode, AssemblyMode::off);
+  EXPECT_TRUE(c.assembly.skip_bad_buildings);
+  EXPECT_DOUBLE_EQ(c.assembly.collapse_edges_relative, 0);
+  EXPECT_EQ(c.assembly.close_holes_max_edges, 8);
+  EXPECT_EQ(to_json(c)["assembly"]["mode"], "off");
+  const CaseConfig again = parse_case_text(to_json(c).dump(), "");
+  EXPECT_EQ(to_json(again), to_json(c));
+  EXPECT_EQ(parse_case_text(R"({"input": "a", "assembly": {"mode": "on"}})", "").assembly.mode,
+            AssemblyMode::on);
+}
+
+TEST(AssembleConfig, MistakesNameTheirPath) {
+  struct Case {
+    const char* member;
+    const char* path;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {R"("assembly": {"mode": "of"})", "/assembly/mode", "did you mean"},
+      {R"("assembly": {"mode": true})", "/assembly/mode", "must be one of"},
+      {R"("assembly": {"skip_bad_buildings": 1})", "/assembly/skip_bad_buildings", "true or false"},
+      {R"("assembly": {"collapse_edges_relative": 0.5})", "/assembly/collapse_edges_relative",
+       "collapse_edges_relative"},
+      {R"("assembly": {"close_holes_max_edges": -1})", "/assembly/close_holes_max_edges",
+       "close_holes_max_edges"},
+      {R"("assembly": {"colapse": 1})", "/assembly/colapse", ""},
+      {R"("assembly": "off")", "/assembly", ""},
+  };
+  for (const auto& c : cases) {
+    const std::string text = std::string(R"({"input": "a", )") + c.member + "}";
+    try {
+      parse_case_text(text, "");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const CaseError& e) {
+      EXPECT_EQ(e.json_path(), c.path) << text << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+    }
+  }
+  CaseConfig bad = parse_case_text(R"({"input": "a"})", "");
+  bad.assembly.collapse_edges_relative = -1;
+  EXPECT_THROW(validate(bad), CaseError);
+}
+
+}  // namespace
+}  // namespace urbanvoro
