@@ -304,7 +304,7 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     // duplicate terrain triangles; the gap is the footprint, flat.
     std::size_t added = 0;
     auto holes = close_planar_holes(ground_soup, options.close_holes_max_edges,
-                                    "the domain without buildings", &added);
+                                    "the domain without buildings", &added, true);
     for (auto& h : holes) {
       rep.holes_closed += h.closed;
       rep.holes.push_back(std::move(h));

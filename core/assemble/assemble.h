@@ -51,7 +51,8 @@ struct HoleReport {
   double extent = 0;           // largest distance of a vertex from the centre
   double plane_deviation = 0;  // largest distance of a vertex from its best plane
   bool closed = false;
-  std::string what;  // why not closed (empty when closed)
+  std::string closed_as;  // "plane" or "height field" (as seen from above)
+  std::string what;       // why not closed (empty when closed)
 };
 
 /// Edge collapse of needles and slivers (see collapse_short_edges).
@@ -165,9 +166,13 @@ CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
 /// points lie in one plane (within 1e-6 of the bounding-box diagonal), by
 /// triangulating the loop in that plane; the new faces take the patch of
 /// the faces along the loop (the most common) and the orientation the
-/// loop's faces imply. `where` names the surface in the reports.
+/// loop's faces imply. `where` names the surface in the reports. With
+/// `height_field` (the domain without buildings: terrain seen from above), a
+/// loop that is not planar or whose plane is ill-defined (a crack) is
+/// triangulated as seen from above instead.
 std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
-                                           const std::string& where, std::size_t* faces_added);
+                                           const std::string& where, std::size_t* faces_added,
+                                           bool height_field = false);
 
 /// Writes `surface` as OBJ in user coordinates (origin added back, shortest
 /// round-trip decimals), one `g` per patch with faces, via a temporary file

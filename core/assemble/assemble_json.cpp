@@ -39,6 +39,7 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                      {"extent", h.extent},
                      {"plane_deviation", h.plane_deviation},
                      {"closed", h.closed},
+                     {"closed_as", h.closed_as},
                      {"what", h.what}});
   j["holes"] = holes;
   const CollapseReport& c = rep.collapse;

@@ -107,7 +107,8 @@ RawInputSigns detect_raw_city4cfd(const TriangleSoup& soup) {
 // Planar gaps (LoD2.2's open ground edges).
 
 std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
-                                           const std::string& where, std::size_t* faces_added) {
+                                           const std::string& where, std::size_t* faces_added,
+                                           bool height_field) {
   std::vector<HoleReport> holes;
   if (faces_added) *faces_added = 0;
   const auto& P = soup.points;
@@ -140,7 +141,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
                        const std::vector<std::uint32_t>& loop_faces, bool closed) {
     HoleReport h;
     h.where = where;
-    h.edges = loop.size();
+    h.edges = loop_faces.size();
     Vec3 c{};
     for (auto x : loop) c += P[x];
     c = c / static_cast<double>(loop.size());
@@ -149,7 +150,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
     for (std::size_t i = 0; i < loop.size(); ++i) {
       const Vec3& a = P[loop[i]];
       const Vec3& b = P[loop[(i + 1) % loop.size()]];
-      h.perimeter += length(b - a);
+      if (closed || i + 1 < loop.size()) h.perimeter += length(b - a);
       n += cross(a, b);
       h.extent = std::max(h.extent, length(a - c));
     }
@@ -161,66 +162,98 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
       holes.push_back(h);
     };
     if (!closed) {
-      refuse("its open edges do not form a loop");
+      std::vector<std::string> names;
+      for (auto f : loop_faces) names.push_back(soup.patch_names[soup.triangle_patch[f]]);
+      std::sort(names.begin(), names.end());
+      names.erase(std::unique(names.begin(), names.end()), names.end());
+      std::string list;
+      for (const auto& x : names) list += (list.empty() ? "" : ", ") + x;
+      refuse(std::to_string(loop.size()) + " open edges of " + list +
+             " that do not form a loop: the parts are not stitched there (a point of one part "
+             "lies on an edge of the other, or a face is missing next to a non-manifold point)");
       return;
     }
     if (max_edges <= 0 || static_cast<int>(loop.size()) > max_edges) {
       refuse("larger than close_holes_max_edges (" + std::to_string(max_edges) + ")");
       return;
     }
-    if (!(nl > 0) || h.plane_deviation > std::max(plane_tol, 0.01 * h.extent)) {
-      refuse("not planar (points up to " + std::to_string(h.plane_deviation) +
-             " from their best plane)");
-      return;
-    }
-    // Ear clipping in the loop's plane (counter-clockwise about n by
-    // Newell's construction); the new faces run along the loop, so every
-    // open edge gets its opposite half-edge.
-    Vec3 u = std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0});
-    u = u / length(u);
-    const Vec3 vv = cross(n, u);
-    std::vector<double> X(loop.size()), Y(loop.size());
-    for (std::size_t i = 0; i < loop.size(); ++i) {
-      X[i] = dot(P[loop[i]] - c, u);
-      Y[i] = dot(P[loop[i]] - c, vv);
-    }
-    std::vector<std::size_t> idx(loop.size());
-    std::iota(idx.begin(), idx.end(), std::size_t{0});
-    std::vector<Triangle> fill;
-    auto cross2 = [&](std::size_t a, std::size_t b, std::size_t q) {
-      return (X[b] - X[a]) * (Y[q] - Y[a]) - (Y[b] - Y[a]) * (X[q] - X[a]);
-    };
-    const double area_tol = 1e-12 * h.extent * h.extent;
-    bool failed = false;
-    while (idx.size() > 3 && !failed) {
-      bool clipped = false;
-      for (std::size_t i = 0; i < idx.size() && !clipped; ++i) {
-        const std::size_t a = idx[(i + idx.size() - 1) % idx.size()], b = idx[i],
-                          q = idx[(i + 1) % idx.size()];
-        if (cross2(a, b, q) <= area_tol) continue;  // reflex or flat
-        bool inside = false;
-        for (std::size_t r : idx) {
-          if (r == a || r == b || r == q) continue;
-          if (cross2(a, b, r) >= 0 && cross2(b, q, r) >= 0 && cross2(q, a, r) >= 0) {
-            inside = true;
-            break;
-          }
-        }
-        if (inside) continue;
-        fill.push_back({loop[a], loop[b], loop[q]});
-        idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(i));
-        clipped = true;
+    // Ear clipping of the loop's 2-D image; the new faces run along the
+    // loop, so every open edge gets its opposite half-edge, whatever the
+    // image's orientation.
+    auto ear_clip = [&](const std::vector<double>& X, const std::vector<double>& Y,
+                        std::vector<Triangle>& fill) {
+      fill.clear();
+      double area2 = 0;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const std::size_t j = (i + 1) % loop.size();
+        area2 += X[i] * Y[j] - X[j] * Y[i];
       }
-      if (!clipped) failed = true;
+      if (area2 == 0) return false;
+      const double sgn = area2 > 0 ? 1.0 : -1.0;
+      auto cross2 = [&](std::size_t a, std::size_t b, std::size_t q) {
+        return sgn * ((X[b] - X[a]) * (Y[q] - Y[a]) - (Y[b] - Y[a]) * (X[q] - X[a]));
+      };
+      const double area_tol = 1e-12 * h.extent * h.extent;
+      std::vector<std::size_t> idx(loop.size());
+      std::iota(idx.begin(), idx.end(), std::size_t{0});
+      while (idx.size() > 3) {
+        bool clipped = false;
+        for (std::size_t i = 0; i < idx.size() && !clipped; ++i) {
+          const std::size_t a = idx[(i + idx.size() - 1) % idx.size()], b = idx[i],
+                            q = idx[(i + 1) % idx.size()];
+          if (cross2(a, b, q) <= area_tol) continue;  // reflex or flat
+          bool inside = false;
+          for (std::size_t r : idx) {
+            if (r == a || r == b || r == q) continue;
+            if (cross2(a, b, r) >= 0 && cross2(b, q, r) >= 0 && cross2(q, a, r) >= 0) {
+              inside = true;
+              break;
+            }
+          }
+          if (inside) continue;
+          fill.push_back({loop[a], loop[b], loop[q]});
+          idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(i));
+          clipped = true;
+        }
+        if (!clipped) return false;
+      }
+      if (cross2(idx[0], idx[1], idx[2]) <= area_tol) return false;
+      fill.push_back({loop[idx[0]], loop[idx[1]], loop[idx[2]]});
+      return true;
+    };
+    std::vector<Triangle> fill;
+    const bool planar = nl > 0 && h.plane_deviation <= std::max(plane_tol, 0.01 * h.extent);
+    bool done = false;
+    if (planar) {
+      // In the loop's plane (Newell's normal).
+      Vec3 u = std::abs(n.x) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0});
+      u = u / length(u);
+      const Vec3 vv = cross(n, u);
+      std::vector<double> X(loop.size()), Y(loop.size());
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        X[i] = dot(P[loop[i]] - c, u);
+        Y[i] = dot(P[loop[i]] - c, vv);
+      }
+      done = ear_clip(X, Y, fill);
+      if (done) h.closed_as = "plane";
     }
-    if (!failed && idx.size() == 3) {
-      if (cross2(idx[0], idx[1], idx[2]) <= area_tol)
-        failed = true;
-      else
-        fill.push_back({loop[idx[0]], loop[idx[1]], loop[idx[2]]});
+    if (!done && height_field) {
+      // Terrain is a height field: a gap in it is a simple polygon seen from
+      // above even when it is a crack a few centimetres wide (whose best
+      // plane is ill-defined) or not flat. The fill interpolates its rim.
+      std::vector<double> X(loop.size()), Y(loop.size());
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        X[i] = P[loop[i]].x - c.x;
+        Y[i] = P[loop[i]].y - c.y;
+      }
+      done = ear_clip(X, Y, fill);
+      if (done) h.closed_as = "height field";
     }
-    if (failed) {
-      refuse("not a simple polygon in its plane (no triangulation without folding)");
+    if (!done) {
+      refuse(!planar ? "not planar (points up to " + std::to_string(h.plane_deviation) +
+                           " from their best plane)" +
+                           (height_field ? " and not a simple polygon seen from above" : "")
+                     : "not a simple polygon in its plane (no triangulation without folding)");
       return;
     }
     std::map<std::uint32_t, std::size_t> patch_count;
@@ -299,6 +332,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
           loop.push_back(e[0]);
           loop_faces.push_back(e[2]);
         }
+        if (!closed) loop.push_back(cyc.back()[1]);  // an open chain keeps its last point
         close_one(loop, loop_faces, closed);
       }
     }

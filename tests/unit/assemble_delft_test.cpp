@@ -47,6 +47,14 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_EQ(rep.buildings_skipped, 0u);
   EXPECT_EQ(rep.buildings_out, 35u);  // the issue's 35 clusters of touching buildings
+  // Needles: edges far below the feature size collapse without moving a
+  // feature; the volume stays (planar faces) and nothing gets shorter.
+  const CollapseReport& c = rep.collapse;
+  EXPECT_FALSE(c.reverted) << c.note;
+  EXPECT_GT(c.collapsed, 100u);
+  EXPECT_EQ(c.collapsed + c.kept_feature + c.kept_geometry <= c.candidates, true);
+  EXPECT_LT(std::abs(c.volume_change), 1e-8 * rep.volume_after);
+  EXPECT_GT(c.shortest_edge_after, c.shortest_edge_before);
   const std::set<std::string> expected{"Terrain", "Buildings", "Side_0",     "Side_1", "Side_2",
                                        "Side_3",  "Top",       "Vegetation", "Water"};
   EXPECT_EQ(std::set<std::string>(rep.patch_names_in.begin(), rep.patch_names_in.end()), expected);
@@ -77,26 +85,53 @@ TEST(AssembleDelft, LoD12AssemblesIntoAValidDomainWithAllPatches) {
   EXPECT_NEAR(separate, v, 1e-6 * v);
 }
 
-// NOT achieved yet (issue 5 stays open for it): LoD2.2's terrain has holes
-// under buildings whose bottoms do not duplicate terrain triangles, so the
-// domain without buildings is not closed and the Boolean step cannot run.
-// The test asserts that the refusal says why, per building.
-TEST(AssembleDelft, LoD22IsRefusedWithReasonsPerBuilding) {
+// NOT achieved yet (issue 5 stays open for it): LoD2.2's terrain has gaps
+// under buildings whose bottoms do not duplicate terrain triangles. 180 of
+// them are closed (flat footprints, cracks and a few non-flat ones as the
+// terrain seen from above); two cracks whose rims cross (seen from above and
+// in their plane) cannot be closed without moving points, so the domain
+// without buildings stays open and the refusal names each gap.
+TEST(AssembleDelft, LoD22ClosesItsGroundGapsAndReportsTheRest) {
   const AssembleResult r = assemble(read_surface({kDelft / "Delft_lod22.obj"}));
   ASSERT_FALSE(r.valid());
+  const AssembleReport& rep = r.report;
+  EXPECT_EQ(rep.coincident_pairs_removed, 1579u);
+  EXPECT_EQ(rep.holes_closed, 180u);
+  EXPECT_GE(rep.hole_faces_added, rep.holes_closed);
+  std::size_t open = 0;
+  for (const auto& h : rep.holes) {
+    EXPECT_EQ(h.where, "the domain without buildings");
+    EXPECT_GE(h.edges, 3u);
+    EXPECT_GT(h.perimeter, 0);
+    // Inside the 250 x 215 m domain, at terrain height.
+    EXPECT_LT(std::abs(h.location.x), 125);
+    EXPECT_LT(std::abs(h.location.y), 108);
+    EXPECT_LT(std::abs(h.location.z), 2);
+    if (h.closed) {
+      EXPECT_TRUE(h.closed_as == "plane" || h.closed_as == "height field") << h.closed_as;
+    } else {
+      ++open;
+      EXPECT_NE(h.what.find("not a simple polygon"), std::string::npos) << h.what;
+    }
+  }
+  EXPECT_EQ(open, 2u);
   bool ground_reason = false;
-  for (const auto& n : r.report.notes)
-    ground_reason |=
-        n.find("domain without its buildings is not valid (open_boundary") != std::string::npos;
+  for (const auto& n : rep.notes)
+    ground_reason |= n.find(
+                         "domain without its buildings is not valid (open_boundary: the surface "
+                         "is not closed: 2 holes") != std::string::npos;
   EXPECT_TRUE(ground_reason);
-  ASSERT_FALSE(r.report.problems.empty());
-  for (const auto& p : r.report.problems) {
+  ASSERT_FALSE(rep.problems.empty());
+  for (const auto& p : rep.problems) {
     EXPECT_FALSE(p.what.empty()) << "building " << p.building;
     EXPECT_GT(p.faces, 0u);
     EXPECT_FALSE(p.bbox.empty());
   }
 }
 
+// The Seattle STL set: the patches (one STL each) are not stitched to each
+// other. The refusal says so per part: every gap names the part(s) whose
+// open edges it is made of, and where.
 TEST(AssembleSeattle, StlSetIsRefusedWithReasonsPerPart) {
   ReadOptions ro;
   ro.stl_axes = StlAxes::y_up;
@@ -106,13 +141,22 @@ TEST(AssembleSeattle, StlSetIsRefusedWithReasonsPerPart) {
   EXPECT_EQ(r.report.buildings_in, 12u);
   ASSERT_EQ(r.report.problems.size(), 8u);
   for (const auto& p : r.report.problems) EXPECT_FALSE(p.what.empty());
-  // The ground, inlet, outlet, sides and top are not stitched together.
   ASSERT_NE(r.validation.diagnostics.find("open_boundary"), nullptr);
   bool ground_reason = false;
   for (const auto& n : r.report.notes)
     ground_reason |=
         n.find("domain without its buildings is not valid (open_boundary") != std::string::npos;
   EXPECT_TRUE(ground_reason);
+  // Per part: the ground and the top are each unstitched from the sides.
+  std::set<std::string> parts;
+  ASSERT_EQ(r.report.holes.size(), 15u);
+  for (const auto& h : r.report.holes) {
+    EXPECT_FALSE(h.closed);
+    EXPECT_NE(h.what.find("not stitched"), std::string::npos) << h.what;
+    for (const char* part : {"ground", "top", "inlet", "outlet", "Lside", "Rside"})
+      if (h.what.find(std::string(" of ") + part + " ") != std::string::npos) parts.insert(part);
+  }
+  EXPECT_EQ(parts, (std::set<std::string>{"ground", "top"}));
 }
 
 }  // namespace
