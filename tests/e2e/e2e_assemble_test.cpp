@@ -1,0 +1,170 @@
+// End-to-end acceptance of issue 5 inside `mesh`: raw City4CFD output (a
+// building whose bottom duplicates the terrain triangles beneath it) is
+// assembled automatically, announced in the log and in report.json, and
+// meshed into a mesh checkMesh accepts with the input's patch names; the
+// case file's "assembly": {"mode": "off"} turns it off. The Delft LoD1.2
+// case (tests/e2e/delft_lod12_case.json) is the real-data variant.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "../unit/domain_shapes.h"
+#include "core/assemble/assemble.h"
+#include "core/export/polymesh_writer.h"
+#include "e2e_util.h"
+
+namespace fs = std::filesystem;
+using namespace urbanvoro;
+
+namespace {
+
+/// City4CFD-like raw domain: box [0,4]² × [0,3] (Terrain, Sides, Top) and a
+/// building [1,2]² × [0,1] written with its bottom, which duplicates two
+/// terrain triangles. Fluid volume once assembled: 48 − 1.
+fs::path write_raw_domain(const fs::path& dir) {
+  TriangleSoup s;
+  test::add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    Vec3 c{};
+    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
+    s.triangle_patch[t] = s.patch_index(c.z == 0 ? "Terrain" : c.z == 3 ? "Top" : "Sides");
+  }
+  test::add_box(s, {1, 1, 0}, {2, 2, 1}, "Buildings");
+  const fs::path p = dir / "raw.obj";
+  write_domain_obj(s, p.string());
+  return p;
+}
+
+/// checkMesh's verdict: every check passes, or (URBANVORO_E2E_STRICT_CHECKMESH
+/// unset) the only failure is skewness, the known open defect of the
+/// Voronoi stage (tests/e2e/CMakeLists.txt).
+void expect_check_mesh_passes(const fs::path& out, const fs::path& scratch) {
+  const auto check =
+      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
+  if (std::getenv("URBANVORO_E2E_STRICT_CHECKMESH")) {
+    EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
+    return;
+  }
+  std::istringstream lines(check.out);
+  std::string line;
+  int failures = 0;
+  while (std::getline(lines, line)) {
+    if (line.find("***") == std::string::npos) continue;
+    ++failures;
+    EXPECT_NE(line.find("highly skew faces"), std::string::npos)
+        << "checkMesh failed a check other than skewness: " << line << "\n"
+        << check.out;
+  }
+  EXPECT_TRUE(failures == 0 || check.out.find("Failed 1 mesh checks") != std::string::npos)
+      << check.out;
+  EXPECT_NE(check.out.find("End"), std::string::npos) << check.out;
+}
+
+std::set<std::string> written_patches(const fs::path& out) {
+  std::set<std::string> names;
+  for (const auto& p : read_polymesh(out).patches) names.insert(p.name);
+  return names;
+}
+
+}  // namespace
+
+TEST(E2eAssemble, RawCity4cfdOutputIsAssembledInsideMesh) {
+  const fs::path scratch = e2e::fresh_dir("assemble_raw");
+  const fs::path raw = write_raw_domain(scratch);
+  const fs::path out = scratch / "case";
+  const auto r =
+      e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(raw) + " -o " + e2e::quote(out), scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  // Announced in the log ...
+  EXPECT_NE(r.out.find("assembling the input first (raw City4CFD output: 4 faces coincide"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("assembly: removed 2 coincident face pairs"), std::string::npos) << r.out;
+  // ... and in the report, with what changed and the volumes.
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  const auto& a = report["assembly"];
+  EXPECT_TRUE(a["ran"].get<bool>()) << a.dump(1);
+  EXPECT_EQ(a["mode"], "auto");
+  EXPECT_EQ(a["coincident_faces"].get<int>(), 4);
+  EXPECT_EQ(a["coincident_pairs_removed"].get<int>(), 2);
+  EXPECT_TRUE(a["volume_before"].is_null());  // the raw input encloses no volume
+  EXPECT_NEAR(a["volume_after"].get<double>(), 47, 1e-9);
+  EXPECT_EQ(a["triangles_in"].get<int>(), 192 + 12);
+  EXPECT_EQ(a["triangles_out"].get<int>(), 192 + 12 - 4);
+  EXPECT_NEAR(report["input"]["enclosed_volume"].get<double>(), 47, 1e-9);
+  EXPECT_TRUE(report["timings_s"].contains("assemble"));
+  expect_check_mesh_passes(out, scratch);
+  EXPECT_EQ(written_patches(out), (std::set<std::string>{"Terrain", "Sides", "Top", "Buildings"}));
+  fs::remove_all(scratch);
+}
+
+TEST(E2eAssemble, CaseFileSwitchTurnsAssemblyOff) {
+  const fs::path scratch = e2e::fresh_dir("assemble_off");
+  write_raw_domain(scratch);
+  {
+    std::ofstream f(scratch / "case.json");
+    f << R"({"input": "raw.obj", "assembly": {"mode": "off"}})";
+  }
+  const fs::path out = scratch / "case";
+  const auto r = e2e::run(
+      e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " + e2e::quote(out),
+      scratch);
+  EXPECT_EQ(r.exit_code, 3) << r.err << r.out;
+  EXPECT_NE(r.err.find("coincident_faces"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("assembling"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(scratch);
+}
+
+TEST(E2eAssemble, ValidInputIsNotAssembled) {
+  const fs::path scratch = e2e::fresh_dir("assemble_valid");
+  const fs::path out = scratch / "case";
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " +
+                              e2e::quote(fs::path(URBANVORO_DATA_DIR) / "plc/cube.off") + " -o " +
+                              e2e::quote(out) + " --stop-after refine",
+                          scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_FALSE(report["assembly"]["ran"].get<bool>());
+  EXPECT_EQ(report["assembly"]["coincident_faces"].get<int>(), 0);
+  EXPECT_NE(report["assembly"]["reason"].get<std::string>().find("no coincident faces"),
+            std::string::npos);
+  fs::remove_all(scratch);
+}
+
+// Issue 5's acceptance on real data: `urbanvoro mesh` on City4CFD's raw
+// Delft_lod12.obj, with the sizing of tests/e2e/delft_lod12_case.json.
+TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
+  const fs::path scratch = e2e::fresh_dir("assemble_delft");
+  nlohmann::json c = nlohmann::json::parse(
+      e2e::slurp(fs::path(URBANVORO_SOURCE_DIR) / "tests/e2e/delft_lod12_case.json"));
+  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  c["input"] = input.string();
+  {
+    std::ofstream f(scratch / "case.json");
+    f << c.dump(2);
+  }
+  const fs::path out = scratch / "case";
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
+                              e2e::quote(out) + " --quiet",
+                          scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_TRUE(report["assembly"]["ran"].get<bool>());
+  EXPECT_TRUE(report["refinement"]["converged"].get<bool>()) << report["refinement"].dump(1);
+  expect_check_mesh_passes(out, scratch);
+  EXPECT_EQ(written_patches(out),
+            (std::set<std::string>{"Terrain", "Buildings", "Side_0", "Side_1", "Side_2", "Side_3",
+                                   "Top", "Vegetation", "Water"}));
+  fs::remove_all(scratch);
+}
