@@ -311,6 +311,78 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     }
     rep.hole_faces_added += added;
     if (added > 0) dv = validate(ground_soup, options.validation);
+    if (!dv.valid() && dv.diagnostics.find("self_intersection", Severity::error)) {
+      // A fold: a terrain face along a gap that cannot be closed crosses
+      // other terrain faces (LoD2.2 has one near a building). Without it the
+      // gap is a plain one.
+      std::unordered_map<std::uint64_t, std::uint32_t> use;
+      for (const auto& t : ground_soup.triangles)
+        for (int k = 0; k < 3; ++k) ++use[edge_key(t[k], t[(k + 1) % 3])];
+      std::vector<char> drop(ground_soup.triangles.size(), 0);
+      std::size_t dropped = 0;
+      for (const auto& pr : detail::find_intersecting_pairs(
+               ground_soup.points, ground_soup.triangles, options.validation.parallel))
+        for (auto f : {pr.first, pr.second}) {
+          const auto& t = ground_soup.triangles[f];
+          bool border = false;
+          for (int k = 0; k < 3; ++k) border |= use[edge_key(t[k], t[(k + 1) % 3])] == 1;
+          if (border && !drop[f]) {
+            drop[f] = 1;
+            ++dropped;
+            HoleReport h;
+            h.where = "the domain without buildings";
+            h.edges = 3;
+            h.location =
+                (ground_soup.points[t[0]] + ground_soup.points[t[1]] + ground_soup.points[t[2]]) /
+                    3.0 +
+                ground_soup.origin;
+            h.closed = true;
+            h.closed_as = "folded face removed";
+            rep.holes.push_back(h);
+          }
+        }
+      if (dropped > 0) {
+        // Kept only if the domain without buildings then validates.
+        const TriangleSoup before_soup = ground_soup;
+        const auto before_holes = rep.holes;
+        const std::size_t before_closed = rep.holes_closed, before_added = rep.hole_faces_added;
+        TriangleSoup kept = ground_soup;
+        kept.triangles.clear();
+        kept.triangle_patch.clear();
+        kept.triangle_source.clear();
+        const bool have_source = ground_soup.triangle_source.size() == ground_soup.triangles.size();
+        for (std::size_t f = 0; f < ground_soup.triangles.size(); ++f) {
+          if (drop[f]) continue;
+          kept.triangles.push_back(ground_soup.triangles[f]);
+          kept.triangle_patch.push_back(ground_soup.triangle_patch[f]);
+          if (have_source) kept.triangle_source.push_back(ground_soup.triangle_source[f]);
+        }
+        ground_soup = std::move(kept);
+        // The gaps that stayed open are traced again, now without the fold.
+        rep.holes.erase(std::remove_if(rep.holes.begin(), rep.holes.end(),
+                                       [](const HoleReport& h) { return !h.closed; }),
+                        rep.holes.end());
+        added = 0;
+        auto again = close_planar_holes(ground_soup, options.close_holes_max_edges,
+                                        "the domain without buildings", &added, true);
+        for (auto& h : again) {
+          rep.holes_closed += h.closed;
+          rep.holes.push_back(std::move(h));
+        }
+        rep.hole_faces_added += added;
+        ValidationResult again_v = validate(ground_soup, options.validation);
+        if (again_v.valid()) {
+          dv = std::move(again_v);
+        } else {
+          ground_soup = before_soup;
+          rep.holes.clear();
+          for (const auto& h : before_holes)
+            if (h.closed_as != "folded face removed") rep.holes.push_back(h);
+          rep.holes_closed = before_closed;
+          rep.hole_faces_added = before_added;
+        }
+      }
+    }
   }
   if (!dv.valid()) {
     rep.notes.push_back(
@@ -375,6 +447,14 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   for (std::size_t i : sr.failed_solids) {
     const std::size_t b = solid_building[i];
     info[b].what = "CGAL corefinement could not unite it with the buildings it overlaps";
+    failed.push_back(b);
+  }
+  for (std::size_t i : sr.failed_subtraction) {
+    const std::size_t b = solid_building[i];
+    info[b].what =
+        "CGAL corefinement could not subtract it (with the buildings whose boxes overlap it) from "
+        "the domain: the result would not be a 2-manifold (where it meets the terrain, a sliver "
+        "of zero thickness)";
     failed.push_back(b);
   }
   if (!failed.empty() && !options.skip_bad_buildings) {
@@ -656,8 +736,13 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
   if (!rep.holes.empty()) {
     std::size_t open = 0;
     for (const auto& h : rep.holes) open += !h.closed;
-    rep.notes.push_back("closed " + std::to_string(rep.holes_closed) + " planar gaps with " +
-                        std::to_string(rep.hole_faces_added) + " faces" +
+    std::map<std::string, std::size_t> how;
+    for (const auto& h : rep.holes)
+      if (h.closed) ++how[h.closed_as];
+    std::string ways;
+    for (const auto& [k, n] : how) ways += (ways.empty() ? "" : ", ") + std::to_string(n) + " " + k;
+    rep.notes.push_back("closed " + std::to_string(rep.holes_closed) + " gaps (" + ways +
+                        ") with " + std::to_string(rep.hole_faces_added) + " new faces" +
                         (open ? "; " + std::to_string(open) + " gaps could not be closed" : ""));
   }
   const TriangleSoup& out = result.valid() ? result.validation.domain.surface : result.assembled;

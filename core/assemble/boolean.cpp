@@ -102,6 +102,8 @@ SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<Patc
 
   Mesh all;
   all.add_property_map<Face, std::uint32_t>(kPatch, 0);
+  std::vector<Mesh> unions;                         // per cluster
+  std::vector<std::vector<std::size_t>> united_of;  // its solids
   for (const auto& group : members) {
     if (group.empty()) continue;
     ++out.clusters;
@@ -131,20 +133,56 @@ SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<Patc
       }
     }
     append(all, u);
+    std::vector<std::size_t> ok_members;
+    for (auto m : group)
+      if (std::find(out.failed_solids.begin(), out.failed_solids.end(), m) ==
+          out.failed_solids.end())
+        ok_members.push_back(m);
+    unions.push_back(std::move(u));
+    united_of.push_back(std::move(ok_members));
   }
   Mesh d = to_mesh(domain);
   bool ok = false;
-  try {
-    ok = PMP::corefine_and_compute_difference(d, all, d, CGAL::parameters::visitor(PatchVisitor{}));
-  } catch (const std::exception& e) {
-    out.error = std::string("corefinement failed: ") + e.what();
-    return out;
+  std::string what;
+  {
+    Mesh attempt = d;
+    try {
+      ok = PMP::corefine_and_compute_difference(attempt, all, attempt,
+                                                CGAL::parameters::visitor(PatchVisitor{}));
+    } catch (const std::exception& e) {
+      ok = false;
+      what = e.what();
+    }
+    if (ok) d = std::move(attempt);
   }
   if (!ok) {
-    out.error =
-        "CGAL could not subtract the buildings from the domain (the difference would not be a "
-        "2-manifold)";
-    return out;
+    // Find the groups of buildings the difference fails on (a building
+    // whose bottom meets the terrain in a sliver of zero thickness makes
+    // the result non-manifold): subtract one group at a time, leaving out
+    // those that fail.
+    for (std::size_t g = 0; g < unions.size(); ++g) {
+      Mesh attempt = d;
+      bool step = false;
+      try {
+        step = PMP::corefine_and_compute_difference(attempt, unions[g], attempt,
+                                                    CGAL::parameters::visitor(PatchVisitor{}));
+      } catch (const std::exception&) {
+        step = false;
+      }
+      if (step) {
+        d = std::move(attempt);
+      } else {
+        for (auto m : united_of[g]) out.failed_subtraction.push_back(m);
+        ++out.failed_clusters;
+      }
+    }
+    if (out.failed_clusters == unions.size()) {
+      out.error =
+          "CGAL could not subtract the buildings from the domain (the difference would "
+          "not be a 2-manifold" +
+          (what.empty() ? std::string() : ": " + what) + ")";
+      return out;
+    }
   }
   auto pm = patch_map(d);
   std::vector<std::uint32_t> index(d.number_of_vertices() + d.number_of_removed_vertices(),

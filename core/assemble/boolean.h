@@ -27,6 +27,10 @@ struct SubtractResult {
   /// them: non-manifold output or a self-intersection); left out of `mesh`.
   std::vector<std::size_t> failed_solids;
   std::size_t clusters = 0;  // groups of solids whose boxes overlap, united together
+  /// Groups whose union could not be subtracted from the domain; their
+  /// solids (failed_subtraction) are left out of `mesh`.
+  std::size_t failed_clusters = 0;
+  std::vector<std::size_t> failed_subtraction;
 };
 
 /// domain − (solid_0 ∪ solid_1 ∪ …) with CGAL PMP corefinement (Epeck):

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <unordered_map>
@@ -112,12 +115,59 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
   std::vector<HoleReport> holes;
   if (faces_added) *faces_added = 0;
   const auto& P = soup.points;
+  const double diag = bbox_of(P).diagonal();
   // Directed edges; an undirected edge used once is open, and the gap runs
   // against the face's direction there.
   std::unordered_map<std::uint64_t, std::uint32_t> use;
-  use.reserve(3 * soup.triangles.size());
-  for (const auto& t : soup.triangles)
-    for (int k = 0; k < 3; ++k) ++use[edge_key(t[k], t[(k + 1) % 3])];
+  auto count_uses = [&] {
+    use.clear();
+    use.reserve(3 * soup.triangles.size());
+    for (const auto& t : soup.triangles)
+      for (int k = 0; k < 3; ++k) ++use[edge_key(t[k], t[(k + 1) % 3])];
+  };
+  count_uses();
+  if (height_field) {
+    // A loose triangle (no edge shared with another face) lying on the
+    // terrain: LoD2.2 has one over a fold of the terrain near a building.
+    // It bounds no gap; it is removed (and reported).
+    std::vector<char> loose(soup.triangles.size(), 0);
+    bool any = false;
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
+      const auto& t = soup.triangles[f];
+      loose[f] = use[edge_key(t[0], t[1])] == 1 && use[edge_key(t[1], t[2])] == 1 &&
+                 use[edge_key(t[2], t[0])] == 1;
+      any |= loose[f] != 0;
+    }
+    if (any) {
+      const bool have_source = soup.triangle_source.size() == soup.triangles.size();
+      std::size_t k = 0;
+      for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
+        if (loose[f]) {
+          const auto& t = soup.triangles[f];
+          HoleReport h;
+          h.where = where;
+          h.edges = 3;
+          h.location = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0 + soup.origin;
+          for (int e = 0; e < 3; ++e) {
+            h.perimeter += length(P[t[(e + 1) % 3]] - P[t[e]]);
+            h.extent = std::max(h.extent, length(P[t[e]] + soup.origin - h.location));
+          }
+          h.closed = true;
+          h.closed_as = "loose face removed";
+          holes.push_back(h);
+          continue;
+        }
+        soup.triangles[k] = soup.triangles[f];
+        soup.triangle_patch[k] = soup.triangle_patch[f];
+        if (have_source) soup.triangle_source[k] = soup.triangle_source[f];
+        ++k;
+      }
+      soup.triangles.resize(k);
+      soup.triangle_patch.resize(k);
+      if (have_source) soup.triangle_source.resize(k);
+      count_uses();
+    }
+  }
   std::unordered_multimap<std::uint32_t, std::pair<std::uint32_t, std::uint32_t>>
       next;  // v -> (w, face)
   std::size_t open = 0;
@@ -131,14 +181,172 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
     }
   }
   if (open == 0) return holes;
-  const double diag = bbox_of(P).diagonal();
   const double plane_tol = 1e-6 * diag;
   std::unordered_map<std::uint64_t, char> taken;  // hole half-edges traced
   auto hkey = [](std::uint32_t a, std::uint32_t b) {
     return (static_cast<std::uint64_t>(a) << 32) | b;
   };
-  auto close_one = [&](const std::vector<std::uint32_t>& loop,
-                       const std::vector<std::uint32_t>& loop_faces, bool closed) {
+  // A crack of the terrain (City4CFD LoD2.2: the rims of a gap under a
+  // building run within millimetres of each other and cross, so no fill
+  // exists): stitch it, rim point onto the other rim's edge (the face is
+  // split there) or onto a point of it (merged), within zip_tol. Returns
+  // false (and changes nothing) unless every vertex of the gap lies within
+  // zip_tol of the line through its two farthest points; else `rest` gets
+  // what remains open (loops with their faces), usually nothing.
+  const double zip_tol = 1e-4 * diag;
+  auto stitch_crack =
+      [&](std::vector<std::uint32_t> L, std::vector<std::uint32_t> Fh,
+          std::vector<std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>>& rest) {
+        std::size_t far_a = 0, far_b = 0;
+        double far = -1;
+        for (std::size_t i = 0; i < L.size(); ++i)
+          for (std::size_t j = i + 1; j < L.size(); ++j) {
+            const double d = length(P[L[i]] - P[L[j]]);
+            if (d > far) far = d, far_a = i, far_b = j;
+          }
+        auto seg_dist = [&](const Vec3& x, const Vec3& a, const Vec3& b, double* t) {
+          const Vec3 ab = b - a;
+          const double l2 = dot(ab, ab);
+          const double s = l2 > 0 ? std::clamp(dot(x - a, ab) / l2, 0.0, 1.0) : 0.0;
+          if (t) *t = s;
+          return length(x - (a + ab * s));
+        };
+        for (auto x : L)
+          if (seg_dist(P[x], P[L[far_a]], P[L[far_b]], nullptr) > zip_tol) return false;
+        std::vector<Triangle> tris = soup.triangles;
+        std::vector<std::uint32_t> patch = soup.triangle_patch;
+        std::vector<SourceLocation> source = soup.triangle_source;
+        const bool have_source = source.size() == tris.size();
+        for (int guard = 0; guard < 4 * static_cast<int>(L.size()) + 16; ++guard) {
+          bool changed = false;
+          // A rim point inside another rim edge: split that edge's face there.
+          for (std::size_t i = 0; i < L.size() && !changed; ++i) {
+            const std::uint32_t a = L[i], b = L[(i + 1) % L.size()];
+            const double len = length(P[b] - P[a]);
+            for (std::size_t j = 0; j < L.size() && !changed; ++j) {
+              const std::uint32_t v = L[j];
+              if (v == a || v == b) continue;
+              double t = 0;
+              const double d = seg_dist(P[v], P[a], P[b], &t);
+              if (d > zip_tol || t * len <= zip_tol || (1 - t) * len <= zip_tol) continue;
+              // The face along this rim edge (found afresh: stitching a
+              // neighbouring crack may have split the one traced).
+              std::uint32_t face = UINT32_MAX;
+              int k = 0;
+              for (std::uint32_t g = 0; g < tris.size() && face == UINT32_MAX; ++g)
+                for (int e = 0; e < 3; ++e)
+                  if (tris[g][e] == b && tris[g][(e + 1) % 3] == a) {
+                    face = g;
+                    k = e;
+                    break;
+                  }
+              if (face == UINT32_MAX) return false;
+              Fh[i] = face;
+              Triangle& f = tris[face];
+              const std::uint32_t c = f[(k + 2) % 3];
+              f = {b, v, c};
+              tris.push_back({v, a, c});
+              patch.push_back(patch[Fh[i]]);
+              if (have_source) source.push_back(source[Fh[i]]);
+              const std::uint32_t nf = static_cast<std::uint32_t>(tris.size() - 1);
+              const std::uint32_t of = Fh[i];
+              // Hole edges a -> v (new face) and v -> b (old face).
+              L.insert(L.begin() + static_cast<std::ptrdiff_t>(i + 1), v);
+              Fh[i] = nf;
+              Fh.insert(Fh.begin() + static_cast<std::ptrdiff_t>(i + 1), of);
+              // Another rim edge of the split face may now be the new face's.
+              auto has = [&](std::uint32_t face, std::uint32_t x, std::uint32_t y) {
+                const auto& t = tris[face];
+                for (int e = 0; e < 3; ++e)
+                  if (t[e] == x && t[(e + 1) % 3] == y) return true;
+                return false;
+              };
+              for (std::size_t q = 0; q < L.size(); ++q)
+                if (Fh[q] == of && !has(of, L[(q + 1) % L.size()], L[q])) Fh[q] = nf;
+              changed = true;
+            }
+          }
+          // Two rim points closer than zip_tol: merge the second into the first.
+          for (std::size_t i = 0; i < L.size() && !changed; ++i)
+            for (std::size_t j = 0; j < L.size() && !changed; ++j) {
+              const std::uint32_t v = L[i], w = L[j];
+              if (v == w || length(P[v] - P[w]) > zip_tol) continue;
+              for (auto& t : tris)
+                for (auto& x : t)
+                  if (x == w) x = v;
+              for (auto& x : L)
+                if (x == w) x = v;
+              // A rim edge v -> w that collapsed leaves the loop.
+              for (std::size_t k = 0; k < L.size() && L.size() > 1;) {
+                if (L[k] == L[(k + 1) % L.size()]) {
+                  L.erase(L.begin() + static_cast<std::ptrdiff_t>(k));
+                  Fh.erase(Fh.begin() + static_cast<std::ptrdiff_t>(k));
+                } else {
+                  ++k;
+                }
+              }
+              changed = true;
+            }
+          if (!changed) break;
+        }
+        // Faces whose edge collapsed go (an edge collapse: the two other
+        // edges of such a face become one).
+        std::vector<std::uint32_t> remap(tris.size(), UINT32_MAX);
+        {
+          std::size_t k = 0;
+          for (std::size_t f = 0; f < tris.size(); ++f) {
+            const auto& t = tris[f];
+            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+            remap[f] = static_cast<std::uint32_t>(k);
+            tris[k] = tris[f];
+            patch[k] = patch[f];
+            if (have_source) source[k] = source[f];
+            ++k;
+          }
+          tris.resize(k);
+          patch.resize(k);
+          if (have_source) source.resize(k);
+          std::uint32_t any = 0;
+          for (auto f : Fh)
+            if (remap[f] != UINT32_MAX) any = remap[f];
+          for (auto& f : Fh) f = remap[f] != UINT32_MAX ? remap[f] : any;
+        }
+        // What is left: the loop split where it passes a point twice; a loop of
+        // two opposite edges is stitched.
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> stack;  // (from, face)
+        std::unordered_map<std::uint32_t, std::size_t> at;
+        auto emit = [&](std::size_t from) {
+          std::vector<std::uint32_t> l, fs;
+          for (std::size_t k = from; k < stack.size(); ++k) {
+            l.push_back(stack[k].first);
+            fs.push_back(stack[k].second);
+          }
+          if (l.size() > 2) rest.emplace_back(l, fs);
+        };
+        for (std::size_t i = 0; i < L.size(); ++i) {
+          const std::uint32_t v = L[i];
+          auto it = at.find(v);
+          if (it != at.end()) {
+            const std::size_t p = it->second;
+            emit(p);
+            for (std::size_t k = p; k < stack.size(); ++k) at.erase(stack[k].first);
+            stack.resize(p);
+          }
+          at[v] = stack.size();
+          stack.emplace_back(v, Fh[i]);
+        }
+        emit(0);
+        soup.triangles = std::move(tris);
+        soup.triangle_patch = std::move(patch);
+        if (have_source) soup.triangle_source = std::move(source);
+        return true;
+      };
+
+  std::function<void(const std::vector<std::uint32_t>&, const std::vector<std::uint32_t>&, bool,
+                     int)>
+      close_one;
+  close_one = [&](const std::vector<std::uint32_t>& loop,
+                  const std::vector<std::uint32_t>& loop_faces, bool closed, int depth) {
     HoleReport h;
     h.where = where;
     h.edges = loop_faces.size();
@@ -168,7 +376,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
       names.erase(std::unique(names.begin(), names.end()), names.end());
       std::string list;
       for (const auto& x : names) list += (list.empty() ? "" : ", ") + x;
-      refuse(std::to_string(loop.size()) + " open edges of " + list +
+      refuse(std::to_string(loop_faces.size()) + " open edges of " + list +
              " that do not form a loop: the parts are not stitched there (a point of one part "
              "lies on an edge of the other, or a face is missing next to a non-manifold point)");
       return;
@@ -221,8 +429,17 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
       fill.push_back({loop[idx[0]], loop[idx[1]], loop[idx[2]]});
       return true;
     };
+    // The faces along the gap face this way; a fill facing the other way
+    // would lie on them (the open edges then bound an overlap, not a gap).
+    Vec3 along{};
+    for (auto f : loop_faces) {
+      const Vec3 fn = face_normal_raw(P, soup.triangles[f]);
+      const double l = length(fn);
+      if (l > 0) along += fn / l;
+    }
     std::vector<Triangle> fill;
-    const bool planar = nl > 0 && h.plane_deviation <= std::max(plane_tol, 0.01 * h.extent);
+    const bool planar =
+        nl > 0 && h.plane_deviation <= std::max(plane_tol, 0.01 * h.extent) && dot(n, along) > 0;
     bool done = false;
     if (planar) {
       // In the loop's plane (Newell's normal).
@@ -246,14 +463,38 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
         X[i] = P[loop[i]].x - c.x;
         Y[i] = P[loop[i]].y - c.y;
       }
-      done = ear_clip(X, Y, fill);
+      double area2 = 0;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const std::size_t j = (i + 1) % loop.size();
+        area2 += X[i] * Y[j] - X[j] * Y[i];
+      }
+      done = area2 * along.z > 0 && ear_clip(X, Y, fill);
       if (done) h.closed_as = "height field";
     }
+    if (!done && depth == 0) {
+      std::vector<std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>> rest;
+      if (stitch_crack(loop, loop_faces, rest)) {
+        h.closed = true;
+        h.closed_as = "stitched crack";
+        holes.push_back(h);
+        for (const auto& [l, fs] : rest) close_one(l, fs, true, depth + 1);
+        return;
+      }
+    }
     if (!done) {
-      refuse(!planar ? "not planar (points up to " + std::to_string(h.plane_deviation) +
-                           " from their best plane)" +
-                           (height_field ? " and not a simple polygon seen from above" : "")
-                     : "not a simple polygon in its plane (no triangulation without folding)");
+      const bool flat = nl > 0 && h.plane_deviation <= std::max(plane_tol, 0.01 * h.extent);
+      char tol[32];
+      std::snprintf(tol, sizeof tol, "%.3g", zip_tol);
+      if (flat && dot(n, along) <= 0)
+        refuse(std::string("its rims cross (a fill would face against the faces around it) and it "
+                           "is not a crack narrower than ") +
+               tol + " that could be stitched");
+      else if (!flat)
+        refuse("not planar (points up to " + std::to_string(h.plane_deviation) +
+               " from their best plane)" +
+               (height_field ? " and not a simple polygon seen from above" : ""));
+      else
+        refuse("not a simple polygon in its plane (no triangulation without folding)");
       return;
     }
     std::map<std::uint32_t, std::size_t> patch_count;
@@ -333,7 +574,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
           loop_faces.push_back(e[2]);
         }
         if (!closed) loop.push_back(cyc.back()[1]);  // an open chain keeps its last point
-        close_one(loop, loop_faces, closed);
+        close_one(loop, loop_faces, closed, 0);
       }
     }
   }

@@ -111,7 +111,7 @@ TEST(AssembleCli, OpenBuildingExits3AndWritesNothing) {
   // With gap closing (the default) the roof is closed and `check` accepts it.
   fs::remove(out);
   EXPECT_EQ(run("assemble " + in.string() + " -o " + out.string(), &log), 0) << log;
-  EXPECT_NE(log.find("closed 1 planar gaps with 1 faces"), std::string::npos) << log;
+  EXPECT_NE(log.find("closed 1 gaps (1 plane) with 1 new faces"), std::string::npos) << log;
   EXPECT_EQ(run("check " + out.string()), 0);
   fs::remove(in);
   fs::remove(out);

@@ -85,45 +85,45 @@ TEST(AssembleDelft, LoD12AssemblesIntoAValidDomainWithAllPatches) {
   EXPECT_NEAR(separate, v, 1e-6 * v);
 }
 
-// NOT achieved yet (issue 5 stays open for it): LoD2.2's terrain has gaps
-// under buildings whose bottoms do not duplicate terrain triangles. 180 of
-// them are closed (flat footprints, cracks and a few non-flat ones as the
-// terrain seen from above); two cracks whose rims cross (seen from above and
-// in their plane) cannot be closed without moving points, so the domain
-// without buildings stays open and the refusal names each gap.
+// NOT achieved yet (issue 5 stays open for it). LoD2.2's terrain has gaps
+// under buildings whose bottoms do not duplicate terrain triangles: all 195
+// are closed now (flat footprints in their plane, a few non-flat ones as the
+// terrain seen from above, cracks whose rims cross stitched), so the domain
+// without buildings is valid. Four buildings are not closed solids by
+// themselves (three keep a crossed crack in their bottom, one intersects
+// itself): the refusal names each one.
 TEST(AssembleDelft, LoD22ClosesItsGroundGapsAndReportsTheRest) {
   const AssembleResult r = assemble(read_surface({kDelft / "Delft_lod22.obj"}));
   ASSERT_FALSE(r.valid());
   const AssembleReport& rep = r.report;
   EXPECT_EQ(rep.coincident_pairs_removed, 1579u);
-  EXPECT_EQ(rep.holes_closed, 180u);
-  EXPECT_GE(rep.hole_faces_added, rep.holes_closed);
-  std::size_t open = 0;
+  EXPECT_EQ(rep.holes_closed, 195u);
+  EXPECT_EQ(rep.holes.size(), rep.holes_closed);
+  EXPECT_GE(rep.hole_faces_added, 150u);
+  std::size_t ground = 0;
   for (const auto& h : rep.holes) {
-    EXPECT_EQ(h.where, "the domain without buildings");
+    ground += h.where == "the domain without buildings";
     EXPECT_GE(h.edges, 3u);
     EXPECT_GT(h.perimeter, 0);
-    // Inside the 250 x 215 m domain, at terrain height.
+    // Inside the 250 x 215 m domain; the terrain's at terrain height.
     EXPECT_LT(std::abs(h.location.x), 125);
     EXPECT_LT(std::abs(h.location.y), 108);
-    EXPECT_LT(std::abs(h.location.z), 2);
-    if (h.closed) {
-      EXPECT_TRUE(h.closed_as == "plane" || h.closed_as == "height field") << h.closed_as;
-    } else {
-      ++open;
-      EXPECT_NE(h.what.find("not a simple polygon"), std::string::npos) << h.what;
-    }
+    if (h.where == "the domain without buildings") EXPECT_LT(std::abs(h.location.z), 2);
+    EXPECT_TRUE(h.closed_as == "plane" || h.closed_as == "height field" ||
+                h.closed_as == "stitched crack")
+        << h.closed_as;
   }
-  EXPECT_EQ(open, 2u);
-  bool ground_reason = false;
+  EXPECT_EQ(ground, 182u);
+  bool reason = false;
   for (const auto& n : rep.notes)
-    ground_reason |= n.find(
-                         "domain without its buildings is not valid (open_boundary: the surface "
-                         "is not closed: 2 holes") != std::string::npos;
-  EXPECT_TRUE(ground_reason);
-  ASSERT_FALSE(rep.problems.empty());
-  for (const auto& p : rep.problems) {
-    EXPECT_FALSE(p.what.empty()) << "building " << p.building;
+    reason |= n.find("4 buildings are not closed solids by themselves") != std::string::npos;
+  EXPECT_TRUE(reason);
+  ASSERT_EQ(rep.problems.size(), 4u);
+  const std::size_t expected[] = {31, 55, 69, 111};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const BuildingProblem& p = rep.problems[i];
+    EXPECT_EQ(p.building, expected[i]);
+    EXPECT_NE(p.what.find("not a valid closed solid by itself"), std::string::npos) << p.what;
     EXPECT_GT(p.faces, 0u);
     EXPECT_FALSE(p.bbox.empty());
   }
