@@ -1,7 +1,9 @@
 // Assembly of City4CFD's raw Delft output (issue 5): seconds per assembly
 // and peak resident memory of the process (getrusage, so run one benchmark
 // per process for a per-input figure). Run:
-//   build/bench/assemble_bench --benchmark_filter=LoD22
+//   build/bench/assemble_bench --benchmark_filter='LoD22/'
+// (LoD22SkipBad subtracts building groups one at a time once the one-shot
+// difference fails: minutes.)
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -19,12 +21,15 @@ void run(benchmark::State& state, const std::filesystem::path& input, bool skip)
   urbanvoro::AssembleOptions options;
   options.skip_bad_buildings = skip;
   bool valid = false;
-  std::size_t out = 0, skipped = 0;
+  std::size_t out = 0, skipped = 0, holes = 0, collapsed = 0, problems = 0;
   for (auto _ : state) {
     const urbanvoro::AssembleResult r = urbanvoro::assemble(soup, options);
     valid = r.valid();
     out = r.report.triangles_out;
     skipped = r.report.buildings_skipped;
+    holes = r.report.holes_closed;
+    collapsed = r.report.collapse.collapsed;
+    problems = r.report.problems.size();
     benchmark::DoNotOptimize(out);
   }
   rusage ru{};
@@ -33,6 +38,9 @@ void run(benchmark::State& state, const std::filesystem::path& input, bool skip)
   state.counters["triangles_out"] = static_cast<double>(out);
   state.counters["valid"] = valid ? 1 : 0;
   state.counters["buildings_skipped"] = static_cast<double>(skipped);
+  state.counters["gaps_closed"] = static_cast<double>(holes);
+  state.counters["edges_collapsed"] = static_cast<double>(collapsed);
+  state.counters["buildings_reported"] = static_cast<double>(problems);
   state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
