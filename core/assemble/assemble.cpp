@@ -452,9 +452,9 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   for (std::size_t i : sr.failed_subtraction) {
     const std::size_t b = solid_building[i];
     info[b].what =
-        "CGAL corefinement could not subtract it from the domain, neither with the buildings it "
-        "touches nor on its own: the result would not be a 2-manifold (where it meets the "
-        "terrain or its neighbours, a sliver of zero thickness)";
+        "CGAL corefinement could not subtract it (with the buildings whose boxes overlap it) from "
+        "the domain: the result would not be a 2-manifold (where it meets the terrain or its "
+        "neighbours, a sliver of zero thickness)";
     failed.push_back(b);
   }
   if (!failed.empty() && !options.skip_bad_buildings) {

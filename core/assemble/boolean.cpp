@@ -155,48 +155,34 @@ SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<Patc
     }
     if (ok) d = std::move(attempt);
   }
-  // A step of the fallback: d - m, kept when CGAL can make it a 2-manifold.
-  auto subtract = [&](Mesh m) {
-    Mesh attempt = d;
-    bool step = false;
-    try {
-      step = PMP::corefine_and_compute_difference(attempt, m, attempt,
-                                                  CGAL::parameters::visitor(PatchVisitor{}));
-    } catch (const std::exception&) {
-      step = false;
-    }
-    if (step) d = std::move(attempt);
-    return step;
-  };
-  std::vector<std::size_t> one_by_one;  // solids tried on their own
   if (!ok) {
     // Find the groups of buildings the difference fails on (a building
     // whose bottom meets the terrain in a sliver of zero thickness makes
-    // the result non-manifold): subtract one group at a time, and the
-    // buildings of a group that fails one at a time.
+    // the result non-manifold): subtract one group at a time, leaving out
+    // those that fail.
     for (std::size_t g = 0; g < unions.size(); ++g) {
-      if (subtract(std::move(unions[g]))) continue;
-      ++out.failed_clusters;
-      one_by_one.insert(one_by_one.end(), united_of[g].begin(), united_of[g].end());
+      Mesh attempt = d;
+      bool step = false;
+      try {
+        step = PMP::corefine_and_compute_difference(attempt, unions[g], attempt,
+                                                    CGAL::parameters::visitor(PatchVisitor{}));
+      } catch (const std::exception&) {
+        step = false;
+      }
+      if (step) {
+        d = std::move(attempt);
+      } else {
+        for (auto m : united_of[g]) out.failed_subtraction.push_back(m);
+        ++out.failed_clusters;
+      }
     }
-  }
-  // Buildings that could not be united with their neighbours may still be
-  // subtracted on their own (overlapping solids subtract one after another).
-  one_by_one.insert(one_by_one.end(), out.failed_solids.begin(), out.failed_solids.end());
-  out.failed_solids.clear();
-  std::size_t subtracted = 0;
-  for (std::size_t m : one_by_one) {
-    if (subtract(to_mesh(solids[m])))
-      ++subtracted;
-    else
-      out.failed_subtraction.push_back(m);
-  }
-  if (!ok && out.failed_clusters == unions.size() && subtracted == 0 && !unions.empty()) {
-    out.error =
-        "CGAL could not subtract the buildings from the domain (the difference would "
-        "not be a 2-manifold" +
-        (what.empty() ? std::string() : ": " + what) + ")";
-    return out;
+    if (out.failed_clusters == unions.size()) {
+      out.error =
+          "CGAL could not subtract the buildings from the domain (the difference would "
+          "not be a 2-manifold" +
+          (what.empty() ? std::string() : ": " + what) + ")";
+      return out;
+    }
   }
   auto pm = patch_map(d);
   std::vector<std::uint32_t> index(d.number_of_vertices() + d.number_of_removed_vertices(),

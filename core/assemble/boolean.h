@@ -24,14 +24,11 @@ struct SubtractResult {
   std::string error;  // why not, when !ok
   PatchedMesh mesh;   // the fluid region: domain minus the union of the solids
   /// Solids that could not be united with the others (corefinement refused
-  /// them: non-manifold output or a self-intersection). Each is then
-  /// subtracted on its own; the ones that fail that too end up in
-  /// failed_subtraction, so this is empty on return.
+  /// them: non-manifold output or a self-intersection); left out of `mesh`.
   std::vector<std::size_t> failed_solids;
   std::size_t clusters = 0;  // groups of solids whose boxes overlap, united together
-  /// Groups whose union could not be subtracted from the domain (their
-  /// solids are then subtracted one at a time), and the solids that could
-  /// not be subtracted at all: left out of `mesh`.
+  /// Groups whose union could not be subtracted from the domain; their
+  /// solids (failed_subtraction) are left out of `mesh`.
   std::size_t failed_clusters = 0;
   std::vector<std::size_t> failed_subtraction;
 };

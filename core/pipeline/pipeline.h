@@ -1,6 +1,7 @@
 #pragma once
 // The one walk from a case to a mesh (DESIGN.md, "Data flow"): load →
-// validate → refine → interior seeds → Voronoi → quality → export. The CLI
+// [assemble, when the input is raw City4CFD output; issue 5] → validate →
+// refine → interior seeds → Voronoi → quality → export. The CLI
 // (`urbanvoro mesh`) runs it whole; the GUI calls the same stage functions in
 // the same order from its worker thread, stepping refinement itself.
 #include <atomic>
@@ -38,7 +39,7 @@ struct MeshJob {
 };
 
 struct StageTimings {
-  /// Seconds per stage, keyed "load", "validate", "refine", "seeds",
+  /// Seconds per stage, keyed "load", "assemble" (when it ran), "validate", "refine", "seeds",
   /// "voronoi", "quality", "export", "total".
   std::map<std::string, double> seconds;
 };
