@@ -3,7 +3,7 @@
 // per process for a per-input figure). Run:
 //   build/bench/assemble_bench --benchmark_filter='LoD22/'
 // (LoD22SkipBad subtracts building groups one at a time once the one-shot
-// difference fails: minutes.)
+// difference fails: about 10 s of CPU.)
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
