@@ -241,8 +241,10 @@ class RefinerState {
   RefinerState(const Domain& domain, const CaseConfig& config);
 
   IterationReport step();
-  /// step() that can be interrupted: see Refiner::step(cancel).
-  IterationReport cancellable_step(const std::atomic<bool>* cancel);
+  /// step() that can be interrupted: see Refiner::step(cancel). Without
+  /// `keep_state` (Refiner::run) no checkpoint is taken and a cancelled
+  /// refiner is finished instead.
+  IterationReport cancellable_step(const std::atomic<bool>* cancel, bool keep_state = true);
   /// Another thread may call get_snapshot() while step() runs (the GUI).
   std::shared_ptr<const RefinementSnapshot> get_snapshot() const {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -1101,8 +1103,23 @@ IterationReport RefinerState::step() {
   return rep;
 }
 
-IterationReport RefinerState::cancellable_step(const std::atomic<bool>* cancel) {
+IterationReport RefinerState::cancellable_step(const std::atomic<bool>* cancel, bool keep_state) {
   if (!cancel || finished) return step();
+  if (!keep_state) {
+    // No copy of the mesh (the CLI's peak memory stays as it was): the
+    // interrupted iteration leaves a half-done mesh, so no step may follow.
+    cancel_ = cancel;
+    try {
+      IterationReport rep = step();
+      cancel_ = nullptr;
+      return rep;
+    } catch (const Cancelled&) {
+      cancel_ = nullptr;
+      finished = true;
+      stop_reason = "cancelled";
+      throw;
+    }
+  }
   // Everything that survives from one iteration to the next (radii, seeds
   // and the point tree are recomputed from the mesh at the start of each
   // step). A copy per step costs O(vertices), small against the step itself.
@@ -1157,8 +1174,12 @@ void Refiner::run(int max_iterations, const std::atomic<bool>* cancel,
                   const std::function<void(const IterationReport&)>& progress) {
   int done = 0;
   while (!state_->finished && (max_iterations < 0 || done < max_iterations)) {
-    if (cancel && cancel->load()) throw Cancelled();
-    const IterationReport rep = state_->cancellable_step(cancel);
+    if (cancel && cancel->load()) {
+      state_->finished = true;
+      state_->stop_reason = "cancelled";
+      throw Cancelled();
+    }
+    const IterationReport rep = state_->cancellable_step(cancel, /*keep_state=*/false);
     ++done;
     if (progress) progress(rep);
   }

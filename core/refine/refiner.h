@@ -109,6 +109,8 @@ class Refiner {
   /// counters), so a later step() redoes the cancelled one exactly.
   IterationReport step(const std::atomic<bool>* cancel = nullptr);
   /// Steps until converged, stopped (limits, stagnation) or cancelled (then throws Cancelled).
+  /// A cancel interrupts the iteration in progress too; the refiner is then
+  /// finished (stop_reason "cancelled"), its snapshot the last completed iteration.
   void run(int max_iterations = -1, const std::atomic<bool>* cancel = nullptr,
            const std::function<void(const IterationReport&)>& progress = {});
 

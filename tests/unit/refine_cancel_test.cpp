@@ -101,5 +101,24 @@ TEST(RefineCancel, ACancelInTheMiddleOfAStepRestoresThePreviousIteration) {
   EXPECT_GE(cancels, 1) << "no step was ever interrupted";
 }
 
+TEST(RefineCancel, ACancelledRunStopsTheRefinerAtItsLastCompletedIteration) {
+  const Domain d = testing::box_domain({0, 0, 0}, {10, 10, 10});
+  Refiner r(d, fine_box_config());
+  std::atomic<bool> cancel{false};
+  int seen = 0;
+  // Cancel from the progress callback of iteration 3: iteration 4 never starts.
+  EXPECT_THROW(r.run(-1, &cancel,
+                     [&](const IterationReport& rep) {
+                       seen = rep.iteration;
+                       if (rep.iteration == 3) cancel = true;
+                     }),
+               Cancelled);
+  EXPECT_EQ(seen, 3);
+  EXPECT_TRUE(r.finished());
+  EXPECT_EQ(r.stop_reason(), "cancelled");
+  EXPECT_EQ(r.snapshot()->report.iteration, 3);
+  EXPECT_EQ(r.history().size(), 3u);
+}
+
 }  // namespace
 }  // namespace urbanvoro
