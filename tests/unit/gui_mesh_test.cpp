@@ -240,9 +240,10 @@ TEST(GuiMeshBuild, AnUnconvergedIterationIsExplainedAndAParameterEditDropsTheMes
   ASSERT_FALSE(st.refinement.history.back()->converged);
   ASSERT_TRUE(c.build_mesh());
   wait_while(c, [&] { return c.building_mesh(); });
-  if (!st.mesh.built)  // the first iteration's seeds cannot enclose the interior
+  if (!st.mesh.built) {  // the first iteration's seeds cannot enclose the interior
     EXPECT_NE(st.mesh.error.find("refine to convergence first"), std::string::npos)
         << st.mesh.error;
+  }
   ASSERT_TRUE(c.refine_run());
   wait_while(c, [&] { return c.refining(); });
   ASSERT_TRUE(c.build_mesh());
