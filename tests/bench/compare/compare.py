@@ -402,7 +402,7 @@ def chart(rows, path):
         import matplotlib.pyplot as plt
     except ImportError:
         return False
-    ok = [r for r in rows if r.get("cells")]
+    ok = rows
     names = sorted({r["case"] for r in ok}, key=[r["case"] for r in ok].index)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     width = 0.38
@@ -413,8 +413,13 @@ def chart(rows, path):
             for n in names:
                 r = [x for x in ok if x["case"] == n and x["mesher"] == mesher]
                 vals.append(r[0].get(key) or 0 if r else 0)
-            ax.bar([j + (i - 0.5) * width for j in range(len(names))], vals, width,
-                   label=mesher, color=colour)
+            xs = [j + (i - 0.5) * width for j in range(len(names))]
+            ax.bar(xs, vals, width, label=mesher, color=colour)
+            for x, v in zip(xs, vals):
+                if not v:  # a mesher that made no mesh gets a label, not a gap
+                    ax.annotate("no mesh", (x, 0), xycoords=("data", "axes fraction"),
+                                xytext=(0, 4), textcoords="offset points", rotation=90,
+                                ha="center", va="bottom", fontsize=8, color=colour)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=25, ha="right", fontsize=8)
         ax.set_yscale("log")
@@ -465,7 +470,12 @@ def main():
     ap.add_argument("--delft", action="store_true", help="also the assembled Delft LoD1.2 domain")
     ap.add_argument("--readme", action="store_true",
                     help="replace README.md's \"How it compares\" section with the results")
+    ap.add_argument("--replot", action="store_true",
+                    help="only redraw RESULTS/compare.png from RESULTS/compare.json")
     args = ap.parse_args()
+    if args.replot:
+        rows = json.load(open(os.path.join(args.results, "compare.json")))["rows"]
+        return 0 if chart(rows, os.path.join(args.results, "compare.png")) else 1
     args.results = os.path.abspath(args.results)
     args.work = os.path.abspath(args.work or os.path.join(args.build, "compare-work"))
     os.makedirs(args.results, exist_ok=True)

@@ -218,6 +218,15 @@ class WholeScript(unittest.TestCase):
             self.assertTrue(os.path.getsize(os.path.join(d, "compare.png")) > 1000
                             or not _have_matplotlib())
             self.assertIn("UrbanVoro **loses** on", open(os.path.join(d, "compare.md")).read())
+            # `urbanvoro windcase` on the snappy mesh (its patches renamed by the run):
+            # the inlet faces the default +x flow, Terrain is a rough wall.
+            sn = os.path.join(d, "work", "single_block", "snappy")
+            w = subprocess.run([os.path.join(build, "bin", "urbanvoro"), "windcase", sn],
+                               capture_output=True, text=True, timeout=60)
+            self.assertEqual(w.returncode, 0, w.stdout + w.stderr)
+            self.assertIn("Terrain: rough_wall", w.stdout)
+            self.assertRegex(w.stdout, r"\n\w+: inlet \(normal opposes the flow\)")
+            self.assertIn("atmBoundaryLayerInletVelocity", open(os.path.join(sn, "0", "U")).read())
 
 
     def test_conformity_names_what_is_missing(self):
