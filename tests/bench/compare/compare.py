@@ -39,7 +39,9 @@ FOAM_ENV = dict(os.environ, WM_PROJECT_DIR="/usr/share/openfoam")
 
 
 class StepFailed(Exception):
-    pass
+    def __init__(self, message, timing=None):
+        super().__init__(message)
+        self.timing = timing or {}  # time -v figures of the failed step
 
 
 def shown(path):
@@ -63,7 +65,8 @@ def run(cmd, log, cwd=None, timeout=None, nice=True, timed=True):
     text = open(log, errors="replace").read()
     if p.returncode != 0:
         raise StepFailed("%s exited %d (log %s)" % (os.path.basename(cmd[0]), p.returncode,
-                                                    shown(log)))
+                                                    shown(log)),
+                         foam_logs.parse_time_v(text) if timed else {})
     return foam_logs.parse_time_v(text) if timed else {}, text
 
 
@@ -311,6 +314,9 @@ def run_case(name, input_path, args):
                                    lines[i + 1].startswith("  ") else "")
                 break
         uv_row["status"] = "failed: " + str(e) + (" — " + why[:300] if why else "")
+        if e.timing.get("wall_s") is not None:
+            uv_row["failed_after_s"] = e.timing["wall_s"]
+            uv_row["status"] += " after %.0f s wall" % e.timing["wall_s"]
         if uv_row.get("converged") is False:
             uv_row["status"] += " (refinement did not converge: %s uncovered of %s triangles)" % (
                 uv_row.get("uncovered_triangles"), uv_row.get("refined_triangles"))

@@ -172,6 +172,15 @@ class CaseFile(unittest.TestCase):
         self.assertEqual(compare.target_area(cfg, "Terrain"), 25.0)
         self.assertIsNone(compare.target_area({}, "Terrain"))
 
+    def test_a_failed_step_names_its_log_and_keeps_its_timing(self):
+        import compare
+        with tempfile.TemporaryDirectory() as d:
+            log = os.path.join(d, "false.log")
+            with self.assertRaises(compare.StepFailed) as c:
+                compare.run(["false"], log, nice=False)
+            self.assertIn("false exited 1 (log %s)" % log, str(c.exception))
+            self.assertIsNotNone(c.exception.timing["wall_s"])
+
 
 class Fit(unittest.TestCase):
     def test_exponents_from_google_benchmark_json(self):
