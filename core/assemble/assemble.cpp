@@ -4,7 +4,6 @@
 // Sorted key arrays and union-find keep it O(n log n); the face-pair
 // intersection sweep is validation's (core/domain/self_intersections.cpp).
 #include "core/assemble/assemble.h"
-#include "core/util/topology.h"
 
 #include <algorithm>
 #include <cctype>
@@ -16,6 +15,7 @@
 #include "core/assemble/boolean.h"
 #include "core/domain/geometry_tests.h"
 #include "core/io/read.h"
+#include "core/util/topology.h"
 
 namespace urbanvoro {
 namespace {
@@ -296,7 +296,94 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   std::vector<std::vector<std::uint32_t>> faces_of(nb);
   for (std::uint32_t t = 0; t < input.triangles.size(); ++t)
     (building_of[t] == UINT32_MAX ? ground : faces_of[building_of[t]]).push_back(t);
-  ValidationResult dv = validate(extract(input, ground), options.validation);
+  TriangleSoup ground_soup = extract(input, ground);
+  ValidationResult dv = validate(ground_soup, options.validation);
+  if (!dv.valid() && dv.diagnostics.find("open_boundary", Severity::error) &&
+      options.close_holes_max_edges > 0) {
+    // LoD2.2: the terrain has gaps under buildings whose bottoms do not
+    // duplicate terrain triangles; the gap is the footprint, flat.
+    std::size_t added = 0;
+    auto holes = close_planar_holes(ground_soup, options.close_holes_max_edges,
+                                    "the domain without buildings", &added, true);
+    for (auto& h : holes) {
+      rep.holes_closed += h.closed;
+      rep.holes.push_back(std::move(h));
+    }
+    rep.hole_faces_added += added;
+    if (added > 0) dv = validate(ground_soup, options.validation);
+    if (!dv.valid() && dv.diagnostics.find("self_intersection", Severity::error)) {
+      // A fold: a terrain face along a gap that cannot be closed crosses
+      // other terrain faces (LoD2.2 has one near a building). Without it the
+      // gap is a plain one.
+      std::unordered_map<std::uint64_t, std::uint32_t> use;
+      for (const auto& t : ground_soup.triangles)
+        for (int k = 0; k < 3; ++k) ++use[edge_key(t[k], t[(k + 1) % 3])];
+      std::vector<char> drop(ground_soup.triangles.size(), 0);
+      std::size_t dropped = 0;
+      for (const auto& pr : detail::find_intersecting_pairs(
+               ground_soup.points, ground_soup.triangles, options.validation.parallel))
+        for (auto f : {pr.first, pr.second}) {
+          const auto& t = ground_soup.triangles[f];
+          bool border = false;
+          for (int k = 0; k < 3; ++k) border |= use[edge_key(t[k], t[(k + 1) % 3])] == 1;
+          if (border && !drop[f]) {
+            drop[f] = 1;
+            ++dropped;
+            HoleReport h;
+            h.where = "the domain without buildings";
+            h.edges = 3;
+            h.location =
+                (ground_soup.points[t[0]] + ground_soup.points[t[1]] + ground_soup.points[t[2]]) /
+                    3.0 +
+                ground_soup.origin;
+            h.closed = true;
+            h.closed_as = "folded face removed";
+            rep.holes.push_back(h);
+          }
+        }
+      if (dropped > 0) {
+        // Kept only if the domain without buildings then validates.
+        const TriangleSoup before_soup = ground_soup;
+        const auto before_holes = rep.holes;
+        const std::size_t before_closed = rep.holes_closed, before_added = rep.hole_faces_added;
+        TriangleSoup kept = ground_soup;
+        kept.triangles.clear();
+        kept.triangle_patch.clear();
+        kept.triangle_source.clear();
+        const bool have_source = ground_soup.triangle_source.size() == ground_soup.triangles.size();
+        for (std::size_t f = 0; f < ground_soup.triangles.size(); ++f) {
+          if (drop[f]) continue;
+          kept.triangles.push_back(ground_soup.triangles[f]);
+          kept.triangle_patch.push_back(ground_soup.triangle_patch[f]);
+          if (have_source) kept.triangle_source.push_back(ground_soup.triangle_source[f]);
+        }
+        ground_soup = std::move(kept);
+        // The gaps that stayed open are traced again, now without the fold.
+        rep.holes.erase(std::remove_if(rep.holes.begin(), rep.holes.end(),
+                                       [](const HoleReport& h) { return !h.closed; }),
+                        rep.holes.end());
+        added = 0;
+        auto again = close_planar_holes(ground_soup, options.close_holes_max_edges,
+                                        "the domain without buildings", &added, true);
+        for (auto& h : again) {
+          rep.holes_closed += h.closed;
+          rep.holes.push_back(std::move(h));
+        }
+        rep.hole_faces_added += added;
+        ValidationResult again_v = validate(ground_soup, options.validation);
+        if (again_v.valid()) {
+          dv = std::move(again_v);
+        } else {
+          ground_soup = before_soup;
+          rep.holes.clear();
+          for (const auto& h : before_holes)
+            if (h.closed_as != "folded face removed") rep.holes.push_back(h);
+          rep.holes_closed = before_closed;
+          rep.hole_faces_added = before_added;
+        }
+      }
+    }
+  }
   if (!dv.valid()) {
     rep.notes.push_back(
         "cannot subtract the buildings from the domain: the domain without its buildings is not "
@@ -311,7 +398,19 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   std::vector<std::size_t> not_solid;
   for (std::size_t b = 0; b < nb; ++b) {
     if (skipped[b]) continue;
-    ValidationResult bv = validate(extract(input, faces_of[b]), quiet);
+    TriangleSoup solid = extract(input, faces_of[b]);
+    ValidationResult bv = validate(solid, quiet);
+    if (!bv.valid() && info[b].open_edges > 0 && options.close_holes_max_edges > 0) {
+      std::size_t added = 0;
+      auto holes = close_planar_holes(solid, options.close_holes_max_edges,
+                                      "building " + std::to_string(b), &added);
+      for (auto& h : holes) {
+        rep.holes_closed += h.closed;
+        rep.holes.push_back(std::move(h));
+      }
+      rep.hole_faces_added += added;
+      if (added > 0) bv = validate(solid, quiet);
+    }
     if (!bv.valid()) {
       info[b].what = "not a valid closed solid by itself (" + first_error(bv) + ")";
       not_solid.push_back(b);
@@ -348,6 +447,14 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   for (std::size_t i : sr.failed_solids) {
     const std::size_t b = solid_building[i];
     info[b].what = "CGAL corefinement could not unite it with the buildings it overlaps";
+    failed.push_back(b);
+  }
+  for (std::size_t i : sr.failed_subtraction) {
+    const std::size_t b = solid_building[i];
+    info[b].what =
+        "CGAL corefinement could not subtract it (with the buildings whose boxes overlap it) from "
+        "the domain: the result would not be a 2-manifold (where it meets the terrain, a sliver "
+        "of zero thickness)";
     failed.push_back(b);
   }
   if (!failed.empty() && !options.skip_bad_buildings) {
@@ -603,6 +710,41 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     for (auto& p : rep.problems) p.skipped = skipped[p.building];
   }
 
+  if (result.valid() && options.collapse_edges_relative > 0) {
+    // Needles and slivers (issue 5, "Clean what is left"): City4CFD's
+    // terrain TIN meets building footprints in edges of millimetres.
+    TriangleSoup surface = result.validation.domain.surface;
+    BoundingBox box;
+    for (const auto& p : surface.points) box.add(p);
+    ValidationResult collapsed;
+    rep.collapse = collapse_short_edges(surface, options.collapse_edges_relative * box.diagonal(),
+                                        options.sharp_angle_deg, options.validation, &collapsed);
+    if (rep.collapse.collapsed > 0) result.validation = std::move(collapsed);
+    if (!rep.collapse.note.empty()) rep.notes.push_back(rep.collapse.note);
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "collapsed %zu of %zu edges shorter than %.3g (%zu kept: both ends on features, "
+                  "%zu kept: would bend a face); shortest edge %.3g -> %.3g, smallest angle "
+                  "%.3g -> %.3g deg, volume change %.3g",
+                  rep.collapse.collapsed, rep.collapse.candidates, rep.collapse.max_length,
+                  rep.collapse.kept_feature, rep.collapse.kept_geometry,
+                  rep.collapse.shortest_edge_before, rep.collapse.shortest_edge_after,
+                  rep.collapse.smallest_angle_deg_before, rep.collapse.smallest_angle_deg_after,
+                  rep.collapse.volume_change);
+    rep.notes.push_back(buf);
+  }
+  if (!rep.holes.empty()) {
+    std::size_t open = 0;
+    for (const auto& h : rep.holes) open += !h.closed;
+    std::map<std::string, std::size_t> how;
+    for (const auto& h : rep.holes)
+      if (h.closed) ++how[h.closed_as];
+    std::string ways;
+    for (const auto& [k, n] : how) ways += (ways.empty() ? "" : ", ") + std::to_string(n) + " " + k;
+    rep.notes.push_back("closed " + std::to_string(rep.holes_closed) + " gaps (" + ways +
+                        ") with " + std::to_string(rep.hole_faces_added) + " new faces" +
+                        (open ? "; " + std::to_string(open) + " gaps could not be closed" : ""));
+  }
   const TriangleSoup& out = result.valid() ? result.validation.domain.surface : result.assembled;
   rep.triangles_out = out.triangles.size();
   if (result.valid()) {
