@@ -445,8 +445,8 @@ case file's target where refinement did not converge); feature edges at the fine
 blockMesh + surfaceFeatureExtract + snappyHexMesh summed (peak: the largest). *params set*: leaf
 values of the case file (1 = only the input; the wind section not counted) vs entries of the
 three dictionaries the script writes for snappy (its minimal set). *× bare Delaunay*: UrbanVoro's
-wall time over CGAL's bare `Delaunay_triangulation_3` insertion of the same final sites
-(`bench_limit_bench`). *checkMesh* and non-orthogonality / skewness: OpenFOAM's `checkMesh`.
+wall time (*CPU ×*: its CPU time) over CGAL's bare `Delaunay_triangulation_3` insertion of the
+same final sites (`bench_limit_bench`, best of 3, in the same run). *checkMesh* and non-orthogonality / skewness: OpenFOAM's `checkMesh`.
 *Hausdorff / diag, volume err, worst patch area err*: `urbanvoro conformity`, the mesh boundary
 against the input surface. *simpleFoam*: %(n)d iterations of the same case (UrbanVoro's
 `--wind-case` files, copied to the snappy mesh with its patches renamed; the non-orthogonal
@@ -476,9 +476,23 @@ def main():
     ap.add_argument("--delft", action="store_true", help="also the assembled Delft LoD1.2 domain")
     ap.add_argument("--readme", action="store_true",
                     help="replace README.md's \"How it compares\" section with the results")
+    ap.add_argument("--render", action="store_true",
+                    help="rewrite the tables, chart (and with --readme the README section) "
+                         "from RESULTS/compare.json without running anything")
     ap.add_argument("--replot", action="store_true",
                     help="only redraw RESULTS/compare.png from RESULTS/compare.json")
     args = ap.parse_args()
+    if args.render:
+        # The tables again from the recorded runs (after a change of layout):
+        # the date, load and command stay those of the run.
+        doc = json.load(open(os.path.join(args.results, "compare.json")))
+        args.iterations = doc["iterations"]
+        started = datetime.datetime.fromisoformat(doc["started_utc"].rstrip("Z"))
+        load = doc["machine"].split("(shared), ", 1)[-1]
+        md = write_outputs(doc["rows"], args, started, load, command=doc["command"])
+        if args.readme:
+            update_readme(md, args)
+        return 0
     if args.replot:
         rows = json.load(open(os.path.join(args.results, "compare.json")))["rows"]
         return 0 if chart(rows, os.path.join(args.results, "compare.png")) else 1
@@ -522,8 +536,8 @@ def update_readme(md, args):
     open(path, "w").write(text)
 
 
-def write_outputs(rows, args, started, load):
-    command = "tests/bench/compare/compare.py " + " ".join(sys.argv[1:])
+def write_outputs(rows, args, started, load, command=None):
+    command = command or "tests/bench/compare/compare.py " + " ".join(sys.argv[1:])
     with open(os.path.join(args.results, "compare.csv"), "w") as f:
         f.write(foam_logs.write_csv(rows))
     with open(os.path.join(args.results, "compare.json"), "w") as f:

@@ -120,6 +120,7 @@ COLUMNS = [
     ("hausdorff_relative", "Hausdorff / diag"), ("volume_relative_error", "volume err"),
     ("max_patch_area_relative_error", "worst patch area err"),
     ("parameters", "params set"), ("limit_ratio", "× bare Delaunay"),
+    ("limit_ratio_cpu", "CPU × bare Delaunay"),
     ("solver_status", "simpleFoam"), ("solver_s_per_iter", "simpleFoam s/iter"), ("solver_iterations", "iters"),
     ("final_residual_Ux", "Ux res"), ("final_residual_p", "p res"),
 ]
@@ -153,7 +154,7 @@ def write_csv(rows):
 # conformity, the wind case); the CSV has every column.
 TABLES = [
     ("Meshing cost", ["cells", "boundary_faces", "wall_s", "cpu_s", "peak_mb", "parameters",
-                      "limit_ratio"]),
+                      "limit_ratio", "limit_ratio_cpu"]),
     ("Cell quality and boundary conformity", [
         "checkmesh", "max_non_orthogonality", "mean_non_orthogonality", "max_skewness",
         "hausdorff_relative", "volume_relative_error", "max_patch_area_relative_error"]),

@@ -182,6 +182,23 @@ class CaseFile(unittest.TestCase):
             self.assertIsNotNone(c.exception.timing["wall_s"])
 
 
+class Render(unittest.TestCase):
+    def test_tables_again_from_the_recorded_runs(self):
+        with tempfile.TemporaryDirectory() as d:
+            json.dump({"started_utc": "2026-01-02T03:04:05Z", "command": "compare.py --delft",
+                       "machine": "m, 2 cores (shared), load average 9 9 9 at the start",
+                       "iterations": 7, "rows": Writers.ROWS}, open(os.path.join(d, "compare.json"), "w"))
+            p = subprocess.run([sys.executable, os.path.join(HERE, "compare.py"), "--render",
+                                "--results", d], capture_output=True, text=True, timeout=60)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            md = open(os.path.join(d, "compare.md")).read()
+            self.assertIn("Measured 2026-01-02 03:04 UTC", md)
+            self.assertIn("load average 9 9 9 at the start", md)
+            self.assertIn("by `compare.py --delft`", md)
+            self.assertIn("simpleFoam: 7 iterations", md)
+            self.assertIn("| c | snappyHexMesh | ok | 800 |", md)
+
+
 class Fit(unittest.TestCase):
     def test_exponents_from_google_benchmark_json(self):
         doc = {"benchmarks": []}
@@ -264,5 +281,5 @@ if __name__ == "__main__":
     else:
         suite = unittest.TestSuite(
             unittest.defaultTestLoader.loadTestsFromTestCase(c)
-            for c in (Parsers, Writers, SnappyCase, CaseFile, Fit))
+            for c in (Parsers, Writers, SnappyCase, CaseFile, Render, Fit))
     sys.exit(0 if unittest.TextTestRunner(verbosity=2).run(suite).wasSuccessful() else 1)
