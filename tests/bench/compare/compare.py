@@ -39,7 +39,9 @@ FOAM_ENV = dict(os.environ, WM_PROJECT_DIR="/usr/share/openfoam")
 
 
 class StepFailed(Exception):
-    pass
+    def __init__(self, message, timing=None):
+        super().__init__(message)
+        self.timing = timing or {}  # time -v figures of the failed step
 
 
 def shown(path):
@@ -63,7 +65,8 @@ def run(cmd, log, cwd=None, timeout=None, nice=True, timed=True):
     text = open(log, errors="replace").read()
     if p.returncode != 0:
         raise StepFailed("%s exited %d (log %s)" % (os.path.basename(cmd[0]), p.returncode,
-                                                    shown(log)))
+                                                    shown(log)),
+                         foam_logs.parse_time_v(text) if timed else {})
     return foam_logs.parse_time_v(text) if timed else {}, text
 
 
@@ -311,6 +314,9 @@ def run_case(name, input_path, args):
                                    lines[i + 1].startswith("  ") else "")
                 break
         uv_row["status"] = "failed: " + str(e) + (" — " + why[:300] if why else "")
+        if e.timing.get("wall_s") is not None:
+            uv_row["failed_after_s"] = e.timing["wall_s"]
+            uv_row["status"] += " after %.0f s wall" % e.timing["wall_s"]
         if uv_row.get("converged") is False:
             uv_row["status"] += " (refinement did not converge: %s uncovered of %s triangles)" % (
                 uv_row.get("uncovered_triangles"), uv_row.get("refined_triangles"))
@@ -402,7 +408,7 @@ def chart(rows, path):
         import matplotlib.pyplot as plt
     except ImportError:
         return False
-    ok = [r for r in rows if r.get("cells")]
+    ok = rows
     names = sorted({r["case"] for r in ok}, key=[r["case"] for r in ok].index)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     width = 0.38
@@ -413,8 +419,13 @@ def chart(rows, path):
             for n in names:
                 r = [x for x in ok if x["case"] == n and x["mesher"] == mesher]
                 vals.append(r[0].get(key) or 0 if r else 0)
-            ax.bar([j + (i - 0.5) * width for j in range(len(names))], vals, width,
-                   label=mesher, color=colour)
+            xs = [j + (i - 0.5) * width for j in range(len(names))]
+            ax.bar(xs, vals, width, label=mesher, color=colour)
+            for x, v in zip(xs, vals):
+                if not v:  # a mesher that made no mesh gets a label, not a gap
+                    ax.annotate("no mesh", (x, 0), xycoords=("data", "axes fraction"),
+                                xytext=(0, 4), textcoords="offset points", rotation=90,
+                                ha="center", va="bottom", fontsize=8, color=colour)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=25, ha="right", fontsize=8)
         ax.set_yscale("log")
@@ -434,8 +445,8 @@ case file's target where refinement did not converge); feature edges at the fine
 blockMesh + surfaceFeatureExtract + snappyHexMesh summed (peak: the largest). *params set*: leaf
 values of the case file (1 = only the input; the wind section not counted) vs entries of the
 three dictionaries the script writes for snappy (its minimal set). *× bare Delaunay*: UrbanVoro's
-wall time over CGAL's bare `Delaunay_triangulation_3` insertion of the same final sites
-(`bench_limit_bench`). *checkMesh* and non-orthogonality / skewness: OpenFOAM's `checkMesh`.
+wall time (*CPU ×*: its CPU time) over CGAL's bare `Delaunay_triangulation_3` insertion of the
+same final sites (`bench_limit_bench`, best of 3, in the same run). *checkMesh* and non-orthogonality / skewness: OpenFOAM's `checkMesh`.
 *Hausdorff / diag, volume err, worst patch area err*: `urbanvoro conformity`, the mesh boundary
 against the input surface. *simpleFoam*: %(n)d iterations of the same case (UrbanVoro's
 `--wind-case` files, copied to the snappy mesh with its patches renamed; the non-orthogonal
@@ -465,7 +476,26 @@ def main():
     ap.add_argument("--delft", action="store_true", help="also the assembled Delft LoD1.2 domain")
     ap.add_argument("--readme", action="store_true",
                     help="replace README.md's \"How it compares\" section with the results")
+    ap.add_argument("--render", action="store_true",
+                    help="rewrite the tables, chart (and with --readme the README section) "
+                         "from RESULTS/compare.json without running anything")
+    ap.add_argument("--replot", action="store_true",
+                    help="only redraw RESULTS/compare.png from RESULTS/compare.json")
     args = ap.parse_args()
+    if args.render:
+        # The tables again from the recorded runs (after a change of layout):
+        # the date, load and command stay those of the run.
+        doc = json.load(open(os.path.join(args.results, "compare.json")))
+        args.iterations = doc["iterations"]
+        started = datetime.datetime.fromisoformat(doc["started_utc"].rstrip("Z"))
+        load = doc["machine"].split("(shared), ", 1)[-1]
+        md = write_outputs(doc["rows"], args, started, load, command=doc["command"])
+        if args.readme:
+            update_readme(md, args)
+        return 0
+    if args.replot:
+        rows = json.load(open(os.path.join(args.results, "compare.json")))["rows"]
+        return 0 if chart(rows, os.path.join(args.results, "compare.png")) else 1
     args.results = os.path.abspath(args.results)
     args.work = os.path.abspath(args.work or os.path.join(args.build, "compare-work"))
     os.makedirs(args.results, exist_ok=True)
@@ -506,8 +536,8 @@ def update_readme(md, args):
     open(path, "w").write(text)
 
 
-def write_outputs(rows, args, started, load):
-    command = "tests/bench/compare/compare.py " + " ".join(sys.argv[1:])
+def write_outputs(rows, args, started, load, command=None):
+    command = command or "tests/bench/compare/compare.py " + " ".join(sys.argv[1:])
     with open(os.path.join(args.results, "compare.csv"), "w") as f:
         f.write(foam_logs.write_csv(rows))
     with open(os.path.join(args.results, "compare.json"), "w") as f:

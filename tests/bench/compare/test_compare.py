@@ -172,6 +172,32 @@ class CaseFile(unittest.TestCase):
         self.assertEqual(compare.target_area(cfg, "Terrain"), 25.0)
         self.assertIsNone(compare.target_area({}, "Terrain"))
 
+    def test_a_failed_step_names_its_log_and_keeps_its_timing(self):
+        import compare
+        with tempfile.TemporaryDirectory() as d:
+            log = os.path.join(d, "false.log")
+            with self.assertRaises(compare.StepFailed) as c:
+                compare.run(["false"], log, nice=False)
+            self.assertIn("false exited 1 (log %s)" % log, str(c.exception))
+            self.assertIsNotNone(c.exception.timing["wall_s"])
+
+
+class Render(unittest.TestCase):
+    def test_tables_again_from_the_recorded_runs(self):
+        with tempfile.TemporaryDirectory() as d:
+            json.dump({"started_utc": "2026-01-02T03:04:05Z", "command": "compare.py --delft",
+                       "machine": "m, 2 cores (shared), load average 9 9 9 at the start",
+                       "iterations": 7, "rows": Writers.ROWS}, open(os.path.join(d, "compare.json"), "w"))
+            p = subprocess.run([sys.executable, os.path.join(HERE, "compare.py"), "--render",
+                                "--results", d], capture_output=True, text=True, timeout=60)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            md = open(os.path.join(d, "compare.md")).read()
+            self.assertIn("Measured 2026-01-02 03:04 UTC", md)
+            self.assertIn("load average 9 9 9 at the start", md)
+            self.assertIn("by `compare.py --delft`", md)
+            self.assertIn("simpleFoam: 7 iterations", md)
+            self.assertIn("| c | snappyHexMesh | ok | 800 |", md)
+
 
 class Fit(unittest.TestCase):
     def test_exponents_from_google_benchmark_json(self):
@@ -218,6 +244,15 @@ class WholeScript(unittest.TestCase):
             self.assertTrue(os.path.getsize(os.path.join(d, "compare.png")) > 1000
                             or not _have_matplotlib())
             self.assertIn("UrbanVoro **loses** on", open(os.path.join(d, "compare.md")).read())
+            # `urbanvoro windcase` on the snappy mesh (its patches renamed by the run):
+            # the inlet faces the default +x flow, Terrain is a rough wall.
+            sn = os.path.join(d, "work", "single_block", "snappy")
+            w = subprocess.run([os.path.join(build, "bin", "urbanvoro"), "windcase", sn],
+                               capture_output=True, text=True, timeout=60)
+            self.assertEqual(w.returncode, 0, w.stdout + w.stderr)
+            self.assertIn("Terrain: rough_wall", w.stdout)
+            self.assertRegex(w.stdout, r"\n\w+: inlet \(normal opposes the flow\)")
+            self.assertIn("atmBoundaryLayerInletVelocity", open(os.path.join(sn, "0", "U")).read())
 
 
     def test_conformity_names_what_is_missing(self):
@@ -246,5 +281,5 @@ if __name__ == "__main__":
     else:
         suite = unittest.TestSuite(
             unittest.defaultTestLoader.loadTestsFromTestCase(c)
-            for c in (Parsers, Writers, SnappyCase, CaseFile, Fit))
+            for c in (Parsers, Writers, SnappyCase, CaseFile, Render, Fit))
     sys.exit(0 if unittest.TextTestRunner(verbosity=2).run(suite).wasSuccessful() else 1)
