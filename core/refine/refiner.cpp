@@ -1,5 +1,4 @@
 #include "core/refine/refiner.h"
-#include "core/util/topology.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -7,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <mutex>
 #include <numeric>
@@ -16,6 +17,7 @@
 #include "core/refine/spatial.h"
 #include "core/seeds/surface_seeds.h"
 #include "core/util/errors.h"
+#include "core/util/topology.h"
 
 namespace urbanvoro {
 
@@ -61,6 +63,13 @@ double seconds_since(Clock::time_point t0) {
 
 Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
   return cross(b - a, c - a);
+}
+/// cos of the largest corner angle of triangle (a, b, c).
+double min_corner_cos(const Vec3& a, const Vec3& b, const Vec3& c) {
+  auto corner = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+    return dot(normalized(q - p), normalized(r - p));
+  };
+  return std::min({corner(a, b, c), corner(b, c, a), corner(c, a, b)});
 }
 double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 0.5 * length(triangle_normal(a, b, c));
@@ -208,6 +217,34 @@ struct Mesh {
     vtri[m] = t;
   }
 
+  /// Splits triangle t (a, b, c) at new vertex m into (a, b, m), (b, c, m),
+  /// (c, a, m): the insertion of Delaunay refinement (§4.2.3, see
+  /// RefinerState::split). The outer edges keep their protected status.
+  void split_face(std::uint32_t t, std::uint32_t m) {
+    const std::uint32_t a = tris[t][0], b = tris[t][1], c = tris[t][2];
+    const std::uint32_t Tab = adj[t * 3 + 0], Tbc = adj[t * 3 + 1], Tca = adj[t * 3 + 2];
+    const std::uint8_t Pab = prot[t * 3 + 0], Pbc = prot[t * 3 + 1], Pca = prot[t * 3 + 2];
+    const std::uint32_t t1 = add_triangle(tri_patch[t], tri_region[t]);
+    const std::uint32_t t2 = add_triangle(tri_patch[t], tri_region[t]);
+    tris[t] = {a, b, m};
+    tris[t1] = {b, c, m};
+    tris[t2] = {c, a, m};
+    link(t * 3 + 0, Tab);
+    link(t1 * 3 + 0, Tbc);
+    link(t2 * 3 + 0, Tca);
+    link(t * 3 + 1, t1 * 3 + 2);
+    link(t1 * 3 + 1, t2 * 3 + 2);
+    link(t2 * 3 + 1, t * 3 + 2);
+    prot[t * 3 + 0] = Pab;
+    prot[t1 * 3 + 0] = Pbc;
+    prot[t2 * 3 + 0] = Pca;
+    for (std::uint32_t x : {t, t1, t2}) prot[x * 3 + 1] = prot[x * 3 + 2] = 0;
+    vtri[a] = t;
+    vtri[b] = t1;
+    vtri[c] = t2;
+    vtri[m] = t;
+  }
+
   /// Flips the (unprotected) edge of half-edge h: (a,b,c),(b,a,d) → (c,a,d),(d,b,c).
   void flip(std::uint32_t h) {
     const std::uint32_t t = h / 3, e = h % 3, g = adj[h], t2 = g / 3, e2 = g % 3;
@@ -310,6 +347,8 @@ class RefinerState {
   std::vector<double> radius_;
   std::vector<LimitingCondition> condition_;
   PointTree tree_;
+  std::vector<Vec3> split_pos_;  // positions before this split pass
+  PointTree split_tree_;         // over split_pos_ (mesh_.pos grows while splitting)
   std::vector<SeedPair> seeds_;
   std::vector<std::uint8_t> seed_valid_;
   int iteration_ = 0;
@@ -653,6 +692,16 @@ std::size_t RefinerState::flip_to_regular() {
     if (!(length(m1) > 1e-10 * scale2 && length(m2) > 1e-10 * scale2)) continue;
     if (!(dot(m1, ns) > 0 && dot(m2, ns) > 0)) continue;
     if (dot(normalized(m1), normalized(m2)) < patch_cos_sharp_[mesh_.tri_patch[h / 3]]) continue;
+    // On a curved region a midpoint projected onto the surface lies off the
+    // chord of its split edge; the power test in 3D may then flip the chord
+    // back in, leaving a triangle with an angle near 180° whose longest edge
+    // runs "under" that vertex (measured on joint.off: the next split of the
+    // chord projected onto the existing vertex, duplicate vertices, zero C4
+    // radii). No flip may create an angle above 150° that was not there.
+    const double worst_new = std::min(min_corner_cos(pc, pa, pd), min_corner_cos(pd, pb, pc));
+    if (worst_new < -0.866 &&
+        worst_new < std::min(min_corner_cos(pa, pb, pc), min_corner_cos(pb, pa, pd)))
+      continue;
     const double tol = 1e-12 * scale2;
     const double v_old = std::max(violation(a, b, c, d), violation(b, a, d, c));
     if (!(v_old > tol)) continue;
@@ -800,29 +849,21 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     if (seen.insert(edge_key(u, v)).second) todo.push_back({u, v});
   };
   for (std::uint32_t h : open_edges) add(h);
-  for (std::uint32_t t : bad_triangles) {
-    std::uint32_t best = t * 3;
-    double best_len = -1;
-    for (std::uint32_t e = 0; e < 3; ++e) {
-      const std::uint32_t h = t * 3 + e;
-      const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
-      if (l > best_len) {
-        best_len = l;
-        best = h;
-      }
-    }
-    add(best);
-  }
+  split_pos_ = mesh_.pos;
+  split_tree_.build(split_pos_);
+  auto nearest_old = [&](const Vec3& p) {
+    return std::sqrt(split_tree_.nearest(p, [](std::uint32_t) { return true; }).second);
+  };
   std::size_t splits = 0;
   split_protected = 0;
   // Ruppert's rule (Delaunay refinement): a new vertex that would lie inside
   // the diametral ball of a protected edge nearby "encroaches" it; split the
-  // protected edge instead. Without this, midpoints creep towards protected
+  // protected edge instead. Without this, new vertices creep towards protected
   // edges, their C1 radii (distance to the edge) shrink with them and the
   // refinement cascades there without end (measured on the box domain's
   // vertical edges).
-  auto encroached = [&](const Vec3& m, std::uint32_t u, std::uint32_t v) -> std::uint32_t {
-    for (std::uint32_t w : {u, v}) {
+  auto encroached_near = [&](const Vec3& m, std::initializer_list<std::uint32_t> around) {
+    for (std::uint32_t w : around) {
       const std::uint32_t t0 = mesh_.vtri[w];
       std::uint32_t t = t0;
       for (int guard = 0; guard < 10000; ++guard) {
@@ -840,6 +881,138 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     }
     return kNone;
   };
+  auto encroached = [&](const Vec3& m, std::uint32_t u, std::uint32_t v) {
+    return encroached_near(m, {u, v});
+  };
+  // Failing triangles get a new vertex at the power centre of their three
+  // weighted vertices (weights r², thesis §2.2.2; Delaunay refinement à la
+  // Chew/Ruppert on the regular triangulation, the direction issue 3 names),
+  // no longer at the midpoint of their longest edge. Measured on part.off:
+  // longest-edge bisection kept the fans of needle triangles around a vertex
+  // (15° angles at input vertex 11, new vertices on rings around it) at
+  // every scale, while C4 (r ≤ d_nn / (1 − α), §3.2.3) needs every angle
+  // above ≈ 27° for equal spheres to reach the circumcentre
+  // (R / ℓ_min = 1 / (2 sin θ_min) ≤ 1.11): the radii followed the shortest
+  // edges to the radius floor (22 uncovered, 32 696 triangles). With
+  // insertion the power flips remove the needles; part converges in 16
+  // iterations with 4 624 triangles. Power centre rather than circumcentre:
+  // it is where the three spheres leave the largest gap (π is largest), so
+  // the new sphere closes it. Measured before the flatness test below was
+  // added, over the 14 shared cases: circumcentres left cube.off (58
+  // uncovered), oblong (2), fandisk (70), u (1 383) unconverged; power
+  // centres only fandisk (41), u (26) and joint.
+  // Insertion is sequential and skips triangles already changed in this
+  // pass (and their neighbours), so neighbouring co-circular triangles cannot
+  // insert two vertices at (almost) the same point, and the result does not
+  // depend on the thread count.
+  const std::size_t nt0 = mesh_.tris.size();
+  std::vector<std::uint8_t> dirty(nt0, 0);
+  auto is_dirty = [&](std::uint32_t t) { return t >= nt0 || dirty[t]; };
+  std::vector<std::uint32_t> fallback;
+  for (std::uint32_t t : bad_triangles) {
+    if (is_dirty(t)) continue;
+    const auto& tr = mesh_.tris[t];
+    const bool weighted =
+        tr[0] < radius_.size() && tr[1] < radius_.size() && tr[2] < radius_.size();
+    const TripletIntersection x = intersect_triplet(
+        mesh_.pos[tr[0]], weighted ? radius_[tr[0]] : 0.0, mesh_.pos[tr[1]],
+        weighted ? radius_[tr[1]] : 0.0, mesh_.pos[tr[2]], weighted ? radius_[tr[2]] : 0.0);
+    if (!x.valid) {
+      fallback.push_back(t);
+      continue;
+    }
+    const Vec3 c = x.center;
+    // Walk from t towards c on the refined surface; a protected edge in the
+    // way is encroached (c lies outside the smooth region): split it instead.
+    std::uint32_t T = t, hit = kNone;
+    bool found = false;
+    for (int steps = 0; steps < 256 && !found && hit == kNone; ++steps) {
+      const auto& q = mesh_.tris[T];
+      const Vec3 n = normalized(triangle_normal(mesh_.pos[q[0]], mesh_.pos[q[1]], mesh_.pos[q[2]]));
+      double worst = 0;
+      std::uint32_t across = kNone;
+      for (std::uint32_t e = 0; e < 3; ++e) {
+        const Vec3 &p0 = mesh_.pos[q[e]], &p1 = mesh_.pos[q[(e + 1) % 3]];
+        const Vec3 d = p1 - p0;
+        const double side = dot(cross(d, c - p0), n) / std::max(length(d), 1e-300);
+        if (side < worst) {
+          worst = side;
+          across = T * 3 + e;
+        }
+      }
+      if (across == kNone)
+        found = true;
+      else if (mesh_.prot[across])
+        hit = across;
+      else
+        T = mesh_.adj[across] / 3;
+    }
+    if (hit != kNone) {
+      add(hit);
+      continue;
+    }
+    if (!found) {
+      fallback.push_back(t);
+      continue;
+    }
+    if (is_dirty(T)) continue;
+    const auto q = mesh_.tris[T];
+    const std::uint32_t pe = encroached_near(c, {q[0], q[1], q[2]});
+    if (pe != kNone) {
+      add(pe);
+      continue;
+    }
+    const std::uint32_t region = mesh_.tri_region[T];
+    const Vec3 p = project_to_region(c, region);
+    double nearest = std::numeric_limits<double>::infinity();
+    double shortest = std::numeric_limits<double>::infinity();
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      nearest = std::min(nearest, distance(p, mesh_.pos[q[e]]));
+      shortest = std::min(shortest, distance(mesh_.pos[q[e]], mesh_.pos[q[(e + 1) % 3]]));
+    }
+    // The projection onto a curved region must stay inside T (it could land
+    // on the region's boundary next to an existing vertex, measured on
+    // joint.off: duplicate vertices, zero C4 radii).
+    bool inside = std::isfinite(p.x + p.y + p.z);
+    {
+      const Vec3 n = normalized(triangle_normal(mesh_.pos[q[0]], mesh_.pos[q[1]], mesh_.pos[q[2]]));
+      for (std::uint32_t e = 0; e < 3 && inside; ++e) {
+        const Vec3 &p0 = mesh_.pos[q[e]], &p1 = mesh_.pos[q[(e + 1) % 3]];
+        const Vec3 d = p1 - p0;
+        inside = dot(cross(d, p - p0), n) / std::max(length(d), 1e-300) > 0.05 * shortest;
+      }
+    }
+    // On a curved region the insertion is only meaningful where the surface
+    // is locally flat at the triangle's scale (measured on joint.off: power
+    // centres of triangles spanning a faceted cylinder, projected far, made
+    // the refinement explode); elsewhere bisection shortens the triangle first.
+    if (distance(p, c) > 0.1 * nearest) inside = false;
+    if (!inside || !(nearest > 0.05 * shortest)) {
+      fallback.push_back(t);
+      continue;
+    }
+    dirty[T] = 1;
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      const std::uint32_t nb = mesh_.adj[T * 3 + e] / 3;
+      if (nb < nt0) dirty[nb] = 1;
+    }
+    const std::uint32_t m = mesh_.add_vertex(p, Mesh::face_vertex, region, 0.0, {region});
+    mesh_.split_face(T, m);
+    ++splits;
+  }
+  for (std::uint32_t t : fallback) {
+    std::uint32_t best = t * 3;
+    double best_len = -1;
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      const std::uint32_t h = t * 3 + e;
+      const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
+      if (l > best_len) {
+        best_len = l;
+        best = h;
+      }
+    }
+    add(best);
+  }
   for (std::size_t k = 0; k < todo.size(); ++k) {
     const auto [u, v] = todo[k];
     const std::uint32_t h = mesh_.find_halfedge(u, v);
@@ -859,6 +1032,12 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
         add(pe);
         continue;
       }
+      // On a faceted curved region the projected midpoint can land on (or
+      // next to) a vertex the edge does not connect to (measured on
+      // joint.off's faceted cylinder: exact duplicates, zero C4 radii, a
+      // cascade to the radius floor). Such an edge is left for the power
+      // flips and the neighbours' splits.
+      if (nearest_old(face_point) < 0.25 * distance(mid, mesh_.pos[a])) continue;
     }
     std::uint32_t m;
     if (mesh_.prot[h]) {
