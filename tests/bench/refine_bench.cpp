@@ -1,7 +1,12 @@
 // Refinement speed (issue 3): one iteration on a ~100 000-triangle surface
-// with 1 and 2 threads, and refinement of the samples to convergence.
+// and refinement of the largest bundled sample (two_buildings) and of the
+// shared mechanical part oblong.off to convergence, each at 1 and 2 TBB
+// threads side by side in one run; 5 repetitions, medians reported.
 //   cmake -B build -DURBANVORO_BUILD_BENCH=ON && cmake --build build --target refine_bench
 //   build/bench/refine_bench
+// The same result comes out whatever the thread count (the refiner is
+// deterministic, tests/unit/refine_convergence_test.cpp), so the counters
+// (iterations, triangles) must agree between the _1t and _2t rows.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -37,8 +42,11 @@ void BM_RefineFirstIteration100k(benchmark::State& state) {
   state.counters["split_s"] = rep.seconds_split;
 }
 BENCHMARK(BM_RefineFirstIteration100k)
+    ->ArgName("threads")
     ->Arg(1)
     ->Arg(2)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -66,18 +74,20 @@ void BM_RefineToConvergence(benchmark::State& state, const std::string& rel, int
   state.counters["triangles"] = static_cast<double>(triangles);
   state.counters["converged"] = converged ? 1 : 0;
 }
-BENCHMARK_CAPTURE(BM_RefineToConvergence, block_3x3_water_1t,
-                  std::string("city4cfd/block_3x3_water.obj"), 1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_RefineToConvergence, block_3x3_water_2t,
-                  std::string("city4cfd/block_3x3_water.obj"), 2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_RefineToConvergence, two_buildings_2t,
-                  std::string("assets/samples/two_buildings/two_buildings.obj"), 2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+#define URBANVORO_CONVERGENCE_BENCH(name, path)                              \
+  BENCHMARK_CAPTURE(BM_RefineToConvergence, name##_1t, std::string(path), 1) \
+      ->Repetitions(5)                                                       \
+      ->ReportAggregatesOnly(true)                                           \
+      ->Unit(benchmark::kMillisecond)                                        \
+      ->UseRealTime();                                                       \
+  BENCHMARK_CAPTURE(BM_RefineToConvergence, name##_2t, std::string(path), 2) \
+      ->Repetitions(5)                                                       \
+      ->ReportAggregatesOnly(true)                                           \
+      ->Unit(benchmark::kMillisecond)                                        \
+      ->UseRealTime()
+URBANVORO_CONVERGENCE_BENCH(two_buildings, "assets/samples/two_buildings/two_buildings.obj");
+URBANVORO_CONVERGENCE_BENCH(block_3x3_water, "city4cfd/block_3x3_water.obj");
+URBANVORO_CONVERGENCE_BENCH(oblong, "plc/oblong.off");
 
 }  // namespace
 

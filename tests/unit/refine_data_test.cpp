@@ -105,13 +105,13 @@ INSTANTIATE_TEST_SUITE_P(Parts, RefineData,
 //   REFINE_VERBOSE=1 refine_data_test --gtest_filter='Stretch*'
 INSTANTIATE_TEST_SUITE_P(Stretch, RefineData,
                          ::testing::Values(Case{"plc/part.off", 1}, Case{"plc/part.off", 0.5},
-                                           Case{"plc/u.off", 1}, Case{"plc/oblong.off", 1},
-                                           Case{"plc/oblong.off", 0.5}, Case{"plc/joint.off", 1},
-                                           Case{"plc/joint.off", 0.5}),
+                                           Case{"plc/u.off", 1}, Case{"plc/u.off", 0.5},
+                                           Case{"plc/oblong.off", 1}, Case{"plc/oblong.off", 0.5},
+                                           Case{"plc/joint.off", 1}, Case{"plc/joint.off", 0.5}),
                          case_name);
 
-// fandisk (and u with halved sizing) still stall at sharp corners (see the
-// branch report):
+// fandisk still stalls at a sharp corner (two protected edges at 19°, see
+// the branch report):
 //   REFINE_VERBOSE=1 refine_data_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_Stretch*'
 INSTANTIATE_TEST_SUITE_P(DISABLED_Stretch, RefineData,
