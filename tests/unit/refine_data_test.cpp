@@ -119,4 +119,31 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_Stretch, RefineData,
                                            Case{"plc/u.off", 0.5}),
                          case_name);
 
+// The power-centre insertion (split()) walks the mesh and changes it in
+// sequence; the converged surface of a case that needs it everywhere must
+// still be the same bit for bit whatever the thread count.
+TEST(RefineDataDeterminism, PartConvergesIdenticallyWithOneAndTwoThreads) {
+  const std::filesystem::path p = data("plc/part.off");
+  if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " not present";
+  const Domain d = load_domain(p);
+  CaseConfig c1, c2;
+  c1.threads = 1;
+  c2.threads = 2;
+  Refiner a(d, c1), b(d, c2);
+  a.run();
+  b.run();
+  ASSERT_TRUE(a.converged());
+  ASSERT_TRUE(b.converged());
+  EXPECT_EQ(a.history().size(), b.history().size());
+  const auto sa = a.snapshot(), sb = b.snapshot();
+  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
+  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
+  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
+  ASSERT_EQ(sa->seed_pairs.size(), sb->seed_pairs.size());
+  for (std::size_t k = 0; k < sa->seed_pairs.size(); ++k) {
+    EXPECT_EQ(sa->seed_pairs[k].inside, sb->seed_pairs[k].inside);
+    EXPECT_EQ(sa->seed_pairs[k].outside, sb->seed_pairs[k].outside);
+  }
+}
+
 }  // namespace
