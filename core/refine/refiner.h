@@ -11,20 +11,27 @@
 // point (§4.2.2) → evaluation → splitting (§4.2.3) of what still fails.
 //
 // Choices, by measurement (issue 3):
-// - Splitting is longest-edge bisection of failing triangles with Ruppert's
-//   encroachment rule (a midpoint inside a protected edge's diametral ball
-//   splits that edge instead) and power flips to the regular triangulation.
-//   Without the encroachment rule the box domain with a building cascaded at
-//   its vertical edges (radius halving every 2 iterations, no convergence);
-//   with it every urban case converges in 8–15 iterations.
+// - Splitting (§4.2.3) inserts a vertex at the power centre of each failing
+//   triangle's weighted vertices (Delaunay refinement on the regular
+//   triangulation, issue 3), with Ruppert's encroachment rule (a new vertex
+//   inside a protected edge's diametral ball, or beyond a protected edge,
+//   splits that edge instead), and power flips restore the regular
+//   triangulation. Longest-edge bisection remains the fallback where the
+//   insertion is not meaningful (degenerate triangle, a curved region that
+//   is not flat at the triangle's scale). Without the encroachment rule the
+//   box domain with a building cascaded at its vertical edges; with
+//   bisection only, part.off kept needle fans around a vertex at every scale
+//   and stalled at the radius floor, and joint, u, oblong did not converge
+//   (details in refiner.cpp, split()).
 // - No smoothing (§4.2.4): RefineLimits::smoothing_iterations is not used.
 //   Every vertex is inserted exactly on an input edge (parameterised) or on
-//   its smooth region (midpoint, projected), and never moves, so no vertex
+//   its smooth region (power centre or midpoint, projected onto the input
+//   triangles of that region), and never moves, so no vertex
 //   can leave the surface or become NaN, and the thesis' failure mode
 //   (centroidal smoothing drifting into deeply covered regions, §5.2) cannot
-//   occur. The cases that converge do so without it; the ones that do not
-//   (mechanical parts) stall at protected vertices, where smoothing would
-//   not move anything.
+//   occur. Every case that converges does so without it; the one that does
+//   not (fandisk.off) stalls next to a corner where two protected edges meet
+//   at 19°, and smoothing was not measured there.
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
