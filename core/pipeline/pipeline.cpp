@@ -33,6 +33,7 @@
 #endif
 #if __has_include("core/voronoi/build_voronoi.h")
 #include "core/voronoi/build_voronoi.h"
+#include "core/voronoi/skewness_repair.h"
 #define URBANVORO_HAVE_VORONOI 1
 #endif
 #if __has_include("core/quality/quality.h")
@@ -281,18 +282,22 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     missing_stage("interior seeding");
 #else
     InteriorStats interior_stats;
-    sites.interior =
-        sample_interior(surface, sites.seed_pairs, job.config.interior, job.config.random_seed,
-                        InteriorTuning{}, &interior_stats, [&](double f) {
-                          check_cancel(job);
-                          stage.progress(f, "");
-                        });
+    sites.interior = sample_interior(
+        surface, sites.seed_pairs, job.config.interior, job.config.random_seed, InteriorTuning{},
+        &interior_stats,
+        [&](double f) {
+          check_cancel(job);
+          stage.progress(f, "");
+        },
+        &sites.interior_vertex);
     data.seeds_extra = {{"candidates", double(interior_stats.candidates)},
                         {"rejected_outside_domain", double(interior_stats.rejected_outside_domain)},
                         {"rejected_in_sphere", double(interior_stats.rejected_in_sphere)},
                         {"rejected_too_close", double(interior_stats.rejected_too_close)},
                         {"transition_sites", double(interior_stats.transition_sites)},
                         {"lattice_sites", double(interior_stats.lattice_sites)},
+                        {"vertex_sites", double(interior_stats.vertex_sites)},
+                        {"vertex_sites_rejected", double(interior_stats.vertex_sites_rejected)},
                         {"surface_spacing_min", interior_stats.surface_spacing_min},
                         {"far_spacing", interior_stats.far_spacing}};
 #endif
@@ -321,13 +326,17 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     mesh_patch_of[name] = n.name;
   }
   VoronoiStats voronoi_stats;
+  SkewnessRepairStats repair_stats;
   PolyMesh mesh;
   {
     StageScope stage(job, timings, "voronoi");
-    mesh = build_voronoi(surface, sites, voronoi_options, &voronoi_stats, [&](double f) {
-      check_cancel(job);
-      stage.progress(f, "");
-    });
+    // With the skewness repair (core/voronoi/skewness_repair.h): it may add
+    // and remove interior sites, never seeds.
+    mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
+                                  &voronoi_stats, &repair_stats, [&](double f) {
+                                    check_cancel(job);
+                                    stage.progress(f, "");
+                                  });
     stage.done();
   }
   // The wind case may split a `Sides` patch and set patch types (issue 8);
@@ -335,6 +344,13 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   if (job.config.wind.enabled) wind_notes = prepare_wind_mesh(mesh, job.config.wind);
   data.mesh = &mesh;
   data.voronoi_stats = voronoi_stats_map(voronoi_stats);
+  data.voronoi_stats["skewness_repair_rounds"] = repair_stats.rounds;
+  data.voronoi_stats["skewness_repair_added_sites"] = double(repair_stats.added_sites);
+  data.voronoi_stats["skewness_repair_removed_sites"] = double(repair_stats.removed_sites);
+  data.voronoi_stats["skewness_before_repair"] = repair_stats.initial_max_skewness;
+  data.voronoi_stats["faces_above_repair_target_before"] = double(repair_stats.initial_faces_above);
+  data.voronoi_stats["faces_above_repair_target_after"] = double(repair_stats.final_faces_above);
+  data.seeds_interior = sites.interior.size();
 
   // --- quality and conformity
   std::vector<double> cell_volume;

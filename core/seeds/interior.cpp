@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <tuple>
@@ -52,8 +53,9 @@ class RadiusGrid {
     if (!fresh) it->second = id;
   }
 
-  /// Is some item within min(its radius, limit) of x?
-  bool conflicts(const Vec3& x, double limit) const {
+  /// Is some item other than `skip` (its index in insertion order) within
+  /// min(its radius, limit) of x?
+  bool conflicts(const Vec3& x, double limit, std::uint32_t skip = kEnd) const {
     for (const Level& lv : levels_) {
       if (lv.head.empty()) continue;
       for (int dx = -1; dx <= 1; ++dx)
@@ -63,7 +65,7 @@ class RadiusGrid {
             if (it == lv.head.end()) continue;
             for (std::uint32_t i = it->second; i != kEnd; i = next_[i]) {
               const double r = std::min(radius_[i], limit);
-              if (squared_distance(x, points_[i]) < r * r) return true;
+              if (i != skip && squared_distance(x, points_[i]) < r * r) return true;
             }
           }
     }
@@ -135,8 +137,10 @@ struct Leaf {
 std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
                                   const InteriorParams& params, std::uint64_t random_seed,
                                   const InteriorTuning& tuning, InteriorStats* stats_out,
-                                  const std::function<void(double)>& progress) {
+                                  const std::function<void(double)>& progress,
+                                  std::vector<std::int32_t>* site_vertex) {
   InteriorStats st;
+  if (site_vertex) site_vertex->clear();
   if (surface.triangles.empty() || surface.vertices.empty())
     throw CaseError("interior", "the refined surface is empty; nothing to fill");
   if (surface.radius.size() != surface.vertices.size())
@@ -235,11 +239,38 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   RadiusGrid placed(tuning.min_spacing_fraction *
                     (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
   for (const SeedPair& s : seeds) {
-    placed.add(s.inside, tuning.min_spacing_fraction * h_at(s.inside));
-    placed.add(s.outside, tuning.min_spacing_fraction * h_at(s.outside));
+    placed.add(s.inside, tuning.surface_spacing_fraction * h_at(s.inside));
+    placed.add(s.outside, tuning.surface_spacing_fraction * h_at(s.outside));
   }
 
   std::vector<Vec3> out;
+  // Vertex sites first (see interior.h): the sampled sites keep their
+  // spacing from them as from the seeds.
+  if (tuning.vertex_sites) {
+    std::vector<Vec3> normal(nv, Vec3{});
+    for (const auto& t : surface.triangles) {
+      const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                           surface.vertices[t[2]] - surface.vertices[t[0]]);
+      for (int i = 0; i < 3; ++i) normal[t[i]] += n;
+    }
+    for (std::size_t v = 0; v < nv; ++v) {
+      const double len = length(normal[v]);
+      if (!(len > 0) || !(surface.radius[v] > 0)) continue;
+      const Vec3 x = surface.vertices[v] - normal[v] * (surface.radius[v] / len);
+      if (!is_finite(x) || x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z ||
+          x.x >= box.max.x || x.y >= box.max.y || x.z >= box.max.z ||
+          spheres.conflicts(x, std::numeric_limits<double>::infinity(),
+                            static_cast<std::uint32_t>(v)) ||
+          side(to_point(x)) != CGAL::ON_BOUNDED_SIDE) {
+        ++st.vertex_sites_rejected;
+        continue;
+      }
+      placed.add(x, tuning.surface_spacing_fraction * h_at(x));
+      out.push_back(x);
+      if (site_vertex) site_vertex->push_back(static_cast<std::int32_t>(v));
+      ++st.vertex_sites;
+    }
+  }
   std::mt19937_64 rng(random_seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto try_add = [&](const Vec3& x, double spacing) {
@@ -268,6 +299,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                                       " interior sites; use a larger interior.spacing");
     placed.add(x, r);
     out.push_back(x);
+    if (site_vertex) site_vertex->push_back(-1);
     return true;
   };
 
@@ -353,6 +385,23 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
+  return out;
+}
+
+std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
+                                          const std::vector<Vec3>& candidates,
+                                          double sphere_margin) {
+  std::vector<std::uint8_t> out(candidates.size(), 1);
+  if (surface.vertices.empty() || candidates.empty()) return out;
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
+  for (std::size_t v = 0; v < surface.vertices.size() && v < surface.radius.size(); ++v)
+    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    out[i] = is_finite(candidates[i]) &&
+             !spheres.conflicts(candidates[i], std::numeric_limits<double>::infinity());
   return out;
 }
 

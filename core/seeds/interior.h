@@ -19,9 +19,11 @@ struct InteriorStats {
   std::size_t rejected_too_close = 0;  // closer than a fraction of the local spacing to a site
   std::size_t transition_sites = 0;    // graded sites (all of them for random/graded)
   std::size_t lattice_sites = 0;
-  double surface_spacing_min = 0;  // smallest h_v (mean incident edge length)
-  double far_spacing = 0;          // lattice spacing / largest cell size used
-  double gradient = 0;             // Lipschitz slope of the sizing field
+  std::size_t vertex_sites = 0;           // one per surface vertex, on its own sphere
+  std::size_t vertex_sites_rejected = 0;  // its site would enter another sphere or leave the domain
+  double surface_spacing_min = 0;         // smallest h_v (mean incident edge length)
+  double far_spacing = 0;                 // lattice spacing / largest cell size used
+  double gradient = 0;                    // Lipschitz slope of the sizing field
 };
 
 /// Tunables beyond the case file, with the values the tests and the CLI use.
@@ -31,8 +33,16 @@ struct InteriorTuning {
   double sphere_margin = 0.05;
   /// Sites keep at least this fraction of the local spacing apart.
   double min_spacing_fraction = 0.7;
+  /// ... and this fraction from the seeds and vertex sites. Smaller than
+  /// min_spacing_fraction so that sampled sites close the surface layer's
+  /// cells off near the surface; with 0.7 the seed cells reached twice their
+  /// seed's depth and met other surface cells there in small faces of
+  /// checkMesh skewness up to 5–7 (measured on the sample surfaces, issue 4).
+  double surface_spacing_fraction = 0.5;
   /// Refuse to make more sites than this (absurd parameters).
   std::size_t max_sites = 20'000'000;
+  /// Place a vertex site (see sample_interior) under every surface vertex.
+  bool vertex_sites = true;
 };
 
 /// Interior sites for `surface` (closed, outward normals; `radius` per
@@ -43,9 +53,33 @@ struct InteriorTuning {
 /// so neighbouring cell volumes change gradually. Deterministic for a given
 /// `random_seed` (one std::mt19937_64, single-threaded).
 /// Throws CaseError for absurd parameters, InputError-free otherwise.
+///
+/// Vertex sites (tuning.vertex_sites) come first in the result: for each
+/// surface vertex v the point p_v − r_v·n_v on v's own sphere (n_v its
+/// outward vertex normal), kept when it lies in the domain and outside every
+/// other sphere (with the margin). Why: the inside seeds of v's k triangles
+/// all lie on v's sphere, and the Delaunay triangulation of that cospherical
+/// cap joins seeds of triangles that share only v by k − 3 "diagonal" edges.
+/// Their dual faces are small polygons at p_v whose centre is far from the
+/// line between the two cell centroids: checkMesh skewness ≈ 2.5/tan(θ/2)
+/// for centroids θ apart as seen from v — above 4 once θ < 64° (measured on
+/// the sample surfaces, issue 4). A site on the same sphere joins the cap, so
+/// the cap is triangulated as a fan around it instead: no diagonal, no such
+/// face, and p_v stays the circumcentre of every cap tetrahedron (the site is
+/// on, not in, v's ball, so conformity is untouched). `site_vertex`, when
+/// given, receives per returned site the vertex it was built on (-1 for the
+/// sampled ones); build_voronoi snaps the cap's circumcentres by it.
 std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
                                   const InteriorParams& params, std::uint64_t random_seed,
                                   const InteriorTuning& tuning = {}, InteriorStats* stats = nullptr,
-                                  const std::function<void(double)>& progress = {});
+                                  const std::function<void(double)>& progress = {},
+                                  std::vector<std::int32_t>* site_vertex = nullptr);
+
+/// Per candidate: 1 when it lies outside every sphere of `surface` by the
+/// margin, |x − p_v| ≥ (1 + sphere_margin)·r_v — the condition every
+/// interior site meets so that the spheres stay empty and the mesh conforms.
+std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
+                                          const std::vector<Vec3>& candidates,
+                                          double sphere_margin = InteriorTuning{}.sphere_margin);
 
 }  // namespace urbanvoro

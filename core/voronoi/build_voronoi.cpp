@@ -1,6 +1,5 @@
 // Delaunay dual → PolyMesh (thesis §2.2.1, §5.1.3). CGAL stays in this file.
 #include "core/voronoi/build_voronoi.h"
-#include "core/util/topology.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
@@ -19,6 +18,8 @@
 #include <thread>
 #include <unordered_map>
 #include <utility>
+
+#include "core/util/topology.h"
 
 namespace urbanvoro {
 
@@ -163,24 +164,34 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
     centre[k] = to_vec(circumcentre(c->vertex(0)->point(), c->vertex(1)->point(),
                                     c->vertex(2)->point(), c->vertex(3)->point()));
     if (!surface) continue;
-    std::array<std::int32_t, 4> tri;
+    // The surface vertices on whose spheres each site lies by construction:
+    // a seed on its triangle's three, a vertex site on its own one.
+    std::array<std::array<std::uint32_t, 3>, 4> on;
+    std::array<int, 4> non{};
     int seeds = 0;
     for (int i = 0; i < 4; ++i) {
-      tri[i] = sites.triangle[c->vertex(i)->info()];
-      seeds += tri[i] >= 0;
+      const std::uint32_t site = c->vertex(i)->info();
+      if (sites.triangle[site] >= 0) {
+        on[i] = surface->triangles[sites.triangle[site]];
+        non[i] = 3;
+      } else if (!sites.vertex.empty() && sites.vertex[site] >= 0) {
+        on[i][0] = static_cast<std::uint32_t>(sites.vertex[site]);
+        non[i] = 1;
+      }
+      seeds += non[i] > 0;
     }
     if (seeds < 3) continue;
-    // Vertices common to the generating triangles of the sites other than
-    // `skip`: every such site lies on those vertices' spheres.
+    // Vertices common to the sites other than `skip` (all of which lie on
+    // some sphere): every such site lies on those vertices' spheres.
     auto common_vertices = [&](int skip, std::uint32_t* out) {
       int n = 0;
       const int first = skip == 0 ? 1 : 0;
-      for (std::uint32_t v : surface->triangles[tri[first]]) {
+      for (int j = 0; j < non[first]; ++j) {
+        const std::uint32_t v = on[first][j];
         bool in_all = true;
         for (int i = 0; i < 4 && in_all; ++i) {
           if (i == skip || i == first) continue;
-          const auto& t = surface->triangles[tri[i]];
-          in_all = t[0] == v || t[1] == v || t[2] == v;
+          in_all = std::find(on[i].begin(), on[i].begin() + non[i], v) != on[i].begin() + non[i];
         }
         if (in_all) out[n++] = v;
       }
@@ -209,7 +220,7 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
     // circumsphere depends only on (uv, fourth site): all tets with the same
     // key share one circumcentre, though rounding makes them differ.
     for (int o = 0; o < 4; ++o) {
-      if (seeds == 3 && tri[o] >= 0) continue;
+      if (seeds == 3 && non[o] > 0) continue;
       std::uint32_t uv[3];
       if (common_vertices(o, uv) != 2) continue;
       circle_keys.push_back({{std::min(uv[0], uv[1]), std::max(uv[0], uv[1]), c->vertex(o)->info()},
@@ -475,7 +486,8 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
                             const RefinedSurface* surface, const VoronoiOptions& options,
                             VoronoiStats* stats_out, const ProgressCallback& progress) {
   const std::size_t n = sites.points.size();
-  if (sites.inside.size() != n || sites.triangle.size() != n || sites.patch.size() != n)
+  if (sites.inside.size() != n || sites.triangle.size() != n || sites.patch.size() != n ||
+      (!sites.vertex.empty() && sites.vertex.size() != n))
     throw VoronoiError("build_voronoi: DualSites arrays differ in length");
   if (n >= kNone) throw VoronoiError("build_voronoi: too many sites for 32-bit indices");
   for (std::size_t i = 0; i < n; ++i)
@@ -487,6 +499,12 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
           static_cast<std::size_t>(sites.triangle[i]) >= surface->triangles.size())
         throw VoronoiError("build_voronoi: " + describe_site(i, sites.points[i]) +
                            " names a triangle beyond the surface");
+  if (surface && !sites.vertex.empty())
+    for (std::size_t i = 0; i < n; ++i)
+      if (sites.vertex[i] >= 0 &&
+          static_cast<std::size_t>(sites.vertex[i]) >= surface->vertices.size())
+        throw VoronoiError("build_voronoi: " + describe_site(i, sites.points[i]) +
+                           " names a vertex beyond the surface");
   VoronoiStats st;
   st.sites = n;
   std::vector<std::pair<Point, std::uint32_t>> pts;
@@ -557,11 +575,17 @@ PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
     d.triangle.push_back(static_cast<std::int32_t>(s.triangle));
     d.patch.push_back(patch);
   }
-  for (const Vec3& p : sites.interior) {
-    d.points.push_back(p);
+  if (!sites.interior_vertex.empty() && sites.interior_vertex.size() != sites.interior.size())
+    throw VoronoiError("build_voronoi: Sites::interior_vertex has " +
+                       std::to_string(sites.interior_vertex.size()) + " entries for " +
+                       std::to_string(sites.interior.size()) + " interior sites");
+  if (!sites.interior_vertex.empty()) d.vertex.assign(2 * sites.seed_pairs.size(), -1);
+  for (std::size_t i = 0; i < sites.interior.size(); ++i) {
+    d.points.push_back(sites.interior[i]);
     d.inside.push_back(1);
     d.triangle.push_back(-1);
     d.patch.push_back(0);
+    if (!sites.interior_vertex.empty()) d.vertex.push_back(sites.interior_vertex[i]);
   }
   std::vector<std::string> names = surface.patch_names;
   if (names.empty()) names.push_back("boundary");

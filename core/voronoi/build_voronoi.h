@@ -76,11 +76,15 @@ struct DualSites {
   /// Outside sites: the patch (index into patch_names) of the boundary faces
   /// they bound. Ignored for inside sites.
   std::vector<std::uint32_t> patch;
+  /// Empty, or per site: the surface vertex whose sphere a non-seed site
+  /// lies on by construction (vertex sites), -1 otherwise.
+  std::vector<std::int32_t> vertex;
 };
 
 /// Dual cells of the inside sites. `surface` (may be null) enables rule (a):
-/// a tet whose four sites are seeds of triangles that all contain vertex v has
-/// circumcentre p_v exactly. Cells are numbered in the order of their inside
+/// a tet whose four sites all lie on the sphere of vertex v by construction
+/// (seeds of triangles that contain v, or v's vertex site) has circumcentre
+/// p_v exactly. Cells are numbered in the order of their inside
 /// sites. Throws VoronoiError when an inside cell would be unbounded.
 PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
                             const RefinedSurface* surface, const VoronoiOptions& options = {},

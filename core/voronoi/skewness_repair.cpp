@@ -1,0 +1,107 @@
+#include "core/voronoi/skewness_repair.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/quality/quality.h"
+#include "core/seeds/interior.h"
+
+namespace urbanvoro {
+
+namespace {
+
+struct Measured {
+  std::vector<std::size_t> faces;  // internal faces above target, worst first
+  double max_skewness = 0;
+};
+
+Measured faces_above(const PolyMesh& mesh, const MeshGeometry& g, double target) {
+  const QualityReport q = measure_quality(mesh, g);
+  Measured m;
+  for (std::size_t f = 0; f < mesh.internal_face_count(); ++f) {
+    m.max_skewness = std::max(m.max_skewness, q.skewness[f]);
+    if (q.skewness[f] > target) m.faces.push_back(f);
+  }
+  std::sort(m.faces.begin(), m.faces.end(), [&](std::size_t a, std::size_t b) {
+    return q.skewness[a] != q.skewness[b] ? q.skewness[a] > q.skewness[b] : a < b;
+  });
+  return m;
+}
+
+}  // namespace
+
+PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
+                                const VoronoiOptions& options, const SkewnessRepairOptions& repair,
+                                VoronoiStats* stats, SkewnessRepairStats* repair_stats,
+                                const ProgressCallback& progress) {
+  SkewnessRepairStats rs;
+  if (sites.interior_vertex.size() != sites.interior.size())
+    sites.interior_vertex.assign(sites.interior.size(), -1);
+  // The first build is most of the work; each repair round is one more.
+  const int rounds = std::max(0, repair.max_rounds);
+  auto stage = [&](int round) {
+    return [&, round](double f) {
+      if (progress) progress((round + f) / double(rounds + 1));
+    };
+  };
+  PolyMesh mesh = build_voronoi(surface, sites, options, stats, stage(0));
+  const std::size_t ns = sites.seed_pairs.size();
+  for (int round = 0;; ++round) {
+    const MeshGeometry g = compute_geometry(mesh);
+    const Measured m = faces_above(mesh, g, repair.target);
+    if (round == 0) {
+      rs.initial_faces_above = m.faces.size();
+      rs.initial_max_skewness = m.max_skewness;
+    }
+    rs.final_faces_above = m.faces.size();
+    rs.final_max_skewness = m.max_skewness;
+    if (m.faces.empty() || round >= rounds) break;
+
+    std::vector<Vec3> centres;
+    centres.reserve(m.faces.size());
+    for (std::size_t f : m.faces) centres.push_back(g.face_centre[f]);
+    const std::vector<std::uint8_t> free = outside_spheres(surface, centres, repair.sphere_margin);
+    std::vector<Vec3> added;
+    std::vector<std::size_t> removed;  // interior indices
+    for (std::size_t i = 0; i < m.faces.size(); ++i) {
+      const std::size_t f = m.faces[i];
+      const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
+      const double spacing = distance(mesh.cell_site[a], mesh.cell_site[b]);
+      // Two faces of one bad region give nearby centres: one site does.
+      bool near_added = false;
+      for (const Vec3& x : added)
+        if (distance(x, centres[i]) < 0.25 * spacing) near_added = true;
+      if (near_added) continue;
+      if (free[i]) {
+        added.push_back(centres[i]);
+        continue;
+      }
+      // Cells are numbered seeds first, then interior sites (build_voronoi).
+      const std::size_t cb = static_cast<std::size_t>(b), ca = static_cast<std::size_t>(a);
+      if (cb >= ns)
+        removed.push_back(cb - ns);
+      else if (ca >= ns)
+        removed.push_back(ca - ns);
+    }
+    std::sort(removed.begin(), removed.end());
+    removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
+    if (added.empty() && removed.empty()) break;
+    for (auto it = removed.rbegin(); it != removed.rend(); ++it) {
+      sites.interior.erase(sites.interior.begin() + static_cast<std::ptrdiff_t>(*it));
+      sites.interior_vertex.erase(sites.interior_vertex.begin() + static_cast<std::ptrdiff_t>(*it));
+    }
+    for (const Vec3& x : added) {
+      sites.interior.push_back(x);
+      sites.interior_vertex.push_back(-1);
+    }
+    rs.added_sites += added.size();
+    rs.removed_sites += removed.size();
+    ++rs.rounds;
+    mesh = build_voronoi(surface, sites, options, stats, stage(round + 1));
+  }
+  if (progress) progress(1.0);
+  if (repair_stats) *repair_stats = rs;
+  return mesh;
+}
+
+}  // namespace urbanvoro
