@@ -347,6 +347,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   data.voronoi_stats["skewness_repair_rounds"] = repair_stats.rounds;
   data.voronoi_stats["skewness_repair_added_sites"] = double(repair_stats.added_sites);
   data.voronoi_stats["skewness_repair_removed_sites"] = double(repair_stats.removed_sites);
+  data.voronoi_stats["skewness_repair_vertex_sites"] = double(repair_stats.added_vertex_sites);
   data.voronoi_stats["skewness_before_repair"] = repair_stats.initial_max_skewness;
   data.voronoi_stats["faces_above_repair_target_before"] = double(repair_stats.initial_faces_above);
   data.voronoi_stats["faces_above_repair_target_after"] = double(repair_stats.final_faces_above);

@@ -132,6 +132,48 @@ struct Leaf {
   double size, h;
 };
 
+/// The refined surface as a CGAL mesh for the exact point-in-domain test.
+Mesh domain_mesh(const RefinedSurface& surface) {
+  Mesh mesh;
+  std::vector<Mesh::Vertex_index> vi;
+  vi.reserve(surface.vertices.size());
+  for (const Vec3& p : surface.vertices) vi.push_back(mesh.add_vertex(to_point(p)));
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const auto& tri = surface.triangles[t];
+    if (mesh.add_face(vi[tri[0]], vi[tri[1]], vi[tri[2]]) == Mesh::null_face())
+      throw CaseError("interior", "refined surface triangle " + std::to_string(t) +
+                                      " is non-manifold; cannot tell inside from outside");
+  }
+  return mesh;
+}
+
+/// Area-weighted outward vertex normals (not normalised).
+std::vector<Vec3> vertex_normals(const RefinedSurface& surface) {
+  std::vector<Vec3> normal(surface.vertices.size(), Vec3{});
+  for (const auto& t : surface.triangles) {
+    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (int i = 0; i < 3; ++i) normal[t[i]] += n;
+  }
+  return normal;
+}
+
+/// v's vertex site p_v − r_v·n_v (see interior.h), if it lies in the domain
+/// and outside every other sphere (`spheres` holds them, margin included,
+/// in vertex order).
+template <class Side>
+bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& normal,
+                    const RadiusGrid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
+  const double len = length(normal);
+  if (!(len > 0) || !(surface.radius[v] > 0)) return false;
+  x = surface.vertices[v] - normal * (surface.radius[v] / len);
+  return is_finite(x) && x.x > box.min.x && x.y > box.min.y && x.z > box.min.z && x.x < box.max.x &&
+         x.y < box.max.y && x.z < box.max.z &&
+         !spheres.conflicts(x, std::numeric_limits<double>::infinity(),
+                            static_cast<std::uint32_t>(v)) &&
+         side(to_point(x)) == CGAL::ON_BOUNDED_SIDE;
+}
+
 }  // namespace
 
 std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
@@ -218,18 +260,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   const SizingField h_at(sources, hs, far, gradient);
 
   // Point-in-domain: exact side-of-mesh test on the refined surface.
-  Mesh mesh;
-  {
-    std::vector<Mesh::Vertex_index> vi;
-    vi.reserve(nv);
-    for (const Vec3& p : surface.vertices) vi.push_back(mesh.add_vertex(to_point(p)));
-    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-      const auto& tri = surface.triangles[t];
-      if (mesh.add_face(vi[tri[0]], vi[tri[1]], vi[tri[2]]) == Mesh::null_face())
-        throw CaseError("interior", "refined surface triangle " + std::to_string(t) +
-                                        " is non-manifold; cannot tell inside from outside");
-    }
-  }
+  const Mesh mesh = domain_mesh(surface);
   const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
 
   // Exclusion: spheres (with margin) and sites placed so far (seeds first).
@@ -247,21 +278,10 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   // Vertex sites first (see interior.h): the sampled sites keep their
   // spacing from them as from the seeds.
   if (tuning.vertex_sites) {
-    std::vector<Vec3> normal(nv, Vec3{});
-    for (const auto& t : surface.triangles) {
-      const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
-                           surface.vertices[t[2]] - surface.vertices[t[0]]);
-      for (int i = 0; i < 3; ++i) normal[t[i]] += n;
-    }
+    const std::vector<Vec3> normal = vertex_normals(surface);
     for (std::size_t v = 0; v < nv; ++v) {
-      const double len = length(normal[v]);
-      if (!(len > 0) || !(surface.radius[v] > 0)) continue;
-      const Vec3 x = surface.vertices[v] - normal[v] * (surface.radius[v] / len);
-      if (!is_finite(x) || x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z ||
-          x.x >= box.max.x || x.y >= box.max.y || x.z >= box.max.z ||
-          spheres.conflicts(x, std::numeric_limits<double>::infinity(),
-                            static_cast<std::uint32_t>(v)) ||
-          side(to_point(x)) != CGAL::ON_BOUNDED_SIDE) {
+      Vec3 x;
+      if (!vertex_site_of(surface, v, normal[v], spheres, side, box, x)) {
         ++st.vertex_sites_rejected;
         continue;
       }
@@ -402,6 +422,54 @@ std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
   for (std::size_t i = 0; i < candidates.size(); ++i)
     out[i] = is_finite(candidates[i]) &&
              !spheres.conflicts(candidates[i], std::numeric_limits<double>::infinity());
+  return out;
+}
+
+std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
+                                     const std::vector<std::uint32_t>& vertices,
+                                     double sphere_margin) {
+  std::vector<VertexSite> out;
+  if (vertices.empty() || surface.radius.size() != surface.vertices.size()) return out;
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v)
+    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
+  BoundingBox box;
+  for (const Vec3& p : surface.vertices) box.add(p);
+  const Mesh mesh = domain_mesh(surface);
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+  const std::vector<Vec3> normal = vertex_normals(surface);
+  std::vector<std::uint8_t> wanted(surface.vertices.size(), 0);
+  for (std::uint32_t v : vertices)
+    if (v < surface.vertices.size()) wanted[v] = 1;
+  // Candidates: p_v − r_v·n_v, then the points of v's sphere below each of
+  // its distinct triangle normals — any point of v's sphere in the fluid and
+  // outside the other spheres joins the cap, and at a crease one site below
+  // the mean normal does not fan both sides of the cap.
+  std::vector<std::vector<Vec3>> triangle_normals(surface.vertices.size());
+  for (const auto& t : surface.triangles) {
+    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (int i = 0; i < 3; ++i)
+      if (wanted[t[i]]) triangle_normals[t[i]].push_back(n);
+  }
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v) {
+    if (!wanted[v]) continue;
+    std::vector<Vec3> directions{normal[v]};
+    for (const Vec3& n : triangle_normals[v]) {
+      bool fresh = true;
+      for (const Vec3& d : directions)
+        if (dot(normalized(d), normalized(n)) > 0.999) fresh = false;
+      if (fresh) directions.push_back(n);
+    }
+    for (const Vec3& d : directions) {
+      Vec3 x;
+      if (vertex_site_of(surface, v, d, spheres, side, box, x))
+        out.push_back({x, static_cast<std::uint32_t>(v)});
+    }
+  }
   return out;
 }
 

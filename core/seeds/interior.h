@@ -33,16 +33,18 @@ struct InteriorTuning {
   double sphere_margin = 0.05;
   /// Sites keep at least this fraction of the local spacing apart.
   double min_spacing_fraction = 0.7;
-  /// ... and this fraction from the seeds and vertex sites. Smaller than
-  /// min_spacing_fraction so that sampled sites close the surface layer's
-  /// cells off near the surface; with 0.7 the seed cells reached twice their
-  /// seed's depth and met other surface cells there in small faces of
-  /// checkMesh skewness up to 5–7 (measured on the sample surfaces, issue 4).
-  double surface_spacing_fraction = 0.5;
+  /// ... and this fraction from the seeds and vertex sites. A smaller value
+  /// lets sampled sites close the surface layer's cells off nearer the
+  /// surface (fewer faces where surface cells meet at their deep end).
+  double surface_spacing_fraction = 0.7;
   /// Refuse to make more sites than this (absurd parameters).
   std::size_t max_sites = 20'000'000;
   /// Place a vertex site (see sample_interior) under every surface vertex.
-  bool vertex_sites = true;
+  /// Off by default: everywhere, they made the icosphere samples worse (max
+  /// skewness 2.3 → 5.2, neighbour volume ratio 4 → 9); the Voronoi stage
+  /// adds them only at the vertices whose cap faces are skewed
+  /// (core/voronoi/skewness_repair.h).
+  bool vertex_sites = false;
 };
 
 /// Interior sites for `surface` (closed, outward normals; `radius` per
@@ -74,6 +76,20 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                                   const InteriorTuning& tuning = {}, InteriorStats* stats = nullptr,
                                   const std::function<void(double)>& progress = {},
                                   std::vector<std::int32_t>* site_vertex = nullptr);
+
+/// A vertex site (see sample_interior): a site on the sphere of `vertex`.
+struct VertexSite {
+  Vec3 position;
+  std::uint32_t vertex = 0;
+};
+
+/// Admissible vertex-site positions (in the domain, outside every other
+/// sphere by the margin) for each of `vertices`, grouped by vertex in vertex
+/// order, best first: below the vertex normal, then below each distinct
+/// triangle normal at the vertex.
+std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
+                                     const std::vector<std::uint32_t>& vertices,
+                                     double sphere_margin = InteriorTuning{}.sphere_margin);
 
 /// Per candidate: 1 when it lies outside every sphere of `surface` by the
 /// margin, |x − p_v| ≥ (1 + sphere_margin)·r_v — the condition every

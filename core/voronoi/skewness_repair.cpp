@@ -46,6 +46,9 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
   };
   PolyMesh mesh = build_voronoi(surface, sites, options, stats, stage(0));
   const std::size_t ns = sites.seed_pairs.size();
+  std::vector<std::uint32_t> vertex_site_count(surface.vertices.size(), 0);
+  for (std::int32_t v : sites.interior_vertex)
+    if (v >= 0 && static_cast<std::size_t>(v) < vertex_site_count.size()) ++vertex_site_count[v];
   for (int round = 0;; ++round) {
     const MeshGeometry g = compute_geometry(mesh);
     const Measured m = faces_above(mesh, g, repair.target);
@@ -63,9 +66,28 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     const std::vector<std::uint8_t> free = outside_spheres(surface, centres, repair.sphere_margin);
     std::vector<Vec3> added;
     std::vector<std::size_t> removed;  // interior indices
+    std::vector<std::uint32_t> want_vertex;
     for (std::size_t i = 0; i < m.faces.size(); ++i) {
       const std::size_t f = m.faces[i];
       const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
+      // A face of two seed cells through a vertex their triangles share: a
+      // diagonal of that vertex's cospherical cap. Its vertex site turns the
+      // cap into a fan without diagonals (core/seeds/interior.h).
+      if (static_cast<std::size_t>(a) < ns && static_cast<std::size_t>(b) < ns) {
+        const auto& ta = surface.triangles[sites.seed_pairs[a].triangle];
+        const auto& tb = surface.triangles[sites.seed_pairs[b].triangle];
+        bool cap = false;
+        for (std::uint32_t v : ta) {
+          if (std::find(tb.begin(), tb.end(), v) == tb.end()) continue;
+          for (std::uint32_t k = mesh.face_offsets[f]; k < mesh.face_offsets[f + 1]; ++k)
+            if (mesh.points[mesh.face_points[k]] == surface.vertices[v]) cap = true;
+          if (cap) {
+            want_vertex.push_back(v);
+            break;
+          }
+        }
+        if (cap) continue;
+      }
       const double spacing = distance(mesh.cell_site[a], mesh.cell_site[b]);
       // Two faces of one bad region give nearby centres: one site does.
       bool near_added = false;
@@ -83,9 +105,25 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       else if (ca >= ns)
         removed.push_back(ca - ns);
     }
+    std::sort(want_vertex.begin(), want_vertex.end());
+    want_vertex.erase(std::unique(want_vertex.begin(), want_vertex.end()), want_vertex.end());
+    // One more vertex site per vertex and round: the next admissible
+    // position (a crease's cap may need one per side).
+    std::vector<VertexSite> new_vertex_sites;
+    {
+      const std::vector<VertexSite> candidates =
+          vertex_sites(surface, want_vertex, repair.sphere_margin);
+      for (std::size_t i = 0; i < candidates.size();) {
+        std::size_t j = i;
+        while (j < candidates.size() && candidates[j].vertex == candidates[i].vertex) ++j;
+        const std::size_t k = i + vertex_site_count[candidates[i].vertex];
+        if (k < j) new_vertex_sites.push_back(candidates[k]);
+        i = j;
+      }
+    }
     std::sort(removed.begin(), removed.end());
     removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
-    if (added.empty() && removed.empty()) break;
+    if (added.empty() && removed.empty() && new_vertex_sites.empty()) break;
     for (auto it = removed.rbegin(); it != removed.rend(); ++it) {
       sites.interior.erase(sites.interior.begin() + static_cast<std::ptrdiff_t>(*it));
       sites.interior_vertex.erase(sites.interior_vertex.begin() + static_cast<std::ptrdiff_t>(*it));
@@ -94,6 +132,12 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       sites.interior.push_back(x);
       sites.interior_vertex.push_back(-1);
     }
+    for (const VertexSite& vs : new_vertex_sites) {
+      sites.interior.push_back(vs.position);
+      sites.interior_vertex.push_back(static_cast<std::int32_t>(vs.vertex));
+      ++vertex_site_count[vs.vertex];
+    }
+    rs.added_vertex_sites += new_vertex_sites.size();
     rs.added_sites += added.size();
     rs.removed_sites += removed.size();
     ++rs.rounds;

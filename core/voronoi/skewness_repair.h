@@ -1,19 +1,30 @@
 #pragma once
 // The Voronoi stage with a skewness repair (issue 4: checkMesh must print
-// "Mesh OK"; its skewness limit is 4).
+// "Mesh OK"; its skewness limit is 4). Measured on the e2e surfaces, the
+// faces above 4 are all between two surface cells, of two kinds:
 //
-// What is left after the vertex sites (core/seeds/interior.h) are small
-// faces where the cells of the surface layer (seeds, vertex sites) meet at
-// their deep end, below the surface, because no sampled site happened to
-// close them off there (dart throwing): checkMesh skewness 4–5 on a handful
-// of faces per sample surface, different ones for each random seed. A
-// site at such a face's centre claims the region where the two cells meet,
-// so they no longer share that face. The face centre is on the Voronoi face
-// of the two cells, so no site is nearer to it than those two (it keeps half
-// their spacing from every site); it must still lie outside every sphere
-// (else a sphere would no longer be empty and conformity would break): where
-// it does not, the sampled or vertex site of the two cells is removed
-// instead. Seeds are never touched, so the boundary stays the refined surface.
+// - Cap diagonals: the inside seeds of a vertex v's k triangles all lie on
+//   v's sphere; the Delaunay triangulation of that cospherical cap joins
+//   seeds of triangles that share only v by k − 3 edges whose dual faces are
+//   small polygons at p_v, far from the line between the two cell centroids:
+//   skewness ≈ 2.5/tan(θ/2) for centroids θ apart as seen from v, above 4
+//   once θ < 64° (high valences, skinny fans). Fix: v's vertex site, a site
+//   on v's own sphere (core/seeds/interior.h), so the cap is a fan around it.
+//   Not everywhere: on the icosphere samples vertex sites at every vertex
+//   raised the maximum skewness from 2.3 to 5.2.
+// - Deep ends: surface cells that meet below the surface, where no sampled
+//   site happened to close them off (dart throwing), in small faces.
+//   Fix: a site at the face centre claims the region where the two cells
+//   meet. The face centre is on the Voronoi face of the two cells, so no
+//   site is nearer to it than those two (it keeps half their spacing from
+//   every site); it must lie outside every sphere (else a sphere would no
+//   longer be empty and conformity would break): where it does not, the
+//   sampled or vertex site of the two cells is removed instead.
+//
+// Seeds are never touched, so the boundary stays the refined surface. Tried
+// and rejected (measured): merging near-coincident Voronoi vertices (1e-4 to
+// 1e-2 of the site spacing) and agglomerating the two cells of a skewed face
+// both left faces above 70° (up to 170°) non-orthogonality.
 #include <cstddef>
 
 #include "core/seeds/sites.h"
@@ -32,6 +43,7 @@ struct SkewnessRepairOptions {
 struct SkewnessRepairStats {
   int rounds = 0;                                              // rebuilds done
   std::size_t added_sites = 0;                                 // at face centres
+  std::size_t added_vertex_sites = 0;                          // on the sphere of a cap's vertex
   std::size_t removed_sites = 0;                               // sampled or vertex sites removed
   std::size_t initial_faces_above = 0, final_faces_above = 0;  // internal faces above target
   double initial_max_skewness = 0, final_max_skewness = 0;     // internal faces

@@ -17,31 +17,19 @@ endforeach()
 
 gtest_discover_tests(e2e_cli_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 120)
 
-# One ctest test per meshed surface (see e2e_mesh_test.cpp for the list).
-# Cases not listed here are built but not run by ctest; run them with
-# build/tests/e2e_mesh_test --gtest_filter='*<name>'.
-# None yet: with refine + voronoi merged (checked 08:35 UTC in a scratch
-# merge) every case meshes and fills its refined surface to 1e-14, but
-# checkMesh still reports "Failed 1 mesh checks" (max skewness 4.0-5.0 > 4)
-# on plc/cube, cube-meshed, cross and city4cfd/single_building,
-# box_building_water, and plc/u gives zero-area faces that the writer refuses.
-# Add a case here once it prints "Mesh OK".
-# Every case that refines to convergence today (see the refinement tests);
-# the mechanical parts and fandisk do not converge yet, and plc_cross meshes
-# with one face above checkMesh's 70° non-orthogonality limit: not listed.
+# One ctest test per meshed surface (see e2e_mesh_test.cpp for the list);
+# each asserts checkMesh's "Mesh OK". Cases not listed here are built but not
+# run by ctest; run them with build/tests/e2e_mesh_test --gtest_filter='*<name>'.
+# Listed: every case that refines to convergence today (see the refinement
+# tests); the mechanical parts, u and fandisk do not converge yet.
 set(URBANVORO_E2E_MESH_CASES
-  plc_cube plc_cube_meshed plc_sphere966
+  plc_cube plc_cube_meshed plc_cross plc_sphere966
   city4cfd_single_building city4cfd_box_building_water city4cfd_block_3x3_water
   sample_single_block sample_two_buildings)
 foreach(case ${URBANVORO_E2E_MESH_CASES})
   set(filter Surfaces/E2eMesh.MeshPassesCheckMeshAndFillsTheSurface/${case})
   add_test(NAME e2e_mesh.${case} COMMAND e2e_mesh_test --gtest_filter=${filter})
   set_tests_properties(e2e_mesh.${case} PROPERTIES LABELS e2e TIMEOUT 300)
-  # The strict acceptance of issue 4 ("Mesh OK", skewness included): known to
-  # fail on a few surface-cell faces today, so visible but disabled.
-  add_test(NAME e2e_mesh_strict.${case} COMMAND e2e_mesh_test --gtest_filter=${filter})
-  set_tests_properties(e2e_mesh_strict.${case} PROPERTIES LABELS e2e TIMEOUT 300 DISABLED TRUE
-    ENVIRONMENT URBANVORO_E2E_STRICT_CHECKMESH=1)
 endforeach()
 
 add_subdirectory(wind)

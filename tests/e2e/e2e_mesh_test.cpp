@@ -56,32 +56,23 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
                           "timings_s", "peak_memory_mb", "config"})
     EXPECT_TRUE(report.contains(key)) << key;
 
-  // OpenFOAM's own verdict. checkMesh marks every failed check with "***".
-  // Known open defect (issue 4): a few faces between neighbouring surface cells
-  // exceed checkMesh's skewness limit of 4 (max ~4-6 on these cases). Every
-  // other check must pass here; the strict "Mesh OK" variant is the ctest
-  // test e2e_mesh_strict.<case>, registered DISABLED until that is fixed.
+  // OpenFOAM's own verdict: every check passes, skewness included (issue 4).
   const auto check =
       e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
   ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
-  const bool strict = std::getenv("URBANVORO_E2E_STRICT_CHECKMESH") != nullptr;
-  if (strict) {
-    EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out << check.err;
-  } else {
-    std::istringstream lines(check.out);
-    std::string line;
-    int failures = 0;
-    while (std::getline(lines, line)) {
-      if (line.find("***") == std::string::npos) continue;
-      ++failures;
-      EXPECT_NE(line.find("highly skew faces"), std::string::npos)
-          << "checkMesh failed a check other than skewness: " << line << "\n"
-          << check.out;
-    }
-    EXPECT_TRUE(failures == 0 || check.out.find("Failed 1 mesh checks") != std::string::npos)
-        << check.out;
-    EXPECT_NE(check.out.find("End"), std::string::npos) << check.out;
-  }
+  EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out << check.err;
+  // The report's quality figures are checkMesh's (same definitions).
+  auto figure_after = [&](const std::string& label) {
+    const auto at = check.out.find(label);
+    return at == std::string::npos ? -1.0 : std::atof(check.out.c_str() + at + label.size());
+  };
+  const double foam_skewness = figure_after("Max skewness = ");
+  const double foam_non_orthogonality = figure_after("Mesh non-orthogonality Max: ");
+  ASSERT_GT(foam_skewness, 0) << check.out;
+  ASSERT_GT(foam_non_orthogonality, 0) << check.out;
+  EXPECT_NEAR(report["quality"]["max_skewness"].get<double>(), foam_skewness, 1e-4 * foam_skewness);
+  EXPECT_NEAR(report["quality"]["max_non_orthogonality_deg"].get<double>(), foam_non_orthogonality,
+              1e-4 * foam_non_orthogonality);
 
   // Patch names: the input's groups (renamed where the case file says so).
   CaseConfig config;
@@ -120,9 +111,10 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   if (c.planar) {
     EXPECT_LT(deviation, 1e-6) << "mesh " << mesh_volume << " input " << input_volume;
   }
-  std::printf("[ %s ] cells %zu, input volume deviation %.3g, max non-orthogonality %s deg\n",
-              c.name.c_str(), mesh.cell_count, deviation,
-              report["quality"]["max_non_orthogonality_deg"].dump().c_str());
+  std::printf(
+      "[ %s ] cells %zu, input volume deviation %.3g, max non-orthogonality %.2f deg, max "
+      "skewness %.3f (checkMesh)\n",
+      c.name.c_str(), mesh.cell_count, deviation, foam_non_orthogonality, foam_skewness);
   fs::remove_all(scratch);
 }
 

@@ -41,16 +41,32 @@ class VoronoiInterior : public ::testing::TestWithParam<Case> {
 };
 
 TEST_P(VoronoiInterior, SitesAreInsideOutsideSpheresAndSpaced) {
+  tuning.vertex_sites = true;  // they must obey the same rules (on their own sphere)
   InteriorStats st;
-  const std::vector<Vec3> sites = sample_interior(surface, seeds, params, 7, tuning, &st);
+  std::vector<std::int32_t> on_vertex;
+  const std::vector<Vec3> sites =
+      sample_interior(surface, seeds, params, 7, tuning, &st, {}, &on_vertex);
   ASSERT_GT(sites.size(), 50u);
-  for (const Vec3& x : sites) {
+  ASSERT_EQ(on_vertex.size(), sites.size());
+  // Every vertex of the convex icosphere gets its vertex site, first.
+  EXPECT_EQ(st.vertex_sites, surface.vertices.size());
+  EXPECT_EQ(st.vertex_sites_rejected, 0u);
+  for (std::size_t i = 0; i < sites.size(); ++i) {
+    const Vec3& x = sites[i];
     // Strictly inside the convex polyhedron.
     for (std::size_t t = 0; t < surface.triangles.size(); ++t)
       ASSERT_LT(dot(test::normal_of(surface, t), x - surface.vertices[surface.triangles[t][0]]),
                 0.0);
-    for (std::size_t v = 0; v < surface.vertices.size(); ++v)
-      ASSERT_GE(distance(x, surface.vertices[v]), (1.0 + tuning.sphere_margin) * surface.radius[v]);
+    EXPECT_EQ(on_vertex[i] >= 0, i < st.vertex_sites) << i;
+    for (std::size_t v = 0; v < surface.vertices.size(); ++v) {
+      if (on_vertex[i] == static_cast<std::int32_t>(v)) {
+        // On its own sphere (it joins that sphere's cospherical cap).
+        ASSERT_NEAR(distance(x, surface.vertices[v]), surface.radius[v], 1e-12 * surface.radius[v]);
+        continue;
+      }
+      ASSERT_GE(distance(x, surface.vertices[v]), (1.0 + tuning.sphere_margin) * surface.radius[v])
+          << "site " << i << " vertex " << v;
+    }
   }
   // No two sites (interior or seed) closer than a fraction of the smallest
   // surface spacing: a coarse but spacing-independent lower bound.
@@ -60,7 +76,7 @@ TEST_P(VoronoiInterior, SitesAreInsideOutsideSpheresAndSpaced) {
   for (std::size_t i = 0; i < sites.size(); ++i)
     for (std::size_t j = i + 1; j < all.size(); ++j)
       dmin = std::min(dmin, distance(sites[i], all[j]));
-  EXPECT_GT(dmin, 0.5 * tuning.min_spacing_fraction * st.surface_spacing_min);
+  EXPECT_GT(dmin, 0.5 * tuning.surface_spacing_fraction * st.surface_spacing_min);
 
   // Deterministic for a seed.
   EXPECT_EQ(sites, sample_interior(surface, seeds, params, 7, tuning));
@@ -70,9 +86,11 @@ TEST_P(VoronoiInterior, MeshStaysConformingAndGraded) {
   InteriorStats ist;
   Sites sites;
   sites.seed_pairs = seeds;
-  sites.interior = sample_interior(surface, seeds, params, 3, tuning, &ist);
+  sites.interior =
+      sample_interior(surface, seeds, params, 3, tuning, &ist, {}, &sites.interior_vertex);
   VoronoiStats st;
   const PolyMesh m = build_voronoi(surface, sites, {}, &st);
+  EXPECT_EQ(st.snap_conflicts, 0u);
   ASSERT_TRUE(test::valid_polymesh(m));
   EXPECT_EQ(st.foreign_boundary_faces, 0u);
   EXPECT_EQ(st.short_edges + st.tiny_faces + st.pinched_faces, 0u);
