@@ -394,13 +394,24 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                ny = static_cast<long>(std::floor(ext.y / far)),
                nz = static_cast<long>(std::floor(ext.z / far));
     // Centred in the box so the lattice keeps its distance from the sides.
-    const Vec3 o = box.min + 0.5 * Vec3{ext.x - (nx - 1) * far, ext.y - (ny - 1) * far,
-                                        ext.z - (nz - 1) * far};
+    Vec3 o = box.min +
+             0.5 * Vec3{ext.x - (nx - 1) * far, ext.y - (ny - 1) * far, ext.z - (nz - 1) * far};
+    // Exactly regular in floating point: step and origin on the grid of
+    // 2^(e−24) (far = f·2^e), so o + i·step is exact and every lattice cube's
+    // eight corners are exactly cospherical. Rounded lattice points were
+    // merely nearly so: the exact merge of circumcentres (build_voronoi rule
+    // b) missed them and left faces of zero area (plc/u.off, issue 4).
+    int e = 0;
+    std::frexp(far, &e);
+    const double q = std::ldexp(1.0, e - 24);
+    const double step = std::round(far / q) * q;
+    o = Vec3{std::round(o.x / q) * q, std::round(o.y / q) * q, std::round(o.z / q) * q};
     for (long i = 0; i < nx; ++i) {
       if (progress) progress(0.8 + 0.2 * double(i) / double(nx));
       for (long j = 0; j < ny; ++j)
         for (long k = 0; k < nz; ++k)
-          if (try_add(o + Vec3{double(i), double(j), double(k)} * far, far)) ++st.lattice_sites;
+          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step}, far))
+            ++st.lattice_sites;
     }
   }
   if (progress) progress(1.0);

@@ -2,6 +2,8 @@
 // sites are, that they keep conformity, and how gradually cell sizes change.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "core/quality/quality.h"
@@ -137,6 +139,23 @@ TEST_P(VoronoiInterior, MeshStaysConformingAndGraded) {
   }
   if (GetParam().spacing > 0) {
     EXPECT_GT(ist.lattice_sites, 20u);
+  }
+  if (ist.lattice_sites > 1) {
+    // Exactly regular (lattice sites come last): coordinates differ by whole
+    // multiples of one step to the last bit, so each lattice cube's corners
+    // are exactly cospherical and merge into one Voronoi vertex (rule b).
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<double> c;
+      for (std::size_t i = sites.interior.size() - ist.lattice_sites; i < sites.interior.size();
+           ++i)
+        c.push_back(sites.interior[i][axis]);
+      std::sort(c.begin(), c.end());
+      c.erase(std::unique(c.begin(), c.end()), c.end());
+      ASSERT_GT(c.size(), 1u);
+      const double step = c[1] - c[0];
+      for (std::size_t i = 2; i < c.size(); ++i)
+        EXPECT_EQ(c[i] - c[0], std::round((c[i] - c[0]) / step) * step) << axis << " " << i;
+    }
   }
 }
 
