@@ -254,6 +254,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   };
 
   std::vector<std::string> wind_notes;  // what prepare_wind_mesh changed (issue 8)
+  nlohmann::json mesh_error;            // why no polyMesh was written (unconverged input)
   auto finish = [&] {
     timings.seconds["total"] = seconds_since(t_total);
     data.timings = timings.seconds;
@@ -261,6 +262,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     outcome.report = make_report(data);
     if (!wind_notes.empty() || job.config.wind.enabled)
       outcome.report["wind_case"] = {{"enabled", job.config.wind.enabled}, {"notes", wind_notes}};
+    if (!mesh_error.is_null()) outcome.report["mesh_error"] = mesh_error;
     write_file_atomic(staging.file("report.json"), outcome.report.dump(2) + "\n");
     outcome.files.push_back("report.json");
     check_cancel(job);
@@ -388,6 +390,36 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     cell_centre.resize(mesh.cell_count);
   }
 #endif
+
+  // Where refinement did not converge the seeds of uncovered triangles are
+  // missing or covered, and the dual there can be degenerate (plc/u.off:
+  // faces of zero area). Such a mesh is never written: the report and the
+  // refinement outputs say where, and the user is told what to change.
+  // (A converged surface that gives an invalid mesh is a bug: the writer
+  // refuses it below.)
+  if (!outcome.converged) {
+    const std::vector<std::string> problems = polymesh_problems(mesh);
+    if (!problems.empty()) {
+      const std::string advice =
+          "refinement did not converge (" + std::to_string(data.refinement.uncovered_triangles) +
+          " uncovered triangles in " + std::to_string(data.refinement.non_converging.size()) +
+          " regions, listed in report.json under refinement), and the Voronoi mesh of the "
+          "unconverged surface is not a valid polyMesh (" +
+          problems.front() +
+          "); no polyMesh was written. Let refinement converge: raise "
+          "refinement.max_iterations in a case file, or give the patches around those regions "
+          "another max_triangle_area";
+      mesh_error = {{"problems", problems}, {"advice", advice}};
+      {
+        StageScope stage(job, timings, "export");
+        write_refinement_outputs();
+        stage.done();
+      }
+      finish();
+      throw CaseError("refinement",
+                      advice + " (see " + (job.output_dir / "report.json").string() + ")");
+    }
+  }
 
   // --- export
   {
