@@ -41,7 +41,8 @@ struct InteriorTuning {
   std::size_t max_sites = 20'000'000;
   /// Place a vertex site (see sample_interior) under every surface vertex.
   /// Off by default: everywhere, they made the icosphere samples worse (max
-  /// skewness 2.3 → 5.2, neighbour volume ratio 4 → 9); the Voronoi stage
+  /// skewness 2.0 → 4.9 in voronoi_skewness_test, neighbour volume ratios up
+  /// to 9 against the target 4 in voronoi_interior_test); the Voronoi stage
   /// adds them only at the vertices whose cap faces are skewed
   /// (core/voronoi/skewness_repair.h).
   bool vertex_sites = false;

@@ -11,7 +11,9 @@
 //   once θ < 64° (high valences, skinny fans). Fix: v's vertex site, a site
 //   on v's own sphere (core/seeds/interior.h), so the cap is a fan around it.
 //   Not everywhere: on the icosphere samples vertex sites at every vertex
-//   raised the maximum skewness from 2.3 to 5.2.
+//   raised the maximum skewness from 2.0 to 4.9 (voronoi_skewness_test). At
+//   a crease one site does not fan both sides of the cap: a face that stays
+//   above target gets the vertex's next site (below another triangle normal).
 // - Deep ends: surface cells that meet below the surface, where no sampled
 //   site happened to close them off (dart throwing), in small faces.
 //   Fix: a site at the face centre claims the region where the two cells
