@@ -36,6 +36,7 @@
 #endif
 #if __has_include("core/voronoi/build_voronoi.h")
 #include "core/voronoi/build_voronoi.h"
+#include "core/voronoi/skewness_repair.h"
 #define URBANVORO_HAVE_VORONOI 1
 #endif
 #if __has_include("core/quality/quality.h")
@@ -331,6 +332,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   };
 
   std::vector<std::string> wind_notes;  // what prepare_wind_mesh changed (issue 8)
+  nlohmann::json mesh_error;            // why no polyMesh was written (unconverged input)
   auto finish = [&] {
     timings.seconds["total"] = seconds_since(t_total);
     data.timings = timings.seconds;
@@ -339,6 +341,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     outcome.report["assembly"] = assembly_json;
     if (!wind_notes.empty() || job.config.wind.enabled)
       outcome.report["wind_case"] = {{"enabled", job.config.wind.enabled}, {"notes", wind_notes}};
+    if (!mesh_error.is_null()) outcome.report["mesh_error"] = mesh_error;
     write_file_atomic(staging.file("report.json"), outcome.report.dump(2) + "\n");
     outcome.files.push_back("report.json");
     check_cancel(job);
@@ -360,18 +363,22 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     missing_stage("interior seeding");
 #else
     InteriorStats interior_stats;
-    sites.interior =
-        sample_interior(surface, sites.seed_pairs, job.config.interior, job.config.random_seed,
-                        InteriorTuning{}, &interior_stats, [&](double f) {
-                          check_cancel(job);
-                          stage.progress(f, "");
-                        });
+    sites.interior = sample_interior(
+        surface, sites.seed_pairs, job.config.interior, job.config.random_seed, InteriorTuning{},
+        &interior_stats,
+        [&](double f) {
+          check_cancel(job);
+          stage.progress(f, "");
+        },
+        &sites.interior_vertex);
     data.seeds_extra = {{"candidates", double(interior_stats.candidates)},
                         {"rejected_outside_domain", double(interior_stats.rejected_outside_domain)},
                         {"rejected_in_sphere", double(interior_stats.rejected_in_sphere)},
                         {"rejected_too_close", double(interior_stats.rejected_too_close)},
                         {"transition_sites", double(interior_stats.transition_sites)},
                         {"lattice_sites", double(interior_stats.lattice_sites)},
+                        {"vertex_sites", double(interior_stats.vertex_sites)},
+                        {"vertex_sites_rejected", double(interior_stats.vertex_sites_rejected)},
                         {"surface_spacing_min", interior_stats.surface_spacing_min},
                         {"far_spacing", interior_stats.far_spacing}};
 #endif
@@ -400,13 +407,17 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     mesh_patch_of[name] = n.name;
   }
   VoronoiStats voronoi_stats;
+  SkewnessRepairStats repair_stats;
   PolyMesh mesh;
   {
     StageScope stage(job, timings, "voronoi");
-    mesh = build_voronoi(surface, sites, voronoi_options, &voronoi_stats, [&](double f) {
-      check_cancel(job);
-      stage.progress(f, "");
-    });
+    // With the skewness repair (core/voronoi/skewness_repair.h): it may add
+    // and remove interior sites, never seeds.
+    mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
+                                  &voronoi_stats, &repair_stats, [&](double f) {
+                                    check_cancel(job);
+                                    stage.progress(f, "");
+                                  });
     stage.done();
   }
   // The wind case may split a `Sides` patch and set patch types (issue 8);
@@ -414,6 +425,14 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   if (job.config.wind.enabled) wind_notes = prepare_wind_mesh(mesh, job.config.wind);
   data.mesh = &mesh;
   data.voronoi_stats = voronoi_stats_map(voronoi_stats);
+  data.voronoi_stats["skewness_repair_rounds"] = repair_stats.rounds;
+  data.voronoi_stats["skewness_repair_added_sites"] = double(repair_stats.added_sites);
+  data.voronoi_stats["skewness_repair_removed_sites"] = double(repair_stats.removed_sites);
+  data.voronoi_stats["skewness_repair_vertex_sites"] = double(repair_stats.added_vertex_sites);
+  data.voronoi_stats["skewness_before_repair"] = repair_stats.initial_max_skewness;
+  data.voronoi_stats["faces_above_repair_target_before"] = double(repair_stats.initial_faces_above);
+  data.voronoi_stats["faces_above_repair_target_after"] = double(repair_stats.final_faces_above);
+  data.seeds_interior = sites.interior.size();
 
   // --- quality and conformity
   std::vector<double> cell_volume;
@@ -450,6 +469,36 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     cell_centre.resize(mesh.cell_count);
   }
 #endif
+
+  // Where refinement did not converge the seeds of uncovered triangles are
+  // missing or covered, and the dual there can be degenerate (plc/u.off:
+  // faces of zero area). Such a mesh is never written: the report and the
+  // refinement outputs say where, and the user is told what to change.
+  // (A converged surface that gives an invalid mesh is a bug: the writer
+  // refuses it below.)
+  if (!outcome.converged) {
+    const std::vector<std::string> problems = polymesh_problems(mesh);
+    if (!problems.empty()) {
+      const std::string advice =
+          "refinement did not converge (" + std::to_string(data.refinement.uncovered_triangles) +
+          " uncovered triangles in " + std::to_string(data.refinement.non_converging.size()) +
+          " regions, listed in report.json under refinement), and the Voronoi mesh of the "
+          "unconverged surface is not a valid polyMesh (" +
+          problems.front() +
+          "); no polyMesh was written. Let refinement converge: raise "
+          "refinement.max_iterations in a case file, or give the patches around those regions "
+          "another max_triangle_area";
+      mesh_error = {{"problems", problems}, {"advice", advice}};
+      {
+        StageScope stage(job, timings, "export");
+        write_refinement_outputs();
+        stage.done();
+      }
+      finish();
+      throw CaseError("refinement",
+                      advice + " (see " + (job.output_dir / "report.json").string() + ")");
+    }
+  }
 
   // --- export
   {

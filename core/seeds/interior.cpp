@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <tuple>
@@ -52,8 +53,9 @@ class RadiusGrid {
     if (!fresh) it->second = id;
   }
 
-  /// Is some item within min(its radius, limit) of x?
-  bool conflicts(const Vec3& x, double limit) const {
+  /// Is some item other than `skip` (its index in insertion order) within
+  /// min(its radius, limit) of x?
+  bool conflicts(const Vec3& x, double limit, std::uint32_t skip = kEnd) const {
     for (const Level& lv : levels_) {
       if (lv.head.empty()) continue;
       for (int dx = -1; dx <= 1; ++dx)
@@ -63,7 +65,7 @@ class RadiusGrid {
             if (it == lv.head.end()) continue;
             for (std::uint32_t i = it->second; i != kEnd; i = next_[i]) {
               const double r = std::min(radius_[i], limit);
-              if (squared_distance(x, points_[i]) < r * r) return true;
+              if (i != skip && squared_distance(x, points_[i]) < r * r) return true;
             }
           }
     }
@@ -130,13 +132,57 @@ struct Leaf {
   double size, h;
 };
 
+/// The refined surface as a CGAL mesh for the exact point-in-domain test.
+Mesh domain_mesh(const RefinedSurface& surface) {
+  Mesh mesh;
+  std::vector<Mesh::Vertex_index> vi;
+  vi.reserve(surface.vertices.size());
+  for (const Vec3& p : surface.vertices) vi.push_back(mesh.add_vertex(to_point(p)));
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const auto& tri = surface.triangles[t];
+    if (mesh.add_face(vi[tri[0]], vi[tri[1]], vi[tri[2]]) == Mesh::null_face())
+      throw CaseError("interior", "refined surface triangle " + std::to_string(t) +
+                                      " is non-manifold; cannot tell inside from outside");
+  }
+  return mesh;
+}
+
+/// Area-weighted outward vertex normals (not normalised).
+std::vector<Vec3> vertex_normals(const RefinedSurface& surface) {
+  std::vector<Vec3> normal(surface.vertices.size(), Vec3{});
+  for (const auto& t : surface.triangles) {
+    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (int i = 0; i < 3; ++i) normal[t[i]] += n;
+  }
+  return normal;
+}
+
+/// v's vertex site p_v − r_v·n_v (see interior.h), if it lies in the domain
+/// and outside every other sphere (`spheres` holds them, margin included,
+/// in vertex order).
+template <class Side>
+bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& normal,
+                    const RadiusGrid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
+  const double len = length(normal);
+  if (!(len > 0) || !(surface.radius[v] > 0)) return false;
+  x = surface.vertices[v] - normal * (surface.radius[v] / len);
+  return is_finite(x) && x.x > box.min.x && x.y > box.min.y && x.z > box.min.z && x.x < box.max.x &&
+         x.y < box.max.y && x.z < box.max.z &&
+         !spheres.conflicts(x, std::numeric_limits<double>::infinity(),
+                            static_cast<std::uint32_t>(v)) &&
+         side(to_point(x)) == CGAL::ON_BOUNDED_SIDE;
+}
+
 }  // namespace
 
 std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
                                   const InteriorParams& params, std::uint64_t random_seed,
                                   const InteriorTuning& tuning, InteriorStats* stats_out,
-                                  const std::function<void(double)>& progress) {
+                                  const std::function<void(double)>& progress,
+                                  std::vector<std::int32_t>* site_vertex) {
   InteriorStats st;
+  if (site_vertex) site_vertex->clear();
   if (surface.triangles.empty() || surface.vertices.empty())
     throw CaseError("interior", "the refined surface is empty; nothing to fill");
   if (surface.radius.size() != surface.vertices.size())
@@ -214,18 +260,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   const SizingField h_at(sources, hs, far, gradient);
 
   // Point-in-domain: exact side-of-mesh test on the refined surface.
-  Mesh mesh;
-  {
-    std::vector<Mesh::Vertex_index> vi;
-    vi.reserve(nv);
-    for (const Vec3& p : surface.vertices) vi.push_back(mesh.add_vertex(to_point(p)));
-    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-      const auto& tri = surface.triangles[t];
-      if (mesh.add_face(vi[tri[0]], vi[tri[1]], vi[tri[2]]) == Mesh::null_face())
-        throw CaseError("interior", "refined surface triangle " + std::to_string(t) +
-                                        " is non-manifold; cannot tell inside from outside");
-    }
-  }
+  const Mesh mesh = domain_mesh(surface);
   const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
 
   // Exclusion: spheres (with margin) and sites placed so far (seeds first).
@@ -235,11 +270,27 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   RadiusGrid placed(tuning.min_spacing_fraction *
                     (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
   for (const SeedPair& s : seeds) {
-    placed.add(s.inside, tuning.min_spacing_fraction * h_at(s.inside));
-    placed.add(s.outside, tuning.min_spacing_fraction * h_at(s.outside));
+    placed.add(s.inside, tuning.surface_spacing_fraction * h_at(s.inside));
+    placed.add(s.outside, tuning.surface_spacing_fraction * h_at(s.outside));
   }
 
   std::vector<Vec3> out;
+  // Vertex sites first (see interior.h): the sampled sites keep their
+  // spacing from them as from the seeds.
+  if (tuning.vertex_sites) {
+    const std::vector<Vec3> normal = vertex_normals(surface);
+    for (std::size_t v = 0; v < nv; ++v) {
+      Vec3 x;
+      if (!vertex_site_of(surface, v, normal[v], spheres, side, box, x)) {
+        ++st.vertex_sites_rejected;
+        continue;
+      }
+      placed.add(x, tuning.surface_spacing_fraction * h_at(x));
+      out.push_back(x);
+      if (site_vertex) site_vertex->push_back(static_cast<std::int32_t>(v));
+      ++st.vertex_sites;
+    }
+  }
   std::mt19937_64 rng(random_seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto try_add = [&](const Vec3& x, double spacing) {
@@ -268,6 +319,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                                       " interior sites; use a larger interior.spacing");
     placed.add(x, r);
     out.push_back(x);
+    if (site_vertex) site_vertex->push_back(-1);
     return true;
   };
 
@@ -342,17 +394,93 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                ny = static_cast<long>(std::floor(ext.y / far)),
                nz = static_cast<long>(std::floor(ext.z / far));
     // Centred in the box so the lattice keeps its distance from the sides.
-    const Vec3 o = box.min + 0.5 * Vec3{ext.x - (nx - 1) * far, ext.y - (ny - 1) * far,
-                                        ext.z - (nz - 1) * far};
+    Vec3 o = box.min +
+             0.5 * Vec3{ext.x - (nx - 1) * far, ext.y - (ny - 1) * far, ext.z - (nz - 1) * far};
+    // Exactly regular in floating point: step and origin on the grid of
+    // 2^(e−24) (far = f·2^e), so o + i·step is exact and every lattice cube's
+    // eight corners are exactly cospherical. Rounded lattice points were
+    // merely nearly so: the exact merge of circumcentres (build_voronoi rule
+    // b) missed them and left faces of zero area (plc/u.off, issue 4).
+    int e = 0;
+    std::frexp(far, &e);
+    const double q = std::ldexp(1.0, e - 24);
+    const double step = std::round(far / q) * q;
+    o = Vec3{std::round(o.x / q) * q, std::round(o.y / q) * q, std::round(o.z / q) * q};
     for (long i = 0; i < nx; ++i) {
       if (progress) progress(0.8 + 0.2 * double(i) / double(nx));
       for (long j = 0; j < ny; ++j)
         for (long k = 0; k < nz; ++k)
-          if (try_add(o + Vec3{double(i), double(j), double(k)} * far, far)) ++st.lattice_sites;
+          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step}, far))
+            ++st.lattice_sites;
     }
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
+  return out;
+}
+
+std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
+                                          const std::vector<Vec3>& candidates,
+                                          double sphere_margin) {
+  std::vector<std::uint8_t> out(candidates.size(), 1);
+  if (surface.vertices.empty() || candidates.empty()) return out;
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
+  for (std::size_t v = 0; v < surface.vertices.size() && v < surface.radius.size(); ++v)
+    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    out[i] = is_finite(candidates[i]) &&
+             !spheres.conflicts(candidates[i], std::numeric_limits<double>::infinity());
+  return out;
+}
+
+std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
+                                     const std::vector<std::uint32_t>& vertices,
+                                     double sphere_margin) {
+  std::vector<VertexSite> out;
+  if (vertices.empty() || surface.radius.size() != surface.vertices.size()) return out;
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v)
+    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
+  BoundingBox box;
+  for (const Vec3& p : surface.vertices) box.add(p);
+  const Mesh mesh = domain_mesh(surface);
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+  const std::vector<Vec3> normal = vertex_normals(surface);
+  std::vector<std::uint8_t> wanted(surface.vertices.size(), 0);
+  for (std::uint32_t v : vertices)
+    if (v < surface.vertices.size()) wanted[v] = 1;
+  // Candidates: p_v − r_v·n_v, then the points of v's sphere below each of
+  // its distinct triangle normals — any point of v's sphere in the fluid and
+  // outside the other spheres joins the cap, and at a crease one site below
+  // the mean normal does not fan both sides of the cap.
+  std::vector<std::vector<Vec3>> triangle_normals(surface.vertices.size());
+  for (const auto& t : surface.triangles) {
+    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (int i = 0; i < 3; ++i)
+      if (wanted[t[i]]) triangle_normals[t[i]].push_back(n);
+  }
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v) {
+    if (!wanted[v]) continue;
+    std::vector<Vec3> directions{normal[v]};
+    for (const Vec3& n : triangle_normals[v]) {
+      bool fresh = true;
+      for (const Vec3& d : directions)
+        if (dot(normalized(d), normalized(n)) > 0.999) fresh = false;
+      if (fresh) directions.push_back(n);
+    }
+    for (const Vec3& d : directions) {
+      Vec3 x;
+      if (vertex_site_of(surface, v, d, spheres, side, box, x))
+        out.push_back({x, static_cast<std::uint32_t>(v)});
+    }
+  }
   return out;
 }
 

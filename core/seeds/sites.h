@@ -37,6 +37,10 @@ struct SeedPair {
 struct Sites {
   std::vector<SeedPair> seed_pairs;
   std::vector<Vec3> interior;
+  /// Empty, or one per interior site: the surface vertex on whose sphere the
+  /// site lies by construction (a vertex site, see sample_interior), -1 for
+  /// the others. The Voronoi stage snaps circumcentres by it (rule a).
+  std::vector<std::int32_t> interior_vertex;
 };
 
 }  // namespace urbanvoro
