@@ -31,10 +31,14 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return cli::kExitInvalidInput;
   } catch (const CaseError& e) {
-    std::cerr << "error: case file: " << e.what() << "\n";
+    // "case file:" only where the error is in one (a key or a syntax error);
+    // sizing that does not suit the surface is not a mistake in the file.
+    const bool in_file = !e.json_path().empty() || !e.file().empty();
+    std::cerr << (in_file ? "error: case file: " : "error: ") << e.what() << "\n";
     return cli::kExitUsage;
   } catch (const std::bad_alloc&) {
-    std::cerr << "error: out of memory; try a coarser sizing (max_triangle_area) or fewer threads\n";
+    std::cerr
+        << "error: out of memory; try a coarser sizing (max_triangle_area) or fewer threads\n";
     return cli::kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what()

@@ -495,8 +495,9 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
         stage.done();
       }
       finish();
-      throw CaseError("refinement",
-                      advice + " (see " + (job.output_dir / "report.json").string() + ")");
+      // No JSON path: the parameters are fine in themselves, only not for
+      // this surface; the advice names the keys to change.
+      throw CaseError("", advice + " (see " + (job.output_dir / "report.json").string() + ")");
     }
   }
 

@@ -143,3 +143,30 @@ TEST(E2eCli, StopAfterRefineWritesSurfaceSpheresSeedPairsAndReport) {
   EXPECT_EQ(r.out.find('\r'), std::string::npos) << "no bar redraws in a log";
   fs::remove_all(scratch);
 }
+
+TEST(E2eCli, UnconvergedSurfaceWhoseMeshIsInvalidWritesNoPolyMeshAndSaysWhatToChange) {
+  // fandisk.off does not converge today (a 19-degree corner between two
+  // protected edges); its unconverged Voronoi mesh has zero-area faces. The user
+  // must get the refinement outputs and a report that say where, no polyMesh,
+  // and advice naming the keys — not "internal error". If fandisk converges
+  // one day, this test needs another non-converging input.
+  const fs::path scratch = e2e::fresh_dir("cli_unconverged");
+  const fs::path out = scratch / "case";
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "plc/fandisk.off") +
+                              " -o " + e2e::quote(out) + " --quiet",
+                          scratch);
+  ASSERT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("did not converge"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("max_triangle_area"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("case file:"), std::string::npos) << "not a mistake in a file: " << r.err;
+  EXPECT_EQ(r.err.find("internal"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "constant" / "polyMesh"));
+  for (const char* f : {"refined_surface.obj", "spheres.csv", "seed_pairs.csv", "report.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_FALSE(report["refinement"]["converged"].get<bool>());
+  EXPECT_FALSE(report["refinement"]["non_converging_regions"].empty())
+      << report["refinement"].dump(1);
+  EXPECT_FALSE(report["mesh_error"]["problems"].empty()) << report.dump(1).substr(0, 2000);
+  fs::remove_all(scratch);
+}

@@ -127,7 +127,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         MeshCase{"plc_cube", "plc/cube.off", true},
         MeshCase{"plc_cube_meshed", "plc/cube-meshed.off", true},
-        MeshCase{"plc_cross", "plc/cross.off", true}, MeshCase{"plc_u", "plc/u.off", true},
+        MeshCase{"plc_cross", "plc/cross.off", true}, MeshCase{"plc_u", "plc/u.off", false},
         MeshCase{"plc_oblong", "plc/oblong.off", false},
         MeshCase{"plc_part", "plc/part.off", false}, MeshCase{"plc_joint", "plc/joint.off", false},
         MeshCase{"plc_sphere966", "plc/sphere966.off", false},

@@ -66,7 +66,11 @@ add_test(NAME gui_script_refinement
           -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_rerun.png --size 800x500 --ui
           --patch 0:2000 --patch 1:300
           -- test -s ${GUI_TEST_OUT}/refine_export/constant/polyMesh/owner
-          -- grep -q "\"stop_reason\": \"converged\"" ${GUI_TEST_OUT}/refine_export/report.json)
+          -- grep -q "\"stop_reason\": \"converged\"" ${GUI_TEST_OUT}/refine_export/report.json
+          -- ${GUI_CHECK} ${GUI_TEST_OUT}/refine_rerun_slice.png --size 800x500 --ramp 2000
+          -- grep -q "\"stop_reason\": \"converged\"" ${GUI_TEST_OUT}/refine_rerun_export/report.json
+          -- ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_export.py
+             ${GUI_TEST_OUT}/refine_export ${GUI_TEST_OUT}/refine_rerun_export --finer Buildings)
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/invalid_session.uvs.in ${GUI_TEST_OUT}/invalid_session.uvs
   @ONLY)
