@@ -484,4 +484,31 @@ std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
   return out;
 }
 
+std::vector<std::uint8_t> admissible_vertex_sites(const RefinedSurface& surface,
+                                                  const std::vector<VertexSite>& candidates,
+                                                  double sphere_margin) {
+  std::vector<std::uint8_t> ok(candidates.size(), 0);
+  if (candidates.empty() || surface.radius.size() != surface.vertices.size()) return ok;
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v)
+    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
+  BoundingBox box;
+  for (const Vec3& p : surface.vertices) box.add(p);
+  const Mesh mesh = domain_mesh(surface);
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const std::size_t v = candidates[i].vertex;
+    if (v >= surface.vertices.size()) continue;
+    // vertex_site_of places the site at p_v − r_v·d̂: pass d = p_v − x.
+    Vec3 x;
+    ok[i] = vertex_site_of(surface, v, surface.vertices[v] - candidates[i].position, spheres, side,
+                           box, x) &&
+            distance(x, candidates[i].position) <= 1e-9 * surface.radius[v];
+  }
+  return ok;
+}
+
 }  // namespace urbanvoro

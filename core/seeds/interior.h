@@ -92,6 +92,13 @@ std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
                                      const std::vector<std::uint32_t>& vertices,
                                      double sphere_margin = InteriorTuning{}.sphere_margin);
 
+/// Per candidate (a point on its vertex's sphere): 1 when it is admissible as
+/// a vertex site — in the domain and outside every other sphere by the margin,
+/// the same test vertex_sites() applies to its own candidates.
+std::vector<std::uint8_t> admissible_vertex_sites(
+    const RefinedSurface& surface, const std::vector<VertexSite>& candidates,
+    double sphere_margin = InteriorTuning{}.sphere_margin);
+
 /// Per candidate: 1 when it lies outside every sphere of `surface` by the
 /// margin, |x − p_v| ≥ (1 + sphere_margin)·r_v — the condition every
 /// interior site meets so that the spheres stay empty and the mesh conforms.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/quality/quality.h"
 #include "core/seeds/interior.h"
@@ -49,6 +50,19 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
   std::vector<std::uint32_t> vertex_site_count(surface.vertices.size(), 0);
   for (std::int32_t v : sites.interior_vertex)
     if (v >= 0 && static_cast<std::size_t>(v) < vertex_site_count.size()) ++vertex_site_count[v];
+  std::map<std::uint32_t, std::vector<Vec3>> tilted_used;  // tilted vertex sites per vertex
+  // Area-weighted outward normal at a surface vertex (the surface is closed
+  // and oriented outwards), for the tilted vertex sites.
+  std::vector<Vec3> vertex_normal(surface.vertices.size(), Vec3{0, 0, 0});
+  for (const auto& t : surface.triangles) {
+    const Vec3 c = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (std::uint32_t v : t) vertex_normal[v] = vertex_normal[v] + c;
+  }
+  auto normal_at = [&](std::uint32_t v) {
+    const Vec3 n = vertex_normal[v];
+    return length(n) > 0 ? normalized(n) : n;
+  };
   for (int round = 0;; ++round) {
     const MeshGeometry g = compute_geometry(mesh);
     const Measured m = faces_above(mesh, g, repair.target);
@@ -67,6 +81,11 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     std::vector<Vec3> added;
     std::vector<std::size_t> removed;  // interior indices
     std::vector<std::uint32_t> want_vertex;
+    struct Diagonal {
+      std::uint32_t vertex;
+      Vec3 a, b;  // the two seeds the diagonal joins
+    };
+    std::vector<Diagonal> diagonals;
     for (std::size_t i = 0; i < m.faces.size(); ++i) {
       const std::size_t f = m.faces[i];
       const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
@@ -83,6 +102,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
             if (mesh.points[mesh.face_points[k]] == surface.vertices[v]) cap = true;
           if (cap) {
             want_vertex.push_back(v);
+            diagonals.push_back({v, mesh.cell_site[a], mesh.cell_site[b]});
             break;
           }
         }
@@ -119,6 +139,44 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
         const std::size_t k = i + vertex_site_count[candidates[i].vertex];
         if (k < j) new_vertex_sites.push_back(candidates[k]);
         i = j;
+      }
+    }
+    // A vertex whose normal-based positions are used up (a flat vertex has
+    // only one) and still has a diagonal: the cospherical cap was not fanned
+    // around its vertex site. A site on v's sphere tilted from the inward
+    // normal towards the diagonal's midpoint splits that diagonal (measured
+    // on plc/cube after power-centre refinement: one face stayed at 4.02).
+    {
+      std::vector<std::uint32_t> has_new;
+      for (const VertexSite& vs : new_vertex_sites) has_new.push_back(vs.vertex);
+      std::vector<VertexSite> tilted;
+      for (const Diagonal& d : diagonals) {
+        if (std::find(has_new.begin(), has_new.end(), d.vertex) != has_new.end()) continue;
+        const Vec3 p = surface.vertices[d.vertex];
+        const double r = surface.radius[d.vertex];
+        const Vec3 n = normal_at(d.vertex);
+        Vec3 t = 0.5 * (d.a + d.b) - p;
+        t = t - dot(t, n) * n;  // tangential part, towards the diagonal
+        if (!(length(t) > 0) || !(r > 0)) continue;
+        t = normalized(t);
+        for (double deg : {30.0, 50.0, 70.0}) {
+          const double phi = deg * M_PI / 180.0;
+          const Vec3 inward = -std::cos(phi) * n + std::sin(phi) * t;
+          const Vec3 x = p + inward * (r / length(inward));
+          bool used = false;
+          for (const Vec3& u : tilted_used[d.vertex])
+            if (distance(u, x) < 1e-3 * r) used = true;
+          if (!used) tilted.push_back({x, d.vertex});
+        }
+      }
+      const std::vector<std::uint8_t> ok =
+          admissible_vertex_sites(surface, tilted, repair.sphere_margin);
+      for (std::size_t i = 0; i < tilted.size(); ++i) {
+        if (!ok[i]) continue;
+        if (std::find(has_new.begin(), has_new.end(), tilted[i].vertex) != has_new.end()) continue;
+        has_new.push_back(tilted[i].vertex);
+        tilted_used[tilted[i].vertex].push_back(tilted[i].position);
+        new_vertex_sites.push_back(tilted[i]);
       }
     }
     std::sort(removed.begin(), removed.end());
