@@ -436,21 +436,44 @@ std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
   return out;
 }
 
+namespace {
+
+double smallest_radius(const RefinedSurface& surface) {
+  double base = std::numeric_limits<double>::infinity();
+  for (double r : surface.radius)
+    if (r > 0) base = std::min(base, r);
+  return std::isfinite(base) ? base : 1.0;
+}
+
+/// What a vertex site is tested against (the spheres with the margin, the
+/// box, the domain's inside test), built once per call and shared by
+/// vertex_sites() and admissible_vertex_sites() so both accept the same points.
+struct VertexSiteTest {
+  VertexSiteTest(const RefinedSurface& s, double sphere_margin)
+      : surface(s), spheres(smallest_radius(s)), mesh(domain_mesh(s)), side(mesh) {
+    for (std::size_t v = 0; v < s.vertices.size(); ++v)
+      spheres.add(s.vertices[v], (1.0 + sphere_margin) * s.radius[v]);
+    for (const Vec3& p : s.vertices) box.add(p);
+  }
+  /// The site p_v − r_v·d̂ in `x`; true when it is admissible.
+  bool place(std::size_t v, const Vec3& d, Vec3& x) const {
+    return vertex_site_of(surface, v, d, spheres, side, box, x);
+  }
+  const RefinedSurface& surface;
+  RadiusGrid spheres;
+  BoundingBox box;
+  const Mesh mesh;  // before `side`, which keeps a reference to it
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side;
+};
+
+}  // namespace
+
 std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
                                      const std::vector<std::uint32_t>& vertices,
                                      double sphere_margin) {
   std::vector<VertexSite> out;
   if (vertices.empty() || surface.radius.size() != surface.vertices.size()) return out;
-  double base = std::numeric_limits<double>::infinity();
-  for (double r : surface.radius)
-    if (r > 0) base = std::min(base, r);
-  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
-  for (std::size_t v = 0; v < surface.vertices.size(); ++v)
-    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
-  BoundingBox box;
-  for (const Vec3& p : surface.vertices) box.add(p);
-  const Mesh mesh = domain_mesh(surface);
-  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+  const VertexSiteTest test(surface, sphere_margin);
   const std::vector<Vec3> normal = vertex_normals(surface);
   std::vector<std::uint8_t> wanted(surface.vertices.size(), 0);
   for (std::uint32_t v : vertices)
@@ -477,8 +500,7 @@ std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
     }
     for (const Vec3& d : directions) {
       Vec3 x;
-      if (vertex_site_of(surface, v, d, spheres, side, box, x))
-        out.push_back({x, static_cast<std::uint32_t>(v)});
+      if (test.place(v, d, x)) out.push_back({x, static_cast<std::uint32_t>(v)});
     }
   }
   return out;
@@ -489,23 +511,13 @@ std::vector<std::uint8_t> admissible_vertex_sites(const RefinedSurface& surface,
                                                   double sphere_margin) {
   std::vector<std::uint8_t> ok(candidates.size(), 0);
   if (candidates.empty() || surface.radius.size() != surface.vertices.size()) return ok;
-  double base = std::numeric_limits<double>::infinity();
-  for (double r : surface.radius)
-    if (r > 0) base = std::min(base, r);
-  RadiusGrid spheres(std::isfinite(base) ? base : 1.0);
-  for (std::size_t v = 0; v < surface.vertices.size(); ++v)
-    spheres.add(surface.vertices[v], (1.0 + sphere_margin) * surface.radius[v]);
-  BoundingBox box;
-  for (const Vec3& p : surface.vertices) box.add(p);
-  const Mesh mesh = domain_mesh(surface);
-  const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
+  const VertexSiteTest test(surface, sphere_margin);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const std::size_t v = candidates[i].vertex;
     if (v >= surface.vertices.size()) continue;
     // vertex_site_of places the site at p_v − r_v·d̂: pass d = p_v − x.
     Vec3 x;
-    ok[i] = vertex_site_of(surface, v, surface.vertices[v] - candidates[i].position, spheres, side,
-                           box, x) &&
+    ok[i] = test.place(v, surface.vertices[v] - candidates[i].position, x) &&
             distance(x, candidates[i].position) <= 1e-9 * surface.radius[v];
   }
   return ok;
