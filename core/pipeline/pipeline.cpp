@@ -406,6 +406,34 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     voronoi_options.patch_overrides[name] = PatchOverride{n.type, n.name};
     mesh_patch_of[name] = n.name;
   }
+  // Where refinement did not converge the seeds of uncovered triangles are
+  // missing or covered, and the dual there can be degenerate (plc/u.off:
+  // faces of zero area; Delft LoD1.2 at its triangle cap: an inside seed
+  // outside the hull of the outside ones). Such a mesh is never written: the
+  // report and the refinement outputs say where, and the user is told what
+  // to change. (A converged surface that gives an invalid mesh is a bug: the
+  // writer refuses it, and build_voronoi's own errors stay internal errors.)
+  auto refuse_unconverged = [&](const std::string& what, const std::vector<std::string>& problems) {
+    const std::string advice =
+        "refinement did not converge (" + std::to_string(data.refinement.uncovered_triangles) +
+        " uncovered triangles in " + std::to_string(data.refinement.non_converging.size()) +
+        " regions, listed in report.json under refinement), and the Voronoi mesh of the "
+        "unconverged surface " +
+        what + " (" + problems.front() +
+        "); no polyMesh was written. Let refinement converge: raise "
+        "refinement.max_iterations in a case file, or give the patches around those regions "
+        "another max_triangle_area";
+    mesh_error = {{"problems", problems}, {"advice", advice}};
+    {
+      StageScope stage(job, timings, "export");
+      write_refinement_outputs();
+      stage.done();
+    }
+    finish();
+    // No JSON path: the parameters are fine in themselves, only not for
+    // this surface; the advice names the keys to change.
+    throw CaseError("", advice + " (see " + (job.output_dir / "report.json").string() + ")");
+  };
   VoronoiStats voronoi_stats;
   SkewnessRepairStats repair_stats;
   PolyMesh mesh;
@@ -413,11 +441,16 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     StageScope stage(job, timings, "voronoi");
     // With the skewness repair (core/voronoi/skewness_repair.h): it may add
     // and remove interior sites, never seeds.
-    mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
-                                  &voronoi_stats, &repair_stats, [&](double f) {
-                                    check_cancel(job);
-                                    stage.progress(f, "");
-                                  });
+    try {
+      mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
+                                    &voronoi_stats, &repair_stats, [&](double f) {
+                                      check_cancel(job);
+                                      stage.progress(f, "");
+                                    });
+    } catch (const VoronoiError& e) {
+      if (outcome.converged) throw;
+      refuse_unconverged("cannot be built", {e.what()});
+    }
     stage.done();
   }
   // The wind case may split a `Sides` patch and set patch types (issue 8);
@@ -470,35 +503,10 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   }
 #endif
 
-  // Where refinement did not converge the seeds of uncovered triangles are
-  // missing or covered, and the dual there can be degenerate (plc/u.off:
-  // faces of zero area). Such a mesh is never written: the report and the
-  // refinement outputs say where, and the user is told what to change.
-  // (A converged surface that gives an invalid mesh is a bug: the writer
-  // refuses it below.)
+  // See refuse_unconverged above.
   if (!outcome.converged) {
     const std::vector<std::string> problems = polymesh_problems(mesh);
-    if (!problems.empty()) {
-      const std::string advice =
-          "refinement did not converge (" + std::to_string(data.refinement.uncovered_triangles) +
-          " uncovered triangles in " + std::to_string(data.refinement.non_converging.size()) +
-          " regions, listed in report.json under refinement), and the Voronoi mesh of the "
-          "unconverged surface is not a valid polyMesh (" +
-          problems.front() +
-          "); no polyMesh was written. Let refinement converge: raise "
-          "refinement.max_iterations in a case file, or give the patches around those regions "
-          "another max_triangle_area";
-      mesh_error = {{"problems", problems}, {"advice", advice}};
-      {
-        StageScope stage(job, timings, "export");
-        write_refinement_outputs();
-        stage.done();
-      }
-      finish();
-      // No JSON path: the parameters are fine in themselves, only not for
-      // this surface; the advice names the keys to change.
-      throw CaseError("", advice + " (see " + (job.output_dir / "report.json").string() + ")");
-    }
+    if (!problems.empty()) refuse_unconverged("is not a valid polyMesh", problems);
   }
 
   // --- export
