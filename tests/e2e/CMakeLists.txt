@@ -32,23 +32,17 @@ foreach(case ${URBANVORO_E2E_MESH_CASES})
   set_tests_properties(e2e_mesh.${case} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
 
-# Issue 5: assembly inside `mesh` (e2e_assemble_test.cpp). Non-strict
-# checkMesh (skewness tolerated) as for e2e_mesh above; the strict variant
-# is registered DISABLED with it.
+# Issue 5: assembly inside `mesh` (e2e_assemble_test.cpp); checkMesh must
+# print "Mesh OK" as for e2e_mesh above.
 foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyOff
         ValidInputIsNotAssembled)
   add_test(NAME e2e_assemble.${test} COMMAND e2e_assemble_test --gtest_filter=E2eAssemble.${test})
   set_tests_properties(e2e_assemble.${test} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
-add_test(NAME e2e_assemble_strict.RawCity4cfdOutputIsAssembledInsideMesh COMMAND e2e_assemble_test
-  --gtest_filter=E2eAssemble.RawCity4cfdOutputIsAssembledInsideMesh)
-set_tests_properties(e2e_assemble_strict.RawCity4cfdOutputIsAssembledInsideMesh PROPERTIES
-  LABELS e2e TIMEOUT 300 DISABLED TRUE ENVIRONMENT URBANVORO_E2E_STRICT_CHECKMESH=1)
 # `mesh Delft_lod12.obj` (issue 5's acceptance): assembly succeeds (61 k
-# triangles, 1.6 s) but refinement does not converge on it today: the
-# uncovered triangles double every iteration (20 160 of 60 930 -> 221 118 of
-# 469 232 after 5 iterations, 85 s; measured 09:50 UTC), so it is DISABLED
-# until refinement converges on real City4CFD terrain (s2-refine).
+# triangles, 1.9 s) but refinement does not converge on it today (948 input
+# vertices with a first sphere below 5 cm; README "Status"), so it is
+# DISABLED until refinement converges on real City4CFD terrain.
 add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES

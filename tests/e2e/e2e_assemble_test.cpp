@@ -40,30 +40,13 @@ fs::path write_raw_domain(const fs::path& dir) {
   return p;
 }
 
-/// checkMesh's verdict: every check passes, or (URBANVORO_E2E_STRICT_CHECKMESH
-/// unset) the only failure is skewness, the known open defect of the
-/// Voronoi stage (tests/e2e/CMakeLists.txt).
+/// checkMesh's verdict: every check passes ("Mesh OK"), skewness included
+/// since the Voronoi stage's skewness repair.
 void expect_check_mesh_passes(const fs::path& out, const fs::path& scratch) {
   const auto check =
       e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
   ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
-  if (std::getenv("URBANVORO_E2E_STRICT_CHECKMESH")) {
-    EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
-    return;
-  }
-  std::istringstream lines(check.out);
-  std::string line;
-  int failures = 0;
-  while (std::getline(lines, line)) {
-    if (line.find("***") == std::string::npos) continue;
-    ++failures;
-    EXPECT_NE(line.find("highly skew faces"), std::string::npos)
-        << "checkMesh failed a check other than skewness: " << line << "\n"
-        << check.out;
-  }
-  EXPECT_TRUE(failures == 0 || check.out.find("Failed 1 mesh checks") != std::string::npos)
-      << check.out;
-  EXPECT_NE(check.out.find("End"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
 }
 
 std::set<std::string> written_patches(const fs::path& out) {

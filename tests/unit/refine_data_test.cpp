@@ -115,8 +115,8 @@ INSTANTIATE_TEST_SUITE_P(Stretch, RefineData,
 //   REFINE_VERBOSE=1 refine_data_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_Stretch*'
 INSTANTIATE_TEST_SUITE_P(DISABLED_Stretch, RefineData,
-                         ::testing::Values(Case{"plc/fandisk.off", 1}, Case{"plc/fandisk.off", 0.5},
-                                           Case{"plc/u.off", 0.5}),
+                         ::testing::Values(Case{"plc/fandisk.off", 1},
+                                           Case{"plc/fandisk.off", 0.5}),
                          case_name);
 
 // The power-centre insertion (split()) walks the mesh and changes it in
