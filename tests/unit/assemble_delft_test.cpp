@@ -108,7 +108,9 @@ TEST(AssembleDelft, LoD22ClosesItsGroundGapsAndReportsTheRest) {
     // Inside the 250 x 215 m domain; the terrain's at terrain height.
     EXPECT_LT(std::abs(h.location.x), 125);
     EXPECT_LT(std::abs(h.location.y), 108);
-    if (h.where == "the domain without buildings") EXPECT_LT(std::abs(h.location.z), 2);
+    if (h.where == "the domain without buildings") {
+      EXPECT_LT(std::abs(h.location.z), 2);
+    }
     EXPECT_TRUE(h.closed_as == "plane" || h.closed_as == "height field" ||
                 h.closed_as == "stitched crack")
         << h.closed_as;

@@ -118,7 +118,9 @@ TEST(DomainData, SingleBuildingVolumeIsBoxMinusBuilding) {
     if (s.triangle_patch[t] != b) continue;
     const auto& tr = s.triangles[t];
     const Vec3 n = cross(s.points[tr[1]] - s.points[tr[0]], s.points[tr[2]] - s.points[tr[0]]);
-    if (std::abs(n.z) > 0.99 * length(n)) EXPECT_LT(n.z, 0) << "roof triangle " << t;
+    if (std::abs(n.z) > 0.99 * length(n)) {
+      EXPECT_LT(n.z, 0) << "roof triangle " << t;
+    }
   }
 }
 
