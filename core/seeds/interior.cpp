@@ -21,6 +21,16 @@
 
 namespace urbanvoro {
 
+std::vector<Vec3> vertex_normals(const RefinedSurface& surface) {
+  std::vector<Vec3> normal(surface.vertices.size(), Vec3{});
+  for (const auto& t : surface.triangles) {
+    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                         surface.vertices[t[2]] - surface.vertices[t[0]]);
+    for (int i = 0; i < 3; ++i) normal[t[i]] += n;
+  }
+  return normal;
+}
+
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -148,15 +158,6 @@ Mesh domain_mesh(const RefinedSurface& surface) {
 }
 
 /// Area-weighted outward vertex normals (not normalised).
-std::vector<Vec3> vertex_normals(const RefinedSurface& surface) {
-  std::vector<Vec3> normal(surface.vertices.size(), Vec3{});
-  for (const auto& t : surface.triangles) {
-    const Vec3 n = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
-                         surface.vertices[t[2]] - surface.vertices[t[0]]);
-    for (int i = 0; i < 3; ++i) normal[t[i]] += n;
-  }
-  return normal;
-}
 
 /// v's vertex site p_v − r_v·n_v (see interior.h), if it lies in the domain
 /// and outside every other sphere (`spheres` holds them, margin included,
@@ -447,7 +448,7 @@ double smallest_radius(const RefinedSurface& surface) {
 
 /// What a vertex site is tested against (the spheres with the margin, the
 /// box, the domain's inside test), built once per call and shared by
-/// vertex_sites() and admissible_vertex_sites() so both accept the same points.
+/// vertex_sites() and directed_vertex_sites() so both accept the same points.
 struct VertexSiteTest {
   VertexSiteTest(const RefinedSurface& s, double sphere_margin)
       : surface(s), spheres(smallest_radius(s)), mesh(domain_mesh(s)), side(mesh) {
@@ -506,21 +507,19 @@ std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
   return out;
 }
 
-std::vector<std::uint8_t> admissible_vertex_sites(const RefinedSurface& surface,
-                                                  const std::vector<VertexSite>& candidates,
-                                                  double sphere_margin) {
-  std::vector<std::uint8_t> ok(candidates.size(), 0);
-  if (candidates.empty() || surface.radius.size() != surface.vertices.size()) return ok;
+std::vector<VertexSite> directed_vertex_sites(const RefinedSurface& surface,
+                                              const std::vector<VertexSiteRequest>& requests,
+                                              double sphere_margin) {
+  std::vector<VertexSite> out;
+  if (requests.empty() || surface.radius.size() != surface.vertices.size()) return out;
   const VertexSiteTest test(surface, sphere_margin);
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const std::size_t v = candidates[i].vertex;
-    if (v >= surface.vertices.size()) continue;
-    // vertex_site_of places the site at p_v − r_v·d̂: pass d = p_v − x.
+  for (const VertexSiteRequest& q : requests) {
     Vec3 x;
-    ok[i] = test.place(v, surface.vertices[v] - candidates[i].position, x) &&
-            distance(x, candidates[i].position) <= 1e-9 * surface.radius[v];
+    // place() puts the site at p_v − r_v·d̂: an inward direction is −d.
+    if (q.vertex < surface.vertices.size() && test.place(q.vertex, -q.inward, x))
+      out.push_back({x, q.vertex});
   }
-  return ok;
+  return out;
 }
 
 }  // namespace urbanvoro

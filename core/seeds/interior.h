@@ -92,11 +92,20 @@ std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
                                      const std::vector<std::uint32_t>& vertices,
                                      double sphere_margin = InteriorTuning{}.sphere_margin);
 
-/// Per candidate (a point on its vertex's sphere): 1 when it is admissible as
-/// a vertex site — in the domain and outside every other sphere by the margin,
-/// the same test vertex_sites() applies to its own candidates.
-std::vector<std::uint8_t> admissible_vertex_sites(
-    const RefinedSurface& surface, const std::vector<VertexSite>& candidates,
+/// Outward vertex normals of `surface`: the sum of the incident triangles'
+/// area vectors (not normalised).
+std::vector<Vec3> vertex_normals(const RefinedSurface& surface);
+
+/// A vertex site wanted on the sphere of `vertex`, at p_v + r_v·inward̂.
+struct VertexSiteRequest {
+  std::uint32_t vertex = 0;
+  Vec3 inward;
+};
+
+/// The admissible ones of `requests` (in the domain, outside every other
+/// sphere by the margin — the test vertex_sites() applies), in request order.
+std::vector<VertexSite> directed_vertex_sites(
+    const RefinedSurface& surface, const std::vector<VertexSiteRequest>& requests,
     double sphere_margin = InteriorTuning{}.sphere_margin);
 
 /// Per candidate: 1 when it lies outside every sphere of `surface` by the

@@ -51,18 +51,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
   for (std::int32_t v : sites.interior_vertex)
     if (v >= 0 && static_cast<std::size_t>(v) < vertex_site_count.size()) ++vertex_site_count[v];
   std::map<std::uint32_t, std::vector<Vec3>> tilted_used;  // tilted vertex sites per vertex
-  // Area-weighted outward normal at a surface vertex (the surface is closed
-  // and oriented outwards), for the tilted vertex sites.
-  std::vector<Vec3> vertex_normal(surface.vertices.size(), Vec3{0, 0, 0});
-  for (const auto& t : surface.triangles) {
-    const Vec3 c = cross(surface.vertices[t[1]] - surface.vertices[t[0]],
-                         surface.vertices[t[2]] - surface.vertices[t[0]]);
-    for (std::uint32_t v : t) vertex_normal[v] = vertex_normal[v] + c;
-  }
-  auto normal_at = [&](std::uint32_t v) {
-    const Vec3 n = vertex_normal[v];
-    return length(n) > 0 ? normalized(n) : n;
-  };
+  const std::vector<Vec3> vertex_normal = vertex_normals(surface);
   for (int round = 0;; ++round) {
     const MeshGeometry g = compute_geometry(mesh);
     const Measured m = faces_above(mesh, g, repair.target);
@@ -149,34 +138,32 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     {
       std::vector<std::uint32_t> has_new;
       for (const VertexSite& vs : new_vertex_sites) has_new.push_back(vs.vertex);
-      std::vector<VertexSite> tilted;
+      std::vector<VertexSiteRequest> tilted;
       for (const Diagonal& d : diagonals) {
         if (std::find(has_new.begin(), has_new.end(), d.vertex) != has_new.end()) continue;
-        const Vec3 p = surface.vertices[d.vertex];
-        const double r = surface.radius[d.vertex];
-        const Vec3 n = normal_at(d.vertex);
-        Vec3 t = 0.5 * (d.a + d.b) - p;
-        t = t - dot(t, n) * n;  // tangential part, towards the diagonal
-        if (!(length(t) > 0) || !(r > 0)) continue;
+        const Vec3 n = vertex_normal[d.vertex];
+        if (!(length(n) > 0)) continue;
+        const Vec3 nh = normalized(n);
+        Vec3 t = 0.5 * (d.a + d.b) - surface.vertices[d.vertex];
+        t = t - dot(t, nh) * nh;  // tangential part, towards the diagonal
+        if (!(length(t) > 0)) continue;
         t = normalized(t);
         for (double deg : {30.0, 50.0, 70.0}) {
           const double phi = deg * M_PI / 180.0;
-          const Vec3 inward = -std::cos(phi) * n + std::sin(phi) * t;
-          const Vec3 x = p + inward * (r / length(inward));
-          bool used = false;
-          for (const Vec3& u : tilted_used[d.vertex])
-            if (distance(u, x) < 1e-3 * r) used = true;
-          if (!used) tilted.push_back({x, d.vertex});
+          tilted.push_back({d.vertex, -std::cos(phi) * nh + std::sin(phi) * t});
         }
       }
-      const std::vector<std::uint8_t> ok =
-          admissible_vertex_sites(surface, tilted, repair.sphere_margin);
-      for (std::size_t i = 0; i < tilted.size(); ++i) {
-        if (!ok[i]) continue;
-        if (std::find(has_new.begin(), has_new.end(), tilted[i].vertex) != has_new.end()) continue;
-        has_new.push_back(tilted[i].vertex);
-        tilted_used[tilted[i].vertex].push_back(tilted[i].position);
-        new_vertex_sites.push_back(tilted[i]);
+      // The first admissible site per vertex that is not already placed.
+      for (const VertexSite& vs : directed_vertex_sites(surface, tilted, repair.sphere_margin)) {
+        if (std::find(has_new.begin(), has_new.end(), vs.vertex) != has_new.end()) continue;
+        std::vector<Vec3>& used = tilted_used[vs.vertex];
+        const double r = surface.radius[vs.vertex];
+        if (std::any_of(used.begin(), used.end(),
+                        [&](const Vec3& u) { return distance(u, vs.position) < 1e-3 * r; }))
+          continue;
+        has_new.push_back(vs.vertex);
+        used.push_back(vs.position);
+        new_vertex_sites.push_back(vs);
       }
     }
     std::sort(removed.begin(), removed.end());
