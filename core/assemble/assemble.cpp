@@ -516,6 +516,11 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
         return result;
       }
   merge_vertices(input, 0.0);
+  {
+    BoundingBox box;
+    for (const auto& p : input.points) box.add(p);
+    check_snap_tolerance(options.snap_tolerance, box);  // absurd values before any work
+  }
 
   std::vector<char> is_building(input.patch_names.size(), 0);
   std::vector<std::size_t> patch_faces(input.patch_names.size(), 0);
@@ -732,6 +737,27 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
                   rep.collapse.smallest_angle_deg_before, rep.collapse.smallest_angle_deg_after,
                   rep.collapse.volume_change);
     rep.notes.push_back(buf);
+  }
+  if (result.valid() && options.snap_tolerance > 0) {
+    // Geometric tolerance (core/assemble/snap.cpp).
+    TriangleSoup surface = result.validation.domain.surface;
+    std::vector<char> bpatch(surface.patch_names.size(), 0);
+    for (std::size_t p = 0; p < surface.patch_names.size(); ++p)
+      bpatch[p] = starts_with_ci(surface.patch_names[p], options.building_prefix);
+    ValidationResult snapped;
+    rep.snap = snap_to_tolerance(surface, options.snap_tolerance, options.sharp_angle_deg, bpatch,
+                                 options.validation, &snapped);
+    if (rep.snap.applied) result.validation = std::move(snapped);
+    if (!rep.snap.note.empty()) rep.notes.push_back(rep.snap.note);
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "snapped to tolerance %.3g: %zu vertices merged (%zu groups), %zu inserted "
+                  "into edges, %zu faces removed, %zu vertices kept in place; max displacement "
+                  "%.3g, fluid volume %.8g -> %.8g",
+                  rep.snap.tolerance, rep.snap.vertices_merged, rep.snap.clusters,
+                  rep.snap.vertices_onto_edges, rep.snap.faces_removed, rep.snap.vertices_kept,
+                  rep.snap.max_displacement, rep.snap.volume_before, rep.snap.volume_after);
+    if (rep.snap.applied) rep.notes.push_back(buf);
   }
   if (!rep.holes.empty()) {
     std::size_t open = 0;

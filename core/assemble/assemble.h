@@ -39,6 +39,13 @@ struct AssembleOptions {
   /// Open loops of at most this many edges in the domain without buildings or
   /// in one building are closed when planar (close_planar_holes); 0 = none.
   int close_holes_max_edges = 64;
+  /// Geometric tolerance (absolute, input units: metres for City4CFD): once
+  /// the domain is valid, vertices closer than this are merged and a vertex
+  /// this close to an edge is inserted into it (snap_to_tolerance); 0 = off.
+  /// City4CFD's LoD1.2 footprints are accurate to ~10 cm; details below that
+  /// (millimetre wall strips, near-coincident points) only pin the
+  /// refinement's spheres (thesis §3.2.3 C1, C4).
+  double snap_tolerance = 0.1;
   ValidationOptions validation;
 };
 
@@ -66,6 +73,22 @@ struct CollapseReport {
   double shortest_edge_before = 0, shortest_edge_after = 0;
   double smallest_angle_deg_before = 0, smallest_angle_deg_after = 0;
   bool reverted = false;  // the collapsed surface did not validate: the input is kept
+  std::string note;
+};
+
+/// Snapping to the geometric tolerance (see snap_to_tolerance).
+struct SnapReport {
+  double tolerance = 0;
+  bool applied = false;                 // the snapped surface validated and was kept
+  bool reverted = false;                // it never validated: the input is kept
+  std::size_t clusters = 0;             // groups of vertices merged into one
+  std::size_t vertices_merged = 0;      // vertices moved onto another vertex
+  std::size_t vertices_onto_edges = 0;  // vertices inserted into another face's edge
+  std::size_t faces_removed = 0;        // faces that became degenerate or coincident pairs
+  std::size_t vertices_kept = 0;        // left in place because snapping them did not validate
+  std::size_t rounds = 0;               // snapping attempts (one more per round of kept vertices)
+  double max_displacement = 0;          // farthest any input vertex moved
+  double volume_before = 0, volume_after = 0;  // enclosed fluid volume
   std::string note;
 };
 
@@ -124,6 +147,7 @@ struct AssembleReport {
   std::size_t holes_closed = 0;
   std::size_t hole_faces_added = 0;
   CollapseReport collapse;
+  SnapReport snap;
   std::vector<std::string> patch_names_in;  // patches with faces, as read
   std::vector<std::string> notes;           // what was done, in order, for the log
 };
@@ -161,6 +185,28 @@ TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>&
 CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
                                     double sharp_angle_deg, const ValidationOptions& validation,
                                     ValidationResult* validated = nullptr);
+
+/// Snaps away the details of a valid domain surface below `tolerance`
+/// (thesis §3.2.3: a feature closer than the tolerance pins the first
+/// spheres at that size): vertices closer than the tolerance merge into one
+/// (a corner before a feature-line vertex before a smooth one, and a vertex
+/// of a non-building patch before a building's), a vertex within the
+/// tolerance of an edge's interior is inserted into that edge (its faces
+/// split there; the lower-ranked of vertex and edge moves), then faces with
+/// a repeated vertex and coincident pairs (the sides of a closed slot) are
+/// removed. No vertex moves farther than the tolerance; every face keeps its
+/// patch. The result is validated; where it is not valid, the vertices of
+/// the faces validation names stay put and snapping is redone (at most 8
+/// rounds), else the surface is left unchanged (report.reverted). When it
+/// is kept and `validated` is given, it receives that validation. Throws
+/// CaseError (/assembly/snap_tolerance) for a negative or non-finite
+/// tolerance, or one not below a quarter of the smallest bounding-box side.
+SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sharp_angle_deg,
+                             const std::vector<char>& is_building_patch,
+                             const ValidationOptions& validation,
+                             ValidationResult* validated = nullptr);
+/// The tolerance check of snap_to_tolerance alone.
+void check_snap_tolerance(double tolerance, const BoundingBox& box);
 
 /// Closes the open loops of `soup` with at most `max_edges` edges whose
 /// points lie in one plane (within 1e-6 of the bounding-box diagonal), by

@@ -1,0 +1,518 @@
+// Geometric tolerance of assembly (issue 5, "Clean what is left"): details of
+// an assembled City4CFD domain below `snap_tolerance` are snapped away.
+//
+// Why: the refinement's first sphere at a vertex may cover no surface point
+// that is not co-smooth (C1) and no other vertex deeply (C4), thesis §3.2.3;
+// C2/C3 then grade the whole neighbourhood down from it (§4.2.1). City4CFD's
+// LoD1.2 footprints are accurate to ~10 cm, yet its output (and the Boolean
+// union of touching buildings) has wall strips of 1–3 mm between two roof
+// heights, terrain vertices millimetres off a wall line and vertices a few
+// millimetres apart: each one pins a sphere at that size and refinement does
+// not converge. Merging what lies closer than the tolerance costs a
+// displacement below the data's own accuracy.
+//
+// How (choices by measurement on Delft_lod12.obj, see the report):
+// 1. Vertex clusters: greedy, highest feature rank first (corner > feature
+//    line > smooth; then a vertex of a non-building patch), each centre
+//    absorbing the unassigned vertices within the tolerance. Centres are then
+//    pairwise farther apart than the tolerance and no vertex moves farther
+//    than it (union-find chains would not bound the displacement).
+// 2. Vertex onto edge: a vertex within the tolerance of the interior of an
+//    edge it is not an endpoint of is inserted into that edge (both faces
+//    split there, so the surface stays conforming); the vertex moves onto
+//    the edge when its rank is not higher than the edge's, the move leaves
+//    no edge shorter than the tolerance and no vertex of its cluster moves
+//    farther than the tolerance in all; otherwise the edge bends to it.
+// 3. Faces with a repeated vertex are dropped, coincident pairs removed
+//    (remove_coincident_faces: the two sides of a closed slot), and the
+//    result validated. Where it is not valid, the vertices of the faces
+//    validation names stay where they were and snapping is redone without
+//    them; after a few rounds without success the input is kept.
+// Hash grid with cells of the tolerance: O(n) expected for the queries.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/assemble/assemble.h"
+#include "core/util/errors.h"
+#include "core/util/topology.h"
+
+namespace urbanvoro {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct CellHash {
+  std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
+    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 73856093ULL;
+    h ^= static_cast<std::uint64_t>(c[1]) * 19349663ULL;
+    h ^= static_cast<std::uint64_t>(c[2]) * 83492791ULL;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+/// Points bucketed in cubes of side `h`; a query within h visits 27 cells.
+class PointGrid {
+ public:
+  PointGrid(double h, const std::vector<Vec3>& p) : h_(h), p_(p) {}
+  void insert(std::uint32_t i) { cells_[cell(p_[i])].push_back(i); }
+  std::array<std::int64_t, 3> cell(const Vec3& q) const {
+    return {static_cast<std::int64_t>(std::floor(q.x / h_)),
+            static_cast<std::int64_t>(std::floor(q.y / h_)),
+            static_cast<std::int64_t>(std::floor(q.z / h_))};
+  }
+  template <class F>
+  void near_cell(const std::array<std::int64_t, 3>& c, F&& f) const {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells_.end()) continue;
+          for (auto i : it->second) f(i);
+        }
+  }
+
+ private:
+  double h_;
+  const std::vector<Vec3>& p_;
+  std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>, CellHash> cells_;
+};
+
+struct PosHash {
+  std::size_t operator()(const Vec3& p) const {
+    std::hash<double> h;
+    return h(p.x) ^ (h(p.y) * 31) ^ (h(p.z) * 131);
+  }
+};
+struct PosEq {
+  bool operator()(const Vec3& a, const Vec3& b) const {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  }
+};
+
+double signed_volume(const TriangleSoup& s) {
+  double v = 0;
+  for (const auto& t : s.triangles)
+    v += dot(s.points[t[0]], cross(s.points[t[1]], s.points[t[2]])) / 6.0;
+  return v;
+}
+
+Vec3 unit_normal(const std::vector<Vec3>& P, const Triangle& t) {
+  const Vec3 n = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]);
+  const double l = length(n);
+  return l > 0 ? n / l : Vec3{};
+}
+
+/// Feature rank per vertex (thesis §4.1.1's protected features): 3 corner
+/// (feature degree other than 0 or 2), 2 on a feature line, 1 smooth. An
+/// edge is a feature where its faces' patches differ or their normals differ
+/// by more than the sharp angle, or where it is not used by exactly two faces.
+std::vector<int> feature_rank(const std::vector<Vec3>& P, const std::vector<Triangle>& T,
+                              const std::vector<std::uint32_t>& patch, double cos_sharp,
+                              std::unordered_map<std::uint64_t, std::vector<std::uint32_t>>& ef) {
+  std::vector<int> degree(P.size(), 0);
+  std::vector<char> used(P.size(), 0);
+  for (const auto& t : T)
+    for (auto v : t) used[v] = 1;
+  for (const auto& [key, faces] : ef) {
+    bool feature = faces.size() != 2;
+    if (!feature)
+      feature = patch[faces[0]] != patch[faces[1]] ||
+                dot(unit_normal(P, T[faces[0]]), unit_normal(P, T[faces[1]])) < cos_sharp;
+    if (!feature) continue;
+    ++degree[static_cast<std::uint32_t>(key >> 32)];
+    ++degree[static_cast<std::uint32_t>(key)];
+  }
+  std::vector<int> rank(P.size(), 0);
+  for (std::size_t v = 0; v < P.size(); ++v)
+    rank[v] = !used[v] ? 0 : degree[v] == 0 ? 1 : degree[v] == 2 ? 2 : 3;
+  return rank;
+}
+
+std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces(
+    const std::vector<Triangle>& T) {
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> ef;
+  ef.reserve(2 * T.size());
+  for (std::uint32_t f = 0; f < T.size(); ++f)
+    for (int k = 0; k < 3; ++k) ef[edge_key(T[f][k], T[f][(k + 1) % 3])].push_back(f);
+  return ef;
+}
+
+bool repeated(const Triangle& t) {
+  return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+}
+
+/// One snapping attempt with `frozen` vertices left alone. Fills the counts
+/// of `rep`; `origin_of` receives, per vertex of the result, the vertices of
+/// `in` that went into it. `moved` (per vertex of `in`) is how far it has
+/// moved in earlier passes (an upper bound); `moved_out` receives the same
+/// for the result, and no vertex is moved beyond the tolerance in all.
+TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
+                       const std::vector<char>& is_building_patch, const std::vector<char>& frozen,
+                       const std::vector<double>& moved, SnapReport& rep,
+                       std::vector<std::vector<std::uint32_t>>& origin_of,
+                       std::vector<double>& moved_out) {
+  const auto& P0 = in.points;
+  const std::size_t nv = P0.size();
+  auto ef0 = edge_faces(in.triangles);
+  const std::vector<int> rank0 = feature_rank(P0, in.triangles, in.triangle_patch, cos_sharp, ef0);
+  std::vector<char> on_ground(nv, 0);  // touches a non-building patch
+  for (std::size_t f = 0; f < in.triangles.size(); ++f) {
+    const auto p = in.triangle_patch[f];
+    if (!(p < is_building_patch.size() && is_building_patch[p]))
+      for (auto v : in.triangles[f]) on_ground[v] = 1;
+  }
+
+  // 1. Greedy clusters around the highest-ranked vertices.
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (rank0[v] > 0) order.push_back(v);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (rank0[a] != rank0[b]) return rank0[a] > rank0[b];
+    if (on_ground[a] != on_ground[b]) return on_ground[a] > on_ground[b];
+    return a < b;
+  });
+  PointGrid grid(tol, P0);
+  for (auto v : order)
+    if (!frozen[v]) grid.insert(v);
+  std::vector<std::uint32_t> rep_of(nv);
+  std::iota(rep_of.begin(), rep_of.end(), 0u);
+  std::vector<char> assigned(nv, 0);
+  std::vector<double> reach = moved;  // farthest member of the cluster, from where it began
+  const double tol2 = tol * tol;
+  for (auto c : order) {
+    if (assigned[c] || frozen[c]) continue;
+    assigned[c] = 1;
+    bool any = false;
+    grid.near_cell(grid.cell(P0[c]), [&](std::uint32_t w) {
+      if (assigned[w] || squared_distance(P0[w], P0[c]) >= tol2) return;
+      const double d = distance(P0[w], P0[c]);
+      if (moved[w] + d > tol) return;
+      assigned[w] = 1;
+      rep_of[w] = c;
+      reach[c] = std::max(reach[c], moved[w] + d);
+      ++rep.vertices_merged;
+      any = true;
+    });
+    rep.clusters += any;
+  }
+  std::vector<Vec3> Q = P0;  // positions; a merged vertex takes its centre's
+  std::vector<int> rank = rank0;
+  std::vector<Triangle> T;
+  std::vector<std::uint32_t> patch;
+  std::vector<SourceLocation> source;
+  const bool have_source = in.triangle_source.size() == in.triangles.size();
+  for (std::size_t f = 0; f < in.triangles.size(); ++f) {
+    Triangle t = in.triangles[f];
+    for (auto& v : t) v = rep_of[v];
+    if (repeated(t)) {
+      ++rep.faces_removed;
+      continue;
+    }
+    T.push_back(t);
+    patch.push_back(in.triangle_patch[f]);
+    if (have_source) source.push_back(in.triangle_source[f]);
+  }
+
+  // 2. Vertices onto the interior of nearby edges.
+  auto ef = edge_faces(T);
+  std::vector<char> used(nv, 0);
+  for (const auto& t : T)
+    for (auto v : t) used[v] = 1;
+  PointGrid vgrid(tol, Q);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (used[v] && !frozen[v]) vgrid.insert(v);
+  struct Hit {
+    double d = std::numeric_limits<double>::infinity();
+    std::uint64_t edge = 0;
+    double t = 0;
+  };
+  std::unordered_map<std::uint32_t, Hit> best;
+  for (const auto& [key, faces] : ef) {
+    const std::uint32_t a = static_cast<std::uint32_t>(key >> 32),
+                        b = static_cast<std::uint32_t>(key);
+    if (frozen[a] || frozen[b]) continue;
+    const Vec3 A = Q[a], B = Q[b], AB = B - A;
+    const double L = length(AB);
+    if (!(L > tol)) continue;
+    // Cells along the segment, one per tolerance step; the query visits the
+    // 27 around each, which covers every point within tol of the segment.
+    const int steps = static_cast<int>(std::ceil(L / tol));
+    std::array<std::int64_t, 3> last{INT64_MIN, 0, 0};
+    std::unordered_set<std::uint32_t> seen;
+    for (int s = 0; s <= steps; ++s) {
+      const auto c = vgrid.cell(A + AB * (double(s) / steps));
+      if (c == last) continue;
+      last = c;
+      vgrid.near_cell(c, [&](std::uint32_t w) {
+        if (w == a || w == b || !seen.insert(w).second) return;
+        // Centres are farther apart than tol; one that is not keeps its
+        // place (it was left in place by a failed round).
+        if (squared_distance(Q[w], A) < tol2 || squared_distance(Q[w], B) < tol2) return;
+        const double t = dot(Q[w] - A, AB) / (L * L);
+        if (!(t > 0 && t < 1)) return;
+        const Vec3 p = A + AB * t;
+        const double d = distance(Q[w], p);
+        if (d >= tol) return;
+        Hit& h = best[w];
+        if (d < h.d) h = Hit{d, key, t};
+      });
+    }
+  }
+  // Per edge, the vertices to insert, by parameter. All of them: a row of
+  // vertices along one long edge (a zipper: a roof edge against the strip of
+  // its neighbour) closes only when every one of them joins the edge.
+  std::unordered_map<std::uint64_t, std::vector<std::pair<double, std::uint32_t>>> inserts;
+  {
+    std::vector<std::uint32_t> ws;
+    for (const auto& [w, h] : best) ws.push_back(w);
+    std::sort(ws.begin(), ws.end());
+    for (auto w : ws) inserts[best[w].edge].emplace_back(best[w].t, w);
+  }
+  std::vector<std::uint64_t> keys;
+  for (const auto& [k, l] : inserts) keys.push_back(k);
+  std::sort(keys.begin(), keys.end());
+  std::vector<char> inserted(nv, 0);
+  for (auto key : keys) {
+    auto& list = inserts[key];
+    std::sort(list.begin(), list.end());
+    std::uint32_t a = static_cast<std::uint32_t>(key >> 32);
+    const std::uint32_t b = static_cast<std::uint32_t>(key);
+    const Vec3 A = Q[a], AB = Q[b] - Q[a];
+    const double L = length(AB);
+    const auto fa = ef.find(key);
+    if (fa == ef.end() || fa->second.empty()) continue;
+    bool feature = fa->second.size() != 2;
+    if (!feature)
+      feature = patch[fa->second[0]] != patch[fa->second[1]] ||
+                dot(unit_normal(Q, T[fa->second[0]]), unit_normal(Q, T[fa->second[1]])) < cos_sharp;
+    const int edge_rank = feature ? 2 : 1;
+    for (const auto& [t, w] : list) {
+      if (inserted[w]) continue;
+      // Split every face on the current sub-edge (a, b) at w.
+      const std::uint64_t sub = edge_key(a, b);
+      auto it = ef.find(sub);
+      if (it == ef.end() || it->second.empty()) break;
+      const std::vector<std::uint32_t> faces = it->second;
+      for (auto f : faces) {
+        Triangle tr = T[f];
+        int k = 0;
+        while (k < 3 &&
+               !((tr[k] == a && tr[(k + 1) % 3] == b) || (tr[k] == b && tr[(k + 1) % 3] == a)))
+          ++k;
+        if (k == 3) continue;
+        const std::uint32_t u = tr[k], x = tr[(k + 1) % 3], c = tr[(k + 2) % 3];
+        // (u, x, c) -> (u, w, c) and (w, x, c).
+        auto drop_edge = [&](std::uint32_t p, std::uint32_t q, std::uint32_t face) {
+          auto& v = ef[edge_key(p, q)];
+          v.erase(std::remove(v.begin(), v.end(), face), v.end());
+        };
+        drop_edge(u, x, f);
+        drop_edge(x, c, f);
+        if (c == w) {
+          // The sliver between w and the edge: both halves would repeat w.
+          drop_edge(c, u, f);
+          T[f] = {w, w, w};
+          continue;
+        }
+        T[f] = {u, w, c};
+        const std::uint32_t g = static_cast<std::uint32_t>(T.size());
+        T.push_back({w, x, c});
+        patch.push_back(patch[f]);
+        if (have_source) source.push_back(source[f]);
+        for (const auto& [p, q, face] :
+             {std::tuple{u, w, f}, std::tuple{w, c, f}, std::tuple{w, x, g}, std::tuple{x, c, g},
+              std::tuple{c, w, g}})
+          ef[edge_key(p, q)].push_back(face);
+      }
+      // Lower rank moves: onto the edge, or the edge point onto the vertex.
+      // The vertex stays where moving it would leave a short edge or move
+      // one of its cluster farther than the tolerance.
+      const Vec3 p = A + AB * t;
+      if (rank[w] <= edge_rank && t * L >= tol && (1 - t) * L >= tol &&
+          reach[w] + distance(p, Q[w]) <= tol)
+        Q[w] = p;
+      rank[w] = std::max(rank[w], edge_rank);
+      inserted[w] = 1;
+      ++rep.vertices_onto_edges;
+      a = w;
+    }
+  }
+
+  // 3. Drop what became degenerate; compact.
+  TriangleSoup out;
+  out.origin = in.origin;
+  out.patch_names = in.patch_names;
+  out.source_files = in.source_files;
+  std::vector<std::uint32_t> index(nv, UINT32_MAX);
+  origin_of.clear();
+  for (std::size_t f = 0; f < T.size(); ++f) {
+    Triangle t = T[f];
+    if (repeated(t)) {
+      ++rep.faces_removed;
+      continue;
+    }
+    for (auto& v : t) {
+      if (index[v] == UINT32_MAX) {
+        index[v] = static_cast<std::uint32_t>(out.points.size());
+        out.points.push_back(Q[v]);
+        origin_of.emplace_back();
+      }
+      v = index[v];
+    }
+    out.triangles.push_back(t);
+    out.triangle_patch.push_back(patch[f]);
+    if (have_source) out.triangle_source.push_back(source[f]);
+  }
+  rep.max_displacement = 0;
+  moved_out.assign(out.points.size(), 0.0);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    const std::uint32_t r = rep_of[v];
+    if (index[r] == UINT32_MAX) continue;
+    origin_of[index[r]].push_back(v);
+    double& m = moved_out[index[r]];
+    m = std::max(m, moved[v] + distance(Q[r], P0[v]));
+    rep.max_displacement = std::max(rep.max_displacement, m);
+  }
+  return out;
+}
+
+}  // namespace
+
+void check_snap_tolerance(double tolerance, const BoundingBox& box) {
+  if (!std::isfinite(tolerance) || tolerance < 0)
+    throw CaseError("/assembly/snap_tolerance",
+                    "snap_tolerance must be a length >= 0 in the input's units (0 = off), not " +
+                        std::to_string(tolerance));
+  const Vec3 e = box.max - box.min;
+  const double smallest = std::min({e.x, e.y, e.z});
+  if (tolerance > 0 && !(tolerance < 0.25 * smallest)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "snap_tolerance %.6g is not small against the domain (its bounding box is "
+                  "%.6g x %.6g x %.6g): snapping would merge the domain itself; use a value "
+                  "below %.6g (City4CFD data: 0.05 to 0.2 m), or 0 to turn snapping off",
+                  tolerance, e.x, e.y, e.z, 0.25 * smallest);
+    throw CaseError("/assembly/snap_tolerance", buf);
+  }
+}
+
+SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sharp_angle_deg,
+                             const std::vector<char>& is_building_patch,
+                             const ValidationOptions& validation, ValidationResult* validated) {
+  SnapReport rep;
+  rep.tolerance = tolerance;
+  BoundingBox box;
+  for (const auto& p : surface.points) box.add(p);
+  check_snap_tolerance(tolerance, box);
+  rep.volume_before = rep.volume_after = std::abs(signed_volume(surface));
+  if (tolerance == 0 || surface.triangles.empty()) return rep;
+  const double cos_sharp = std::cos(sharp_angle_deg * kPi / 180);
+  const bool debug = std::getenv("URBANVORO_SNAP_DEBUG") != nullptr;
+
+  ValidationOptions all = validation;
+  all.max_locations = std::numeric_limits<std::size_t>::max() / 2;
+  // Passes: a merge or an insertion can bring a vertex within the tolerance
+  // of an edge that did not exist before (a row of vertices along a footprint
+  // shrinks to every other one, and the sliver between them and the terrain
+  // edge appears only then), so snapping repeats on its own result.
+  constexpr int kPasses = 4, kRounds = 8;
+  TriangleSoup current = surface;
+  std::vector<double> moved(current.points.size(), 0.0);
+  std::optional<ValidationResult> kept;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    std::vector<char> frozen(current.points.size(), 0);
+    bool applied = false;
+    for (int round = 0; round < kRounds; ++round) {
+      SnapReport counts;
+      std::vector<std::vector<std::uint32_t>> origin_of;
+      std::vector<double> moved_out;
+      TriangleSoup snapped = snap_once(current, tolerance, cos_sharp, is_building_patch, frozen,
+                                       moved, counts, origin_of, moved_out);
+      ++rep.rounds;
+      if (counts.vertices_merged + counts.vertices_onto_edges == 0) break;
+      AssembleReport coincident;
+      const std::size_t before = snapped.triangles.size();
+      TriangleSoup joined = remove_coincident_faces(snapped, is_building_patch, coincident);
+      counts.faces_removed += before - joined.triangles.size();
+      ValidationResult v = validate(joined, all);
+      std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
+      for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
+      if (v.valid()) {
+        rep.clusters += counts.clusters;
+        rep.vertices_merged += counts.vertices_merged;
+        rep.vertices_onto_edges += counts.vertices_onto_edges;
+        rep.faces_removed += counts.faces_removed;
+        rep.max_displacement = std::max(rep.max_displacement, counts.max_displacement);
+        std::size_t frozen_now = 0;
+        for (auto f : frozen) frozen_now += f != 0;
+        rep.vertices_kept = frozen_now;  // of the last pass that changed something
+        current = v.domain.surface;
+        moved.assign(current.points.size(), 0.0);
+        for (std::uint32_t i = 0; i < current.points.size(); ++i) {
+          auto it = at.find(current.points[i]);
+          if (it != at.end()) moved[i] = moved_out[it->second];
+        }
+        kept = std::move(v);
+        applied = true;
+        break;
+      }
+      // Leave the vertices of every face validation names where they were.
+      std::size_t newly = 0;
+      auto freeze_face = [&](std::int64_t f) {
+        if (f < 0 || static_cast<std::size_t>(f) >= joined.triangles.size()) return;
+        for (auto x : joined.triangles[f]) {
+          auto it = at.find(joined.points[x]);
+          if (it == at.end()) continue;
+          for (auto o : origin_of[it->second])
+            if (!frozen[o]) {
+              frozen[o] = 1;
+              ++newly;
+            }
+        }
+      };
+      std::string why;
+      for (const auto& d : v.diagnostics.items) {
+        if (d.severity != Severity::error) continue;
+        if (why.empty()) why = d.kind + ": " + d.message;
+        if (debug)
+          std::fprintf(stderr, "snap pass %d round %d: %s (%zu)\n", pass, round, d.kind.c_str(),
+                       d.count);
+        for (const auto& w : d.where) {
+          freeze_face(w.face);
+          freeze_face(w.other_face);
+        }
+      }
+      if (newly == 0) {
+        rep.note = "snapping to " + std::to_string(tolerance) + " would make the domain invalid (" +
+                   why + ") where nothing can be left out";
+        break;
+      }
+    }
+    if (!applied) break;
+  }
+  if (!kept) {
+    if (rep.rounds > 1 || !rep.note.empty()) {
+      rep.reverted = true;
+      if (rep.note.empty())
+        rep.note = "snapping to " + std::to_string(tolerance) + " did not validate after " +
+                   std::to_string(rep.rounds) + " rounds";
+      rep.note += "; nothing snapped";
+    }
+    return rep;
+  }
+  surface = current;
+  rep.volume_after = kept->domain.enclosed_volume;
+  rep.applied = true;
+  if (validated) *validated = std::move(*kept);
+  return rep;
+}
+
+}  // namespace urbanvoro
