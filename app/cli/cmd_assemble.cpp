@@ -29,6 +29,7 @@ struct AssembleArgs {
   std::size_t max_problems = 20;
   double collapse_edges_relative = 1e-4;
   int close_holes_max_edges = 64;
+  double snap_tolerance = 0.1;
 };
 
 std::string fmt(double v, const char* f = "%.6g") {
@@ -61,6 +62,7 @@ int run_assemble(const AssembleArgs& args) {
   ao.building_prefix = args.building_prefix;
   ao.collapse_edges_relative = args.collapse_edges_relative;
   ao.close_holes_max_edges = args.close_holes_max_edges;
+  ao.snap_tolerance = args.snap_tolerance;
   const AssembleResult r = assemble(std::move(soup), ao);
   const AssembleReport& rep = r.report;
   const double seconds =
@@ -163,6 +165,11 @@ void add_assemble_command(CLI::App& app, Runner& runner) {
   cmd->add_option("--close-holes-max-edges", args->close_holes_max_edges,
                   "close planar gaps of at most this many edges (default 64; 0 = none)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--snap-tolerance", args->snap_tolerance,
+                  "geometric tolerance in input units (m): vertices closer than this merge and a "
+                  "vertex this close to an edge joins it, where the result stays valid (default "
+                  "0.1; 0 = off)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([&runner, args] { runner = [args] { return run_assemble(*args); }; });
 }
 

@@ -29,6 +29,7 @@ struct MeshArgs {
   bool binary = false;
   std::string stop_after;
   int threads = -1;
+  double snap_tolerance = -1;  // < 0: the case file's (assembly.snap_tolerance)
   bool quiet = false;
 };
 
@@ -75,6 +76,7 @@ int run_mesh(const MeshArgs& args) {
     job.config.case_dir = std::filesystem::path(args.input).parent_path();
   }
   if (args.threads >= 0) job.config.threads = args.threads;
+  if (args.snap_tolerance >= 0) job.config.assembly.snap_tolerance = args.snap_tolerance;
 #ifdef URBANVORO_HAVE_CASE_FILE
   validate(job.config);
 #endif
@@ -149,6 +151,10 @@ void add_mesh_command(CLI::App& app, Runner& runner) {
       ->check(CLI::IsMember({"refine", "seeds"}));
   cmd->add_option("--threads", args->threads, "Threads (0 = all cores; default: case file)")
       ->check(CLI::Range(0, 1024));
+  cmd->add_option("--snap-tolerance", args->snap_tolerance,
+                  "Geometric tolerance of assembly in input units (m; default: case file, else "
+                  "0.1; 0 = off)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors");
   cmd->callback([args, &runner] { runner = [args] { return run_mesh(*args); }; });
 }

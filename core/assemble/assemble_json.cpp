@@ -54,6 +54,20 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                       {"shortest_edge_after", c.shortest_edge_after},
                       {"smallest_angle_deg_before", c.smallest_angle_deg_before},
                       {"smallest_angle_deg_after", c.smallest_angle_deg_after}};
+  const SnapReport& sn = rep.snap;
+  j["snap"] = {{"tolerance", sn.tolerance},
+               {"applied", sn.applied},
+               {"reverted", sn.reverted},
+               {"vertex_groups", sn.clusters},
+               {"vertices_merged", sn.vertices_merged},
+               {"vertices_onto_edges", sn.vertices_onto_edges},
+               {"faces_removed", sn.faces_removed},
+               {"vertices_kept_in_place", sn.vertices_kept},
+               {"rounds", sn.rounds},
+               {"max_displacement", sn.max_displacement},
+               {"volume_before", sn.volume_before},
+               {"volume_after", sn.volume_after},
+               {"note", sn.note}};
   j["volume_before"] =
       rep.volume_before_defined ? nlohmann::json(rep.volume_before) : nlohmann::json(nullptr);
   j["volume_after"] = r.valid() ? nlohmann::json(rep.volume_after) : nlohmann::json(nullptr);

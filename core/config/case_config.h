@@ -109,6 +109,11 @@ struct AssemblyParams {
   /// Close open loops (gaps) of at most this many edges that are planar;
   /// 0 = none.
   int close_holes_max_edges = 64;
+  /// Geometric tolerance in input units (metres for City4CFD): details of
+  /// the assembled domain below it are snapped away (vertices closer than it
+  /// merge, a vertex this close to an edge joins it); 0 = off. City4CFD's
+  /// LoD1.2 footprints are accurate to ~10 cm.
+  double snap_tolerance = 0.1;
 };
 
 struct CaseConfig {

@@ -43,7 +43,8 @@ const std::vector<std::string> kWindKeys = {
     "iterations",       "processors",       "patches"};
 const std::vector<std::string> kWindPatchKeys = {"role", "roughness_length"};
 const std::vector<std::string> kAssemblyKeys = {"mode", "skip_bad_buildings",
-                                                "collapse_edges_relative", "close_holes_max_edges"};
+                                                "collapse_edges_relative", "close_holes_max_edges",
+                                                "snap_tolerance"};
 const std::vector<std::string> kInteriorKeys = {"method", "spacing", "density", "graded_iterations",
                                                 "growth"};
 
@@ -119,6 +120,7 @@ const IntRange kWindIterations{1, 1000000};
 const IntRange kProcessors{1, 4096};
 const RealRange kCollapseRelative{0, 0.01, false, false};
 const IntRange kCloseHolesMaxEdges{0, 100000};
+const RealRange kSnapTolerance{0, kInf, false, false};
 
 const std::vector<std::string> kInteriorMethods = {"random", "graded", "lattice"};
 const std::vector<std::string> kStlAxes = {"z_up", "y_up"};
@@ -389,6 +391,8 @@ const char* const kMeanWindIterations = "simpleFoam iterations";
 const char* const kMeanProcessors = "subdomains for mpirun -np N simpleFoam -parallel";
 const char* const kMeanCollapse =
     "edges shorter than this fraction of the bounding-box diagonal collapse; 0 = none";
+const char* const kMeanSnapTolerance =
+    "geometric tolerance in input units (m): assembled details below it are snapped away; 0 = off";
 const char* const kMeanCloseHoles = "largest planar gap (edges around it) that is closed; 0 = none";
 
 // ---------------------------------------------------------------------------
@@ -626,6 +630,8 @@ void check_assembly(const AssemblyParams& a) {
              "collapse_edges_relative", kCollapseRelative, kMeanCollapse);
   check_int(a.close_holes_max_edges, "/assembly/close_holes_max_edges", "close_holes_max_edges",
             kCloseHolesMaxEdges, kMeanCloseHoles);
+  check_real(a.snap_tolerance, "/assembly/snap_tolerance", "snap_tolerance", kSnapTolerance,
+             kMeanSnapTolerance);
 }
 
 AssemblyParams read_assembly(const json& x) {
@@ -651,6 +657,9 @@ AssemblyParams read_assembly(const json& x) {
     a.close_holes_max_edges =
         static_cast<int>(get_int(*v, p + "/close_holes_max_edges", "close_holes_max_edges",
                                  kCloseHolesMaxEdges, kMeanCloseHoles));
+  if (auto* v = member(x, "snap_tolerance"))
+    a.snap_tolerance =
+        get_real(*v, p + "/snap_tolerance", "snap_tolerance", kSnapTolerance, kMeanSnapTolerance);
   check_assembly(a);
   return a;
 }
@@ -1015,7 +1024,8 @@ json to_json(const CaseConfig& c) {
        mode >= 0 && mode < static_cast<int>(kAssemblyModes.size()) ? kAssemblyModes[mode] : "?"},
       {"skip_bad_buildings", c.assembly.skip_bad_buildings},
       {"collapse_edges_relative", c.assembly.collapse_edges_relative},
-      {"close_holes_max_edges", c.assembly.close_holes_max_edges}};
+      {"close_holes_max_edges", c.assembly.close_holes_max_edges},
+      {"snap_tolerance", c.assembly.snap_tolerance}};
   return j;
 }
 

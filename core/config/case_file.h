@@ -20,7 +20,7 @@
 //   threads          integer >= 0 (0 = all cores)
 //   wind             {enabled, flow_direction, ..., patches} (issue 8)
 //   assembly         {mode, skip_bad_buildings, collapse_edges_relative,
-//                     close_holes_max_edges} (issue 5)
+//                     close_holes_max_edges, snap_tolerance} (issue 5)
 //
 // Every mistake throws CaseError naming the JSON path (RFC 6901, e.g.
 // "/patches/Buildings/sharp_angle_deg") and what is allowed there.

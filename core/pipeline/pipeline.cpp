@@ -209,6 +209,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
       options.skip_bad_buildings = ap.skip_bad_buildings;
       options.collapse_edges_relative = ap.collapse_edges_relative;
       options.close_holes_max_edges = ap.close_holes_max_edges;
+      options.snap_tolerance = ap.snap_tolerance;
       options.sharp_angle_deg = job.config.patch_defaults.sharp_angle_deg;
       AssembleResult r = assemble(std::move(soup), options);
       stage.done();
