@@ -36,7 +36,6 @@
 #include <cstdlib>
 #include <limits>
 #include <numeric>
-#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -143,6 +142,17 @@ std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces(
   for (std::uint32_t f = 0; f < T.size(); ++f)
     for (int k = 0; k < 3; ++k) ef[edge_key(T[f][k], T[f][(k + 1) % 3])].push_back(f);
   return ef;
+}
+
+double smallest_angle(const std::vector<Vec3>& P, const Triangle& t) {
+  double best = 180;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = P[t[(k + 1) % 3]] - P[t[k]], v = P[t[(k + 2) % 3]] - P[t[k]];
+    const double lu = length(u), lv = length(v);
+    if (!(lu > 0 && lv > 0)) return 0;
+    best = std::min(best, std::acos(std::clamp(dot(u, v) / (lu * lv), -1.0, 1.0)) * 180 / kPi);
+  }
+  return best;
 }
 
 bool repeated(const Triangle& t) {
@@ -256,8 +266,13 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
         // Centres are farther apart than tol; one that is not keeps its
         // place (it was left in place by a failed round).
         if (squared_distance(Q[w], A) < tol2 || squared_distance(Q[w], B) < tol2) return;
+        // Only along the edge's interior: a vertex that projects within half
+        // the tolerance of an end is near that end rather than the edge, and
+        // inserting it there would only bend the end's faces towards it (two
+        // such vertices then insert themselves into each other's edges
+        // forever).
         const double t = dot(Q[w] - A, AB) / (L * L);
-        if (!(t > 0 && t < 1)) return;
+        if (t * L < 0.5 * tol || (1 - t) * L < 0.5 * tol) return;
         const Vec3 p = A + AB * t;
         const double d = distance(Q[w], p);
         if (d >= tol) return;
@@ -301,6 +316,38 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
       auto it = ef.find(sub);
       if (it == ef.end() || it->second.empty()) break;
       const std::vector<std::uint32_t> faces = it->second;
+      // Moves onto the edge when its rank is not higher, the move leaves no
+      // short edge and its cluster stays within the tolerance; otherwise it
+      // keeps its place and the edge bends to it, which is only meaningful
+      // where it is the apex of a sliver on that edge (joining two sheets
+      // that merely pass close by without touching would fold them).
+      const Vec3 p = A + AB * t;
+      const bool move = rank[w] <= edge_rank && t * L >= tol && (1 - t) * L >= tol &&
+                        reach[w] + distance(p, Q[w]) <= tol;
+      bool apex = false;
+      for (auto f : faces)
+        for (auto x : T[f]) apex |= x == w;
+      if (!move && !apex) continue;
+      if (!move) {
+        // Kept in place, the insertion is the flip of edge (a, b) into the
+        // sliver's apex: only where it makes the two faces less thin, so
+        // that two vertices just beyond the tolerance cannot flip the edge
+        // between them back and forth.
+        if (faces.size() != 2) continue;
+        double before = 180, after = 180;
+        for (auto f : faces) {
+          before = std::min(before, smallest_angle(Q, T[f]));
+          Triangle tr = T[f];
+          std::uint32_t c = 0;
+          for (auto x : tr)
+            if (x != a && x != b) c = x;
+          if (c == w) continue;
+          // (a, b, c) -> (a, w, c) and (w, b, c), orientation irrelevant here.
+          after = std::min(after, smallest_angle(Q, Triangle{a, w, c}));
+          after = std::min(after, smallest_angle(Q, Triangle{w, b, c}));
+        }
+        if (!(after > before)) continue;
+      }
       for (auto f : faces) {
         Triangle tr = T[f];
         int k = 0;
@@ -332,13 +379,7 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
               std::tuple{c, w, g}})
           ef[edge_key(p, q)].push_back(face);
       }
-      // Lower rank moves: onto the edge, or the edge point onto the vertex.
-      // The vertex stays where moving it would leave a short edge or move
-      // one of its cluster farther than the tolerance.
-      const Vec3 p = A + AB * t;
-      if (rank[w] <= edge_rank && t * L >= tol && (1 - t) * L >= tol &&
-          reach[w] + distance(p, Q[w]) <= tol)
-        Q[w] = p;
+      if (move) Q[w] = p;
       rank[w] = std::max(rank[w], edge_rank);
       inserted[w] = 1;
       ++rep.vertices_onto_edges;
@@ -384,6 +425,45 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
   return out;
 }
 
+/// snap_once repeated on its own (unvalidated) result until nothing more
+/// snaps: a merge or an insertion can bring a vertex within the tolerance of
+/// an edge that did not exist before (a row of vertices along a footprint
+/// shrinks to every other one, and the sliver between them and the terrain
+/// edge appears only then). Same outputs as snap_once, composed.
+TriangleSoup snap_sweeps(const TriangleSoup& in, double tol, double cos_sharp,
+                         const std::vector<char>& is_building_patch,
+                         const std::vector<char>& frozen, const std::vector<double>& moved,
+                         SnapReport& rep, std::vector<std::vector<std::uint32_t>>& origin_of,
+                         std::vector<double>& moved_out) {
+  constexpr int kSweeps = 8;
+  TriangleSoup cur =
+      snap_once(in, tol, cos_sharp, is_building_patch, frozen, moved, rep, origin_of, moved_out);
+  for (int sweep = 1; sweep < kSweeps; ++sweep) {
+    std::vector<char> fz(cur.points.size(), 0);
+    for (std::size_t v = 0; v < cur.points.size(); ++v)
+      for (auto o : origin_of[v]) fz[v] |= frozen[o];
+    SnapReport more;
+    std::vector<std::vector<std::uint32_t>> origin2;
+    std::vector<double> moved2;
+    TriangleSoup next =
+        snap_once(cur, tol, cos_sharp, is_building_patch, fz, moved_out, more, origin2, moved2);
+    if (more.vertices_merged + more.vertices_onto_edges == 0) break;
+    rep.clusters += more.clusters;
+    rep.vertices_merged += more.vertices_merged;
+    rep.vertices_onto_edges += more.vertices_onto_edges;
+    rep.faces_removed += more.faces_removed;
+    rep.max_displacement = std::max(rep.max_displacement, more.max_displacement);
+    std::vector<std::vector<std::uint32_t>> composed(next.points.size());
+    for (std::size_t v = 0; v < next.points.size(); ++v)
+      for (auto mid : origin2[v])
+        composed[v].insert(composed[v].end(), origin_of[mid].begin(), origin_of[mid].end());
+    origin_of = std::move(composed);
+    moved_out = std::move(moved2);
+    cur = std::move(next);
+  }
+  return cur;
+}
+
 }  // namespace
 
 void check_snap_tolerance(double tolerance, const BoundingBox& box) {
@@ -415,103 +495,81 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
   rep.volume_before = rep.volume_after = std::abs(signed_volume(surface));
   if (tolerance == 0 || surface.triangles.empty()) return rep;
   const double cos_sharp = std::cos(sharp_angle_deg * kPi / 180);
-  const bool debug = std::getenv("URBANVORO_SNAP_DEBUG") != nullptr;
 
   ValidationOptions all = validation;
   all.max_locations = std::numeric_limits<std::size_t>::max() / 2;
-  // Passes: a merge or an insertion can bring a vertex within the tolerance
-  // of an edge that did not exist before (a row of vertices along a footprint
-  // shrinks to every other one, and the sliver between them and the terrain
-  // edge appears only then), so snapping repeats on its own result.
-  constexpr int kPasses = 4, kRounds = 8;
-  TriangleSoup current = surface;
-  std::vector<double> moved(current.points.size(), 0.0);
-  std::optional<ValidationResult> kept;
-  for (int pass = 0; pass < kPasses; ++pass) {
-    std::vector<char> frozen(current.points.size(), 0);
-    bool applied = false;
-    for (int round = 0; round < kRounds; ++round) {
-      SnapReport counts;
-      std::vector<std::vector<std::uint32_t>> origin_of;
-      std::vector<double> moved_out;
-      TriangleSoup snapped = snap_once(current, tolerance, cos_sharp, is_building_patch, frozen,
+  constexpr int kRounds = 8;
+  std::vector<char> frozen(surface.points.size(), 0);
+  const std::vector<double> moved(surface.points.size(), 0.0);
+  for (int round = 0; round < kRounds; ++round) {
+    SnapReport counts;
+    std::vector<std::vector<std::uint32_t>> origin_of;
+    std::vector<double> moved_out;
+    TriangleSoup snapped = snap_sweeps(surface, tolerance, cos_sharp, is_building_patch, frozen,
                                        moved, counts, origin_of, moved_out);
-      ++rep.rounds;
-      if (counts.vertices_merged + counts.vertices_onto_edges == 0) break;
-      AssembleReport coincident;
-      const std::size_t before = snapped.triangles.size();
-      TriangleSoup joined = remove_coincident_faces(snapped, is_building_patch, coincident);
-      counts.faces_removed += before - joined.triangles.size();
-      ValidationResult v = validate(joined, all);
-      std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
-      for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
-      if (v.valid()) {
-        rep.clusters += counts.clusters;
-        rep.vertices_merged += counts.vertices_merged;
-        rep.vertices_onto_edges += counts.vertices_onto_edges;
-        rep.faces_removed += counts.faces_removed;
-        rep.max_displacement = std::max(rep.max_displacement, counts.max_displacement);
-        std::size_t frozen_now = 0;
-        for (auto f : frozen) frozen_now += f != 0;
-        rep.vertices_kept = frozen_now;  // of the last pass that changed something
-        current = v.domain.surface;
-        moved.assign(current.points.size(), 0.0);
-        for (std::uint32_t i = 0; i < current.points.size(); ++i) {
-          auto it = at.find(current.points[i]);
-          if (it != at.end()) moved[i] = moved_out[it->second];
-        }
-        kept = std::move(v);
-        applied = true;
-        break;
+    ++rep.rounds;
+    if (counts.vertices_merged + counts.vertices_onto_edges == 0) {
+      if (round == 0) return rep;  // nothing closer than the tolerance
+      rep.note = "snapping to tolerance " + std::to_string(tolerance) +
+                 " made the domain invalid wherever it changed it";
+      break;
+    }
+    AssembleReport coincident;
+    const std::size_t before = snapped.triangles.size();
+    TriangleSoup joined = remove_coincident_faces(snapped, is_building_patch, coincident);
+    counts.faces_removed += before - joined.triangles.size();
+    ValidationResult v = validate(joined, all);
+    if (v.valid()) {
+      rep.clusters = counts.clusters;
+      rep.vertices_merged = counts.vertices_merged;
+      rep.vertices_onto_edges = counts.vertices_onto_edges;
+      rep.faces_removed = counts.faces_removed;
+      rep.max_displacement = counts.max_displacement;
+      for (auto f : frozen) rep.vertices_kept += f != 0;
+      surface = v.domain.surface;
+      rep.volume_after = v.domain.enclosed_volume;
+      rep.applied = true;
+      if (validated) *validated = std::move(v);
+      return rep;
+    }
+    // Leave the vertices of every face validation names where they were
+    // (all of their cluster), and snap again.
+    std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
+    for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
+    std::size_t newly = 0;
+    auto freeze_face = [&](std::int64_t f) {
+      if (f < 0 || static_cast<std::size_t>(f) >= joined.triangles.size()) return;
+      for (auto x : joined.triangles[f]) {
+        auto it = at.find(joined.points[x]);
+        if (it == at.end()) continue;
+        for (auto o : origin_of[it->second])
+          if (!frozen[o]) {
+            frozen[o] = 1;
+            ++newly;
+          }
       }
-      // Leave the vertices of every face validation names where they were.
-      std::size_t newly = 0;
-      auto freeze_face = [&](std::int64_t f) {
-        if (f < 0 || static_cast<std::size_t>(f) >= joined.triangles.size()) return;
-        for (auto x : joined.triangles[f]) {
-          auto it = at.find(joined.points[x]);
-          if (it == at.end()) continue;
-          for (auto o : origin_of[it->second])
-            if (!frozen[o]) {
-              frozen[o] = 1;
-              ++newly;
-            }
-        }
-      };
-      std::string why;
-      for (const auto& d : v.diagnostics.items) {
-        if (d.severity != Severity::error) continue;
-        if (why.empty()) why = d.kind + ": " + d.message;
-        if (debug)
-          std::fprintf(stderr, "snap pass %d round %d: %s (%zu)\n", pass, round, d.kind.c_str(),
-                       d.count);
-        for (const auto& w : d.where) {
-          freeze_face(w.face);
-          freeze_face(w.other_face);
-        }
-      }
-      if (newly == 0) {
-        rep.note = "snapping to " + std::to_string(tolerance) + " would make the domain invalid (" +
-                   why + ") where nothing can be left out";
-        break;
+    };
+    std::string why;
+    for (const auto& d : v.diagnostics.items) {
+      if (d.severity != Severity::error) continue;
+      if (why.empty()) why = d.kind + ": " + d.message;
+      for (const auto& w : d.where) {
+        freeze_face(w.face);
+        freeze_face(w.other_face);
       }
     }
-    if (!applied) break;
-  }
-  if (!kept) {
-    if (rep.rounds > 1 || !rep.note.empty()) {
-      rep.reverted = true;
-      if (rep.note.empty())
-        rep.note = "snapping to " + std::to_string(tolerance) + " did not validate after " +
-                   std::to_string(rep.rounds) + " rounds";
-      rep.note += "; nothing snapped";
+    if (newly == 0) {
+      rep.note = "snapping to tolerance " + std::to_string(tolerance) +
+                 " would make the domain invalid (" + why +
+                 ") where no vertex can be left in place";
+      break;
     }
-    return rep;
   }
-  surface = current;
-  rep.volume_after = kept->domain.enclosed_volume;
-  rep.applied = true;
-  if (validated) *validated = std::move(*kept);
+  rep.reverted = true;
+  if (rep.note.empty())
+    rep.note = "snapping to tolerance " + std::to_string(tolerance) + " did not validate in " +
+               std::to_string(rep.rounds) + " rounds";
+  rep.note += "; nothing snapped, the surface is kept as it was";
   return rep;
 }
 
