@@ -84,6 +84,87 @@ class PointGrid {
   std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>, CellHash> cells_;
 };
 
+/// Bounding-volume hierarchy over edges (their boxes grown by `pad`): the
+/// edges whose grown box contains a point. Long terrain edges (up to 230 m
+/// in Delft) would fill thousands of grid cells; the tree visits O(log n).
+class SegmentTree {
+ public:
+  SegmentTree(const std::vector<Vec3>& P, const std::vector<std::uint64_t>& edges, double pad)
+      : edges_(edges) {
+    boxes_.resize(edges_.size());
+    for (std::size_t i = 0; i < edges_.size(); ++i) {
+      BoundingBox b;
+      b.add(P[static_cast<std::uint32_t>(edges_[i] >> 32)]);
+      b.add(P[static_cast<std::uint32_t>(edges_[i])]);
+      b.min = b.min - Vec3{pad, pad, pad};
+      b.max = b.max + Vec3{pad, pad, pad};
+      boxes_[i] = b;
+    }
+    order_.resize(edges_.size());
+    std::iota(order_.begin(), order_.end(), std::uint32_t{0});
+    if (!order_.empty()) build(0, order_.size());
+  }
+  template <class F>
+  void near(const Vec3& q, F&& f) const {
+    if (nodes_.empty()) return;
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty()) {
+      const Node& n = nodes_[stack.back()];
+      stack.pop_back();
+      if (!inside(n.box, q)) continue;
+      if (n.left == UINT32_MAX) {
+        for (std::size_t i = n.begin; i < n.end; ++i)
+          if (inside(boxes_[order_[i]], q)) f(edges_[order_[i]]);
+      } else {
+        stack.push_back(n.left);
+        stack.push_back(n.right);
+      }
+    }
+  }
+
+ private:
+  struct Node {
+    BoundingBox box;
+    std::uint32_t left = UINT32_MAX, right = UINT32_MAX;
+    std::size_t begin = 0, end = 0;
+  };
+  static bool inside(const BoundingBox& b, const Vec3& q) {
+    return q.x >= b.min.x && q.x <= b.max.x && q.y >= b.min.y && q.y <= b.max.y && q.z >= b.min.z &&
+           q.z <= b.max.z;
+  }
+  std::uint32_t build(std::size_t begin, std::size_t end) {
+    const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.emplace_back();
+    BoundingBox box, centres;
+    for (std::size_t i = begin; i < end; ++i) {
+      box.add(boxes_[order_[i]].min);
+      box.add(boxes_[order_[i]].max);
+      centres.add((boxes_[order_[i]].min + boxes_[order_[i]].max) * 0.5);
+    }
+    nodes_[id].box = box;
+    nodes_[id].begin = begin;
+    nodes_[id].end = end;
+    if (end - begin <= 8) return id;
+    const Vec3 e = centres.max - centres.min;
+    const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
+    const std::size_t mid = (begin + end) / 2;
+    auto key = [&](std::uint32_t i) { return (boxes_[i].min[axis] + boxes_[i].max[axis]); };
+    std::nth_element(order_.begin() + static_cast<std::ptrdiff_t>(begin),
+                     order_.begin() + static_cast<std::ptrdiff_t>(mid),
+                     order_.begin() + static_cast<std::ptrdiff_t>(end),
+                     [&](std::uint32_t x, std::uint32_t y) { return key(x) < key(y); });
+    const std::uint32_t l = build(begin, mid);
+    const std::uint32_t r = build(mid, end);
+    nodes_[id].left = l;
+    nodes_[id].right = r;
+    return id;
+  }
+  const std::vector<std::uint64_t>& edges_;
+  std::vector<BoundingBox> boxes_;
+  std::vector<std::uint32_t> order_;
+  std::vector<Node> nodes_;
+};
+
 struct PosHash {
   std::size_t operator()(const Vec3& p) const {
     std::hash<double> h;
@@ -236,36 +317,34 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
   std::vector<char> used(nv, 0);
   for (const auto& t : T)
     for (auto v : t) used[v] = 1;
-  PointGrid vgrid(tol, Q);
-  for (std::uint32_t v = 0; v < nv; ++v)
-    if (used[v] && !frozen[v]) vgrid.insert(v);
   struct Hit {
     double d = std::numeric_limits<double>::infinity();
     std::uint64_t edge = 0;
     double t = 0;
   };
   std::unordered_map<std::uint32_t, Hit> best;
-  for (const auto& [key, faces] : ef) {
-    const std::uint32_t a = static_cast<std::uint32_t>(key >> 32),
-                        b = static_cast<std::uint32_t>(key);
-    if (frozen[a] || frozen[b]) continue;
-    const Vec3 A = Q[a], B = Q[b], AB = B - A;
-    const double L = length(AB);
-    if (!(L > tol)) continue;
-    // Cells along the segment, one per tolerance step; the query visits the
-    // 27 around each, which covers every point within tol of the segment.
-    const int steps = static_cast<int>(std::ceil(L / tol));
-    std::array<std::int64_t, 3> last{INT64_MIN, 0, 0};
-    std::unordered_set<std::uint32_t> seen;
-    for (int s = 0; s <= steps; ++s) {
-      const auto c = vgrid.cell(A + AB * (double(s) / steps));
-      if (c == last) continue;
-      last = c;
-      vgrid.near_cell(c, [&](std::uint32_t w) {
-        if (w == a || w == b || !seen.insert(w).second) return;
+  {
+    std::vector<std::uint64_t> edges;
+    edges.reserve(ef.size());
+    for (const auto& [key, faces] : ef) {
+      const std::uint32_t a = static_cast<std::uint32_t>(key >> 32),
+                          b = static_cast<std::uint32_t>(key);
+      if (faces.empty() || frozen[a] || frozen[b] || !(distance(Q[a], Q[b]) > tol)) continue;
+      edges.push_back(key);
+    }
+    std::sort(edges.begin(), edges.end());
+    const SegmentTree tree(Q, edges, tol);
+    for (std::uint32_t w = 0; w < nv; ++w) {
+      if (!used[w] || frozen[w]) continue;
+      tree.near(Q[w], [&](std::uint64_t key) {
+        const std::uint32_t a = static_cast<std::uint32_t>(key >> 32),
+                            b = static_cast<std::uint32_t>(key);
+        if (w == a || w == b) return;
+        const Vec3 A = Q[a], AB = Q[b] - Q[a];
+        const double L = length(AB);
         // Centres are farther apart than tol; one that is not keeps its
         // place (it was left in place by a failed round).
-        if (squared_distance(Q[w], A) < tol2 || squared_distance(Q[w], B) < tol2) return;
+        if (squared_distance(Q[w], A) < tol2 || squared_distance(Q[w], Q[b]) < tol2) return;
         // Only along the edge's interior: a vertex that projects within half
         // the tolerance of an end is near that end rather than the edge, and
         // inserting it there would only bend the end's faces towards it (two
@@ -273,11 +352,10 @@ TriangleSoup snap_once(const TriangleSoup& in, double tol, double cos_sharp,
         // forever).
         const double t = dot(Q[w] - A, AB) / (L * L);
         if (t * L < 0.5 * tol || (1 - t) * L < 0.5 * tol) return;
-        const Vec3 p = A + AB * t;
-        const double d = distance(Q[w], p);
+        const double d = distance(Q[w], A + AB * t);
         if (d >= tol) return;
         Hit& h = best[w];
-        if (d < h.d) h = Hit{d, key, t};
+        if (d < h.d || (d == h.d && key < h.edge)) h = Hit{d, key, t};
       });
     }
   }
