@@ -76,6 +76,9 @@ TEST(AssembleCli, WritesAValidDomainAndReport) {
   EXPECT_EQ(j["coincident_pairs_removed"].get<int>(), 2);
   EXPECT_NEAR(j["volume_after"].get<double>(), 47, 1e-9);
   EXPECT_TRUE(j["volume_before"].is_null());
+  // The geometric tolerance is reported (nothing here is closer than 0.1).
+  EXPECT_DOUBLE_EQ(j["snap"]["tolerance"].get<double>(), 0.1);
+  EXPECT_EQ(j["snap"]["vertices_merged"].get<int>(), 0);
   fs::remove(in);
   fs::remove(out);
   fs::remove(rep);
@@ -121,8 +124,14 @@ TEST(AssembleCli, UsageErrorsExit2) {
   EXPECT_EQ(run("assemble"), 2);
   const fs::path in = write_input("assemble_cli_usage.obj", false);
   EXPECT_EQ(run("assemble " + in.string()), 2);  // no -o
-  fs::remove(in);
   std::string log;
+  // A negative tolerance is a usage error; one as large as the domain (4 × 4 × 3)
+  // names the option and the largest value that makes sense.
+  EXPECT_EQ(run("assemble " + in.string() + " -o /tmp/x.obj --snap-tolerance -1", &log), 2) << log;
+  EXPECT_EQ(run("assemble " + in.string() + " -o /tmp/x.obj --snap-tolerance 5", &log), 2) << log;
+  EXPECT_NE(log.find("snap_tolerance"), std::string::npos) << log;
+  EXPECT_NE(log.find("below 0.75"), std::string::npos) << log;
+  fs::remove(in);
   EXPECT_EQ(run("assemble /nonexistent/x.obj -o /tmp/x.obj", &log), 3) << log;
   EXPECT_NE(log.find("/nonexistent/x.obj"), std::string::npos) << log;
 }

@@ -14,13 +14,16 @@ TEST(AssembleConfig, DefaultsEveryKeyAndRoundTrip) {
   EXPECT_FALSE(d.assembly.skip_bad_buildings);
   EXPECT_DOUBLE_EQ(d.assembly.collapse_edges_relative, 1e-4);
   EXPECT_EQ(d.assembly.close_holes_max_edges, 64);
+  EXPECT_DOUBLE_EQ(d.assembly.snap_tolerance, 0.1);
   const CaseConfig c = parse_case_text(R"({"input": "a", "assembly": {"mode": "off",
-      "skip_bad_buildings": true, "collapse_edges_relative": 0, "close_holes_max_edges": 8}})",
+      "skip_bad_buildings": true, "collapse_edges_relative": 0, "close_holes_max_edges": 8,
+      "snap_tolerance": 0.25}})",
                                        "");
   EXPECT_EQ(c.assembly.mode, AssemblyMode::off);
   EXPECT_TRUE(c.assembly.skip_bad_buildings);
   EXPECT_DOUBLE_EQ(c.assembly.collapse_edges_relative, 0);
   EXPECT_EQ(c.assembly.close_holes_max_edges, 8);
+  EXPECT_DOUBLE_EQ(c.assembly.snap_tolerance, 0.25);
   EXPECT_EQ(to_json(c)["assembly"]["mode"], "off");
   const CaseConfig again = parse_case_text(to_json(c).dump(), "");
   EXPECT_EQ(to_json(again), to_json(c));
@@ -42,6 +45,8 @@ TEST(AssembleConfig, MistakesNameTheirPath) {
        "collapse_edges_relative"},
       {R"("assembly": {"close_holes_max_edges": -1})", "/assembly/close_holes_max_edges",
        "close_holes_max_edges"},
+      {R"("assembly": {"snap_tolerance": -0.1})", "/assembly/snap_tolerance", "snap_tolerance"},
+      {R"("assembly": {"snap_tolerance": "10cm"})", "/assembly/snap_tolerance", "snap_tolerance"},
       {R"("assembly": {"colapse": 1})", "/assembly/colapse", ""},
       {R"("assembly": "off")", "/assembly", ""},
   };

@@ -46,7 +46,17 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_TRUE(rep.intersections_resolved);
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_EQ(rep.buildings_skipped, 0u);
-  EXPECT_EQ(rep.buildings_out, 35u);  // the 35 clusters of touching buildings
+  // The 35 clusters of touching buildings; the geometric tolerance
+  // (10 cm by default) joins two that stand 2–10 cm apart.
+  EXPECT_EQ(rep.buildings_out, 34u);
+  // The tolerance: about a thousand vertices merge, none moves farther than
+  // it, and the fluid volume changes by less than a millionth.
+  const SnapReport& sn = rep.snap;
+  EXPECT_TRUE(sn.applied) << sn.note;
+  EXPECT_GT(sn.vertices_merged, 500u);
+  EXPECT_LE(sn.max_displacement, 0.1 + 1e-12);
+  EXPECT_LT(std::abs(sn.volume_after - sn.volume_before), 1e-6 * sn.volume_before);
+  EXPECT_NEAR(sn.volume_after, rep.volume_after, 1e-9 * rep.volume_after);
   // Needles: edges far below the feature size collapse without moving a
   // feature; the volume stays (planar faces) and nothing gets shorter.
   const CollapseReport& c = rep.collapse;
