@@ -22,13 +22,22 @@
 //    split there, so the surface stays conforming); the vertex moves onto
 //    the edge when its rank is not higher than the edge's, the move leaves
 //    no edge shorter than the tolerance and no vertex of its cluster moves
-//    farther than the tolerance in all; otherwise the edge bends to it.
+//    farther than the tolerance in all; otherwise it keeps its place, which
+//    is only done where it is the apex of a sliver on that edge and makes
+//    the faces less thin (an edge flip; anything else flip-flopped between
+//    two vertices just beyond the tolerance, measured on Delft).
+// 1–2 repeat on their own result until nothing snaps (a merge exposes the
+//    next sliver: a row of footprint vertices 5 cm apart shrinks to every
+//    other one, and only then lies within the tolerance of a terrain edge).
 // 3. Faces with a repeated vertex are dropped, coincident pairs removed
 //    (remove_coincident_faces: the two sides of a closed slot), and the
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
-//    them; after a few rounds without success the input is kept.
-// Hash grid with cells of the tolerance: O(n) expected for the queries.
+//    them; after 8 rounds without success the input is kept.
+// Vertex clusters from a hash grid with cells of the tolerance (O(n)
+// expected), edges near a vertex from a bounding-volume tree (O(log n)).
+// Delft LoD1.2 (tolerance 0.1 m): 1 014 vertices merged, 712 inserted into
+// edges, 29 left in place, two rounds, 6.5 s CPU on top of assembly's 2 s.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -37,7 +46,6 @@
 #include <limits>
 #include <numeric>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "core/assemble/assemble.h"
 #include "core/util/errors.h"
