@@ -39,10 +39,12 @@ foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyO
   add_test(NAME e2e_assemble.${test} COMMAND e2e_assemble_test --gtest_filter=E2eAssemble.${test})
   set_tests_properties(e2e_assemble.${test} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
-# `mesh Delft_lod12.obj` (issue 5's acceptance): assembly succeeds (61 k
-# triangles, 1.9 s) but refinement does not converge on it today (948 input
-# vertices with a first sphere below 5 cm; README "Status"), so it is
-# DISABLED until refinement converges on real City4CFD terrain.
+# `mesh Delft_lod12.obj` (issue 5's acceptance): assembly succeeds (59 k
+# triangles with the default 0.1 m snap tolerance, which leaves 25 input
+# vertices with a first sphere below 5 cm instead of 948), but refinement
+# still diverges after ~11 iterations (a 2.5 cm slot between two buildings
+# and a few other regions; README "Status"), so it is DISABLED until
+# refinement converges on it.
 add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
