@@ -2,11 +2,13 @@
 // loader do not need the readers linked).
 #include <algorithm>
 #include <exception>
+#include <optional>
 
 #include "app/gui/controller.h"
 #include "core/config/case_file.h"
 #include "core/domain/domain.h"
 #include "core/io/read.h"
+#include "core/pipeline/assembly_stage.h"
 #include "core/util/errors.h"
 
 namespace urbanvoro::gui {
@@ -24,8 +26,35 @@ LoadResult load_scene(const std::string& path) {
     }
     TriangleSoup soup = read_surface(config.inputs, read_options(config));
     std::vector<std::string> unmatched = unmatched_patch_keys(config, soup.patch_names);
-    // The same check as `urbanvoro check`: only a valid Domain becomes the scene.
-    ValidationResult v = validate(soup);
+    // Raw City4CFD output is assembled first, exactly as `urbanvoro mesh`
+    // does (core/pipeline/assembly_stage.h); the scene is then the assembled
+    // domain. Otherwise the same check as `urbanvoro check`: only a valid
+    // Domain becomes the scene.
+    const AssemblyDecision assembly = decide_assembly(soup, config.assembly);
+    std::optional<Diagnostic> assembled_note, assembly_error;
+    ValidationResult v;
+    if (assembly.run) {
+      AssembleResult a = assemble(std::move(soup), assemble_options(config));
+      soup = std::move(a.assembled);
+      if (a.valid()) {
+        Diagnostic d;
+        d.severity = Severity::info;
+        d.kind = "assembled";
+        d.message = "assembled into a valid domain (" + assembly.reason +
+                    "): " + std::to_string(a.report.triangles_in) + " -> " +
+                    std::to_string(a.report.triangles_out) + " triangles";
+        for (const auto& n : a.report.notes) d.message += "; " + n;
+        d.count = 1;
+        assembled_note = std::move(d);
+      } else {
+        assembly_error = assembly_failure_diagnostic(a);
+      }
+      v = std::move(a.validation);
+    } else {
+      v = validate(soup);
+    }
+    if (assembled_note) v.diagnostics.items.insert(v.diagnostics.items.begin(), *assembled_note);
+    if (assembly_error) v.diagnostics.items.insert(v.diagnostics.items.begin(), *assembly_error);
     const bool valid = v.valid();
     r.diagnostics = std::move(v.diagnostics);
     if (!valid) {
@@ -41,7 +70,10 @@ LoadResult load_scene(const std::string& path) {
       }
       std::sort(faces.begin(), faces.end());
       faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-      r.error = path + ": the surface is invalid (" + std::to_string(errors) +
+      r.error = path +
+                (assembly_error ? ": raw City4CFD output that could not be assembled ("
+                                : ": the surface is invalid (") +
+                std::to_string(errors) +
                 " problem(s), see Diagnostics); nothing can be meshed until it is repaired";
       r.rejected = make_scene(path, std::move(soup), false);
       r.rejected->config = std::move(config);

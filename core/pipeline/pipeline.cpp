@@ -15,6 +15,7 @@
 #include "core/export/surface_writers.h"
 #include "core/export/vtk_writer.h"
 #include "core/io/read.h"
+#include "core/pipeline/assembly_stage.h"
 #include "core/pipeline/report.h"
 #include "core/util/atomic_file.h"
 #include "core/util/errors.h"
@@ -184,33 +185,17 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   nlohmann::json assembly_json;
   std::optional<ValidationResult> assembled;
   {
-    const AssemblyParams& ap = job.config.assembly;
-    const RawInputSigns signs =
-        ap.mode == AssemblyMode::off ? RawInputSigns{} : detect_raw_city4cfd(soup);
-    const bool run =
-        ap.mode == AssemblyMode::on || (ap.mode == AssemblyMode::automatic && signs.raw());
-    const std::string reason =
-        ap.mode == AssemblyMode::off  ? "assembly mode \"off\" in the case file"
-        : ap.mode == AssemblyMode::on ? "assembly mode \"on\" in the case file"
-        : signs.raw() ? "raw City4CFD output: " + std::to_string(signs.coincident_faces) +
-                            " faces coincide exactly with another (building bottoms on the "
-                            "terrain, shared partition walls)"
-                      : "no coincident faces: not raw City4CFD output";
+    const AssemblyDecision decision = decide_assembly(soup, job.config.assembly);
+    const bool run = decision.run;
+    const std::string& reason = decision.reason;
     assembly_json = {{"ran", run},
-                     {"mode", ap.mode == AssemblyMode::off  ? "off"
-                              : ap.mode == AssemblyMode::on ? "on"
-                                                            : "auto"},
+                     {"mode", decision.mode},
                      {"reason", reason},
-                     {"coincident_faces", signs.coincident_faces}};
+                     {"coincident_faces", decision.coincident_faces}};
     if (run) {
       StageScope stage(job, timings, "assemble");
       if (job.progress) job.progress->note("assembling the input first (" + reason + ")");
-      AssembleOptions options;
-      options.skip_bad_buildings = ap.skip_bad_buildings;
-      options.collapse_edges_relative = ap.collapse_edges_relative;
-      options.close_holes_max_edges = ap.close_holes_max_edges;
-      options.sharp_angle_deg = job.config.patch_defaults.sharp_angle_deg;
-      AssembleResult r = assemble(std::move(soup), options);
+      AssembleResult r = assemble(std::move(soup), assemble_options(job.config));
       stage.done();
       assembly_json.update(assembly_report_json(r));
       if (job.progress)
@@ -218,24 +203,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
       if (!r.valid()) {
         // What assembly could not repair, per building, before what
         // validation says about the assembled surface.
-        Diagnostic d;
-        d.kind = "assembly_failed";
-        d.message =
-            "the input looks like raw City4CFD output but could not be assembled into a "
-            "valid domain (`urbanvoro assemble --report R.json` gives the details; "
-            "\"assembly\": {\"skip_bad_buildings\": true} leaves out the buildings "
-            "named here)";
-        for (const auto& n : r.report.notes) d.message += "; " + n;
-        d.count = r.report.problems.size();
-        for (const auto& p : r.report.problems) {
-          DiagnosticLocation w;
-          w.has_point = true;
-          w.point = p.location;
-          w.detail = "building " + std::to_string(p.building) + ": " + p.what;
-          if (d.where.size() >= 20) break;
-          d.where.push_back(w);
-        }
-        outcome.diagnostics.items.push_back(d);
+        outcome.diagnostics.items.push_back(assembly_failure_diagnostic(r));
         for (auto& item : r.validation.diagnostics.items) outcome.diagnostics.items.push_back(item);
         outcome.input_valid = false;
         return outcome;

@@ -2,11 +2,15 @@
 // what a user sees change when they open files, toggle layers and move the camera.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <glm/glm.hpp>
 
 #include "app/gui/controller.h"
+#include "core/config/case_file.h"
+#include "core/io/read.h"
+#include "core/pipeline/assembly_stage.h"
 
 namespace urbanvoro::gui {
 namespace {
@@ -235,6 +239,51 @@ TEST(GuiLoad, ABadCaseFileNamesTheJsonPathAndKeepsTheScene) {
   EXPECT_EQ(st.scene, before);
   EXPECT_NE(st.last_load.error.find("lipshitz"), std::string::npos) << st.last_load.error;
   EXPECT_TRUE(st.show_diagnostics);
+  std::filesystem::remove_all(dir);
+}
+
+// Raw City4CFD output (building bottoms duplicating the terrain, shared walls)
+// is what users open first; the GUI assembles it as `urbanvoro mesh` does.
+const char* kDelftLod12 = URBANVORO_DATA_DIR "/real/delft_city4cfd/Delft_lod12.obj";
+
+TEST(GuiLoad, RawCity4CfdOutputIsAssembledIntoTheSceneLikeMeshDoes) {
+  AppState st;
+  Controller c(st);
+  ASSERT_TRUE(c.open(kDelftLod12)) << st.status;
+  const Scene& s = *st.scene;
+  EXPECT_TRUE(s.validated);
+  ASSERT_TRUE(s.domain);
+  const Diagnostic* note = st.last_load.diagnostics.find("assembled", Severity::info);
+  ASSERT_NE(note, nullptr);
+  EXPECT_NE(note->message.find("raw City4CFD output"), std::string::npos) << note->message;
+  // The scene is the domain the CLI's assembly makes, patch for patch.
+  CaseConfig config;
+  config.inputs = {kDelftLod12};
+  TriangleSoup input = read_surface(config.inputs, read_options(config));
+  const std::vector<std::string> input_patches = input.patch_names;
+  AssembleResult direct = assemble(std::move(input), assemble_options(config));
+  ASSERT_TRUE(direct.valid());
+  EXPECT_EQ(s.surface.triangles.size(), direct.validation.domain.surface.triangles.size());
+  std::vector<std::string> names;
+  for (const auto& p : s.patches) names.push_back(p.name);
+  ASSERT_GE(input_patches.size(), 3u);
+  for (const auto& want : input_patches)
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+}
+
+TEST(GuiLoad, RawOutputWithAssemblyOffIsRejectedWithItsDiagnostics) {
+  const auto dir = std::filesystem::temp_directory_path() / "urbanvoro_gui_test_raw";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "off.json";
+  std::ofstream(file) << R"({"input": ")" << kDelftLod12 << R"(", "assembly": {"mode": "off"}})";
+  AppState st;
+  Controller c(st);
+  EXPECT_FALSE(c.open(file.string()));
+  EXPECT_FALSE(st.scene);
+  ASSERT_TRUE(st.last_load.rejected);
+  EXPECT_FALSE(st.last_load.rejected->highlight_faces.empty());
+  EXPECT_NE(st.last_load.diagnostics.find("non_manifold_edge", Severity::error), nullptr);
+  EXPECT_EQ(st.last_load.diagnostics.find("assembled"), nullptr);
   std::filesystem::remove_all(dir);
 }
 
