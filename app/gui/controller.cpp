@@ -1,6 +1,7 @@
 #include "app/gui/controller.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -355,6 +356,18 @@ void Controller::cancel_export() {
 }
 
 void Controller::poll() {
+  if (open_future_.valid() &&
+      open_future_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    LoadResult r;
+    try {
+      r = open_future_.get();
+    } catch (const std::exception& e) {  // a loader that throws despite its contract
+      r = {};
+      r.error =
+          std::string("internal error while opening ") + state_.opening.path + ": " + e.what();
+    }
+    finish_open(state_.opening.path, std::move(r));
+  }
   if (export_ && state_.exporting.running) {
     const auto st = export_->status();
     auto& e = state_.exporting;
@@ -492,6 +505,29 @@ std::string Controller::set_parameter(const std::string& key, double value) {
 }
 
 bool Controller::open(const std::string& path) {
+  if (path.empty()) return finish_open(path, {});
+  return finish_open(path, loader_(path));
+}
+
+bool Controller::open_async(const std::string& path) {
+  if (state_.opening.running) {
+    state_.status = "still opening " + state_.opening.path + "; wait for it before opening " +
+                    (path.empty() ? std::string("another file") : path);
+    return false;
+  }
+  if (path.empty()) return finish_open(path, {});
+  state_.opening.running = true;
+  state_.opening.path = path;
+  state_.status = "opening " + path + " (reading, validating; raw City4CFD output is assembled)";
+  // The loader never throws for a user mistake (load_scene catches); a copy
+  // of it runs, so the controller may be destroyed meanwhile (the future's
+  // destructor then waits for the read to end).
+  open_future_ = std::async(std::launch::async, [loader = loader_, path] { return loader(path); });
+  return true;
+}
+
+bool Controller::finish_open(const std::string& path, LoadResult r) {
+  state_.opening.running = false;
   LoadFeedback feedback;
   feedback.path = path;
   if (path.empty()) {
@@ -499,7 +535,6 @@ bool Controller::open(const std::string& path) {
     feedback.error =
         "no file given: type a path to an OBJ, STL or OFF surface or a case file (.json)";
   } else {
-    LoadResult r = loader_(path);
     feedback.diagnostics = std::move(r.diagnostics);
     feedback.error = std::move(r.error);
     feedback.ok = r.scene != nullptr;

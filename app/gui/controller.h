@@ -2,6 +2,7 @@
 // The only way the UI (ImGui panels, mouse, --script) changes AppState, so
 // that every user action is testable without a window (DESIGN.md, testing tier 2).
 #include <functional>
+#include <future>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -41,8 +42,14 @@ class Controller {
   /// Opens `path`. On failure the previous scene stays, the diagnostics panel
   /// opens and false is returned.
   bool open(const std::string& path);
-  /// Opens the path typed in the path field.
-  bool open_path_field() { return open(state_.path_field); }
+  /// Opens `path` on its own thread (the window stays live while a large
+  /// city is read, validated and assembled); poll() adopts the result as
+  /// open() would. False, with the status saying why, while another open
+  /// runs or when the path is empty.
+  bool open_async(const std::string& path);
+  bool opening() const { return state_.opening.running; }
+  /// Opens the path typed in the path field (asynchronously).
+  bool open_path_field() { return open_async(state_.path_field); }
 
   /// Makes the last rejected (invalid) input the scene, offending faces
   /// highlighted, so the user can look at what is wrong. False when there is none.
@@ -163,6 +170,8 @@ class Controller {
  private:
   using Worker = StepWorker<RefineSession>;
   void remember_recent(const std::string& path);
+  bool finish_open(const std::string& path, LoadResult r);
+  std::future<LoadResult> open_future_;
   bool ensure_worker();
   void retire_worker();
   void adopt_scene(std::shared_ptr<const Scene> scene);

@@ -80,7 +80,7 @@ class App : public ScriptHost {
     glfwSetWindowUserPointer(window_, this);
     glfwSetDropCallback(window_, [](GLFWwindow* w, int count, const char** paths) {
       auto* app = static_cast<App*>(glfwGetWindowUserPointer(w));
-      if (count > 0) app->controller_.open(paths[0]);
+      if (count > 0) app->controller_.open_async(paths[0]);
     });
     glfwSetScrollCallback(window_, [](GLFWwindow* w, double dx, double dy) {
       (void)dx;

@@ -23,7 +23,13 @@ void open_panel(Controller& ctl, AppState& st) {
   const bool enter = ImGui::InputTextWithHint("##path", "path to .obj / .stl / .off",
                                               &st.path_field, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
-  if (ImGui::Button("Open") || enter) ctl.open_path_field();
+  if (st.opening.running) {
+    // The window stays live while a large city is read and assembled.
+    ImGui::TextDisabled("opening...");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", st.opening.path.c_str());
+  } else if (ImGui::Button("Open") || enter) {
+    ctl.open_path_field();
+  }
   if (!st.recent_files.empty()) {
     ImGui::SetNextItemWidth(-70);
     if (ImGui::BeginCombo("Recent", st.recent_files.front().c_str())) {
@@ -33,7 +39,7 @@ void open_panel(Controller& ctl, AppState& st) {
       ImGui::EndCombo();
       if (!chosen.empty()) {
         st.path_field = chosen;
-        ctl.open(chosen);
+        ctl.open_async(chosen);
       }
     }
   }

@@ -169,6 +169,13 @@ struct AppState {
     std::string dir, stage, detail, error, summary;
   } exporting;
 
+  /// A file being read, validated (and assembled, for raw City4CFD output) on
+  /// its own thread, so the window stays live while a large city loads.
+  struct OpeningView {
+    bool running = false;
+    std::string path;
+  } opening;
+
   LoadFeedback last_load;
   bool show_diagnostics = false;
   std::string status;  // one line at the bottom of the window

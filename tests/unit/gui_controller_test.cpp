@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <glm/glm.hpp>
+#include <thread>
 
 #include "app/gui/controller.h"
 #include "core/config/case_file.h"
@@ -87,6 +90,51 @@ TEST(GuiController, AnEmptyPathIsRefusedWithAHint) {
   Controller c(st, fake_loader);
   EXPECT_FALSE(c.open_path_field());
   EXPECT_NE(st.last_load.error.find("type a path"), std::string::npos);
+}
+
+TEST(GuiController, OpeningRunsOffTheUiThreadAndPollAdoptsTheScene) {
+  // A loader that blocks until released stands in for a large city being
+  // read and assembled: open_async returns at once and the UI keeps polling.
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  AppState st;
+  Controller c(st, [released](const std::string& path) {
+    released.wait();
+    return fake_loader(path);
+  });
+  ASSERT_TRUE(c.open_async("good_city.obj"));
+  EXPECT_TRUE(c.opening());
+  EXPECT_NE(st.status.find("opening good_city.obj"), std::string::npos) << st.status;
+  c.poll();
+  EXPECT_FALSE(st.scene);  // still reading
+  // A second open while one runs is refused and says why.
+  EXPECT_FALSE(c.open_async("good_other.obj"));
+  EXPECT_NE(st.status.find("still opening good_city.obj"), std::string::npos) << st.status;
+  release.set_value();
+  for (int i = 0; i < 2000 && c.opening(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    c.poll();
+  }
+  ASSERT_FALSE(c.opening());
+  ASSERT_TRUE(st.scene);
+  EXPECT_EQ(st.scene->source, "good_city.obj");
+  EXPECT_TRUE(st.last_load.ok);
+  EXPECT_EQ(st.recent_files.front(), "good_city.obj");
+}
+
+TEST(GuiController, AFailedAsynchronousOpenKeepsThePreviousScene) {
+  AppState st;
+  Controller c(st, fake_loader);
+  ASSERT_TRUE(c.open("good.obj"));
+  const auto before = st.scene;
+  ASSERT_TRUE(c.open_async("broken.obj"));
+  for (int i = 0; i < 2000 && c.opening(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    c.poll();
+  }
+  EXPECT_EQ(st.scene, before);
+  EXPECT_EQ(st.last_load.error, "broken.obj:3: not a mesh file");
+  EXPECT_TRUE(st.show_diagnostics);
 }
 
 TEST(GuiController, RecentFilesAreMostRecentFirstWithoutDuplicates) {
