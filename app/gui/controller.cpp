@@ -856,7 +856,7 @@ void Controller::recompute_slice() {
   if (!sl.enabled || !m) return;
   const SlicePlane plane{sl.normal, sl.offset - dot(sl.normal, m->mesh.origin)};
   if (sl.mode == SliceMode::polygons) {
-    sl.polygons = slice_mesh(m->mesh, plane);
+    sl.polygons = m->slice_index ? m->slice_index->slice(plane) : slice_mesh(m->mesh, plane);
   } else {
     // A cell is behind when its centroid is (what one sees looking along the normal).
     for (std::size_t c = 0; c < m->mesh.cell_count; ++c)
@@ -864,7 +864,13 @@ void Controller::recompute_slice() {
           (sl.threshold <= 0 || cell_measure(c) >= sl.threshold))
         sl.cells_behind.push_back(static_cast<std::uint32_t>(c));
   }
-  // One colour scale for the whole mesh, so moving the plane keeps colours comparable.
+  // One colour scale for the whole mesh, so moving the plane keeps colours
+  // comparable; it depends only on the mesh and the measure, not the plane.
+  if (scale_valid_ && scale_mesh_version_ == state_.mesh.version && scale_measure_ == sl.measure)
+    return;
+  scale_valid_ = true;
+  scale_mesh_version_ = state_.mesh.version;
+  scale_measure_ = sl.measure;
   double lo = INFINITY, hi = -INFINITY;
   sl.measure_log = sl.measure == CellMeasure::volume;
   for (std::size_t c = 0; c < m->mesh.cell_count; ++c) {

@@ -187,6 +187,10 @@ class Controller {
   std::vector<std::string> view_names_;
   void read_view_names();
   void recompute_slice();
+  // The slice colour scale was computed for this mesh and measure.
+  bool scale_valid_ = false;
+  std::uint64_t scale_mesh_version_ = 0;
+  CellMeasure scale_measure_ = CellMeasure::non_orthogonality;
   void frame_box(const BoundingBox& scene_box);
   /// Workers told to stop whose thread may still be finishing a step; kept
   /// until they have ended so that cancelling never waits (DESIGN.md).

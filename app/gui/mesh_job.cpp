@@ -93,6 +93,7 @@ void MeshBuildJob::run(std::shared_ptr<const RefinementSnapshot> snapshot, CaseC
     built->max_cell_volume = q.max_cell_volume;
     built->cell_centre = std::move(g.cell_centre);
     built->cell_volume = std::move(g.cell_volume);
+    built->slice_index = std::make_unique<SliceIndex>(built->mesh);
     end.ok = true;
     end.mesh = std::move(built);
   } catch (const Cancelled&) {

@@ -14,6 +14,7 @@
 #include "core/config/case_config.h"
 #include "core/refine/refiner.h"
 #include "core/voronoi/polymesh.h"
+#include "core/voronoi/slice.h"
 
 namespace urbanvoro::gui {
 
@@ -30,6 +31,9 @@ struct BuiltMesh {
   std::vector<double> cell_non_orthogonality_deg, cell_skewness;
   double max_non_orthogonality_deg = 0, max_skewness = 0;
   double min_cell_volume = 0, max_cell_volume = 0;
+  /// Built with the mesh (off the UI thread), so dragging the slice plane
+  /// visits only the faces near it (core/voronoi/slice.h).
+  std::unique_ptr<SliceIndex> slice_index;
   std::string summary() const;
 };
 

@@ -39,4 +39,32 @@ struct MeshSlice {
 /// (zero area), nor do loops that cannot be closed (open cells). O(face points).
 MeshSlice slice_mesh(const PolyMesh& mesh, const SlicePlane& plane);
 
+/// slice_mesh for a plane that moves (the GUI drags it every frame): a
+/// bounding-volume hierarchy over the faces' boxes, built once per mesh in
+/// O(faces log faces) (one sort along a Morton curve), lets each slice visit only the faces whose
+/// box the plane crosses — about faces^(2/3) for a plane through a volume mesh instead of all of
+/// them. The mesh must outlive the index and not change.
+class SliceIndex {
+ public:
+  explicit SliceIndex(const PolyMesh& mesh);
+  /// Exactly slice_mesh(mesh, plane): the same polygons in the same order.
+  MeshSlice slice(const SlicePlane& plane) const;
+  /// Faces the last slice() examined (for benchmarks and tests).
+  std::size_t last_candidates() const { return last_candidates_; }
+
+ private:
+  static constexpr std::uint32_t kNoChild = ~0u;
+  struct Node {
+    BoundingBox box;
+    std::uint32_t begin = 0, end = 0;  // faces_[begin, end) below this node
+    std::uint32_t left = kNoChild;     // children left, left + 1
+    bool leaf() const { return left == kNoChild; }
+  };
+  const PolyMesh* mesh_;
+  std::vector<Node> nodes_;  // leaves first, the root last
+  std::uint32_t root_ = 0;
+  std::vector<std::uint32_t> faces_;  // face ids, grouped by node
+  mutable std::size_t last_candidates_ = 0;
+};
+
 }  // namespace urbanvoro

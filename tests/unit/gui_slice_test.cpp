@@ -150,5 +150,52 @@ TEST(GuiSlice, VoronoiCellsMatchTheConvexHullOfTheirEdgeCuts) {
   EXPECT_EQ(s.size(), expected);  // convex cells: one polygon each
 }
 
+void expect_same_slice(const MeshSlice& a, const MeshSlice& b) {
+  ASSERT_EQ(a.cell, b.cell);
+  ASSERT_EQ(a.offsets, b.offsets);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_EQ(a.points[i], b.points[i]) << i;
+}
+
+TEST(GuiSlice, TheIndexGivesExactlyTheFullScansSlicesOnGridAndTiltedPlanes) {
+  // Grid planes exercise the symbolic perturbation (points exactly on the
+  // plane), where a face box touching the plane must not be pruned.
+  const PolyMesh m = test::hex_block(7, 5, 6, {1.0, 2.0, 0.5});
+  const SliceIndex index(m);
+  const std::vector<SlicePlane> planes = {
+      {{0, 0, 1}, 1.5},  {{0, 0, 2}, 2.0},     {{1, 0, 0}, 3.0}, {{0, 1, 0}, 4.0},
+      {{1, 1, 1}, 6.0},  {{0.2, 0.3, 1}, 1.7}, {{0, 0, 1}, 0.0}, {{0, 0, 1}, 3.0},
+      {{0, 0, 1}, -1.0}, {{-1, 0.5, 0}, -2.0}};
+  for (const auto& p : planes) {
+    SCOPED_TRACE(testing::Message() << "plane n=" << p.normal.x << "," << p.normal.y << ","
+                                    << p.normal.z << " d=" << p.offset);
+    expect_same_slice(index.slice(p), slice_mesh(m, p));
+  }
+}
+
+TEST(GuiSlice, TheIndexVisitsAFractionOfTheFacesOfALargeVoronoiMesh) {
+  DualSites sites;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  const int n = 24;
+  for (int i = -1; i <= n; ++i)
+    for (int j = -1; j <= n; ++j)
+      for (int k = -1; k <= n; ++k) {
+        const bool inside = i >= 0 && i < n && j >= 0 && j < n && k >= 0 && k < n;
+        sites.points.push_back({i + jitter(rng), j + jitter(rng), k + jitter(rng)});
+        sites.inside.push_back(inside ? 1 : 0);
+        sites.triangle.push_back(-1);
+        sites.patch.push_back(0);
+      }
+  const PolyMesh m = build_voronoi_dual(sites, {"outside"}, nullptr);
+  const SliceIndex index(m);
+  const SlicePlane plane{normalized(Vec3{0.2, 0.3, 1.0}), 0.5 * n};
+  const MeshSlice fast = index.slice(plane);
+  expect_same_slice(fast, slice_mesh(m, plane));
+  EXPECT_GT(fast.size(), static_cast<std::size_t>(n * n / 2));
+  // A plane through a 24^3 mesh crosses a few percent of its faces.
+  EXPECT_LT(index.last_candidates(), m.face_count() / 5) << m.face_count();
+}
+
 }  // namespace
 }  // namespace urbanvoro
