@@ -46,7 +46,7 @@ struct InteriorParams {
 struct RefineLimits {
   int max_iterations = 200;         // refinement iterations (thesis §4.1.2)
   int max_shrink_iterations = 100;  // sphere-shrinking fixed point (§4.2.2)
-  int smoothing_iterations = 2;     // smoothing passes per iteration (§4.2.4)
+  int smoothing_iterations = 0;     // smoothing passes per iteration (§4.2.4); 0 = off
   int stagnation_iterations = 25;   // stop when nothing improves this long
   /// Radius floor relative to the bounding-box diagonal; a sphere that would
   /// need a smaller radius marks its region as non-converging.

@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/refine/smoothing.h"
 #include "core/refine/spatial.h"
 #include "core/seeds/surface_seeds.h"
 #include "core/util/errors.h"
@@ -343,6 +344,9 @@ class RefinerState {
   std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
                     const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
   Vec3 project_to_region(const Vec3& p, std::uint32_t region) const;
+  /// §4.2.4: smoothing passes before the radii (core/refine/smoothing.h).
+  void smooth_surface(IterationReport& rep);
+  std::unique_ptr<SurfaceSmoother> smoother_;
   void publish(const IterationReport& rep, const std::vector<std::uint8_t>& bad);
   double max_area(std::uint32_t patch) const { return patch_max_area_[patch]; }
 
@@ -560,6 +564,43 @@ void RefinerState::build_mesh() {
 Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const {
   const auto hit = in_.tree.closest(p, [&](std::uint32_t t) { return in_.region[t] == region; });
   return hit.triangle == kNone ? p : hit.point;
+}
+
+void RefinerState::smooth_surface(IterationReport& rep) {
+  if (config_.limits.smoothing_iterations <= 0) return;
+  const auto t0 = Clock::now();
+  if (!smoother_) {
+    SmoothingPLC plc;
+    plc.points = &in_.points;
+    plc.triangles = &in_.triangles;
+    plc.region = &in_.region;
+    plc.edges = &in_.edges;
+    plc.tree = &in_.tree;
+    plc.region_count = in_.region_count;
+    plc.diagonal = diagonal_;
+    smoother_ = std::make_unique<SurfaceSmoother>(plc);
+  }
+  static_assert(sizeof(Mesh::Kind) == 1 && int(Mesh::edge_vertex) == int(kEdgeVertex) &&
+                    int(Mesh::face_vertex) == int(kFaceVertex) &&
+                    int(Mesh::input_vertex) == int(kInputVertex),
+                "smoothing.h reads Mesh::kind as bytes");
+  SmoothingSurface s;
+  s.pos = &mesh_.pos;
+  s.param = &mesh_.param;
+  s.kind = reinterpret_cast<const std::uint8_t*>(mesh_.kind.data());
+  s.host = &mesh_.host;
+  s.tris = &mesh_.tris;
+  s.adj = &mesh_.adj;
+  s.prot = &mesh_.prot;
+  s.vtri = &mesh_.vtri;
+  s.radius = &radius_;  // the previous iteration's (new vertices have none yet)
+  SmoothingParams params;
+  params.sweeps = config_.limits.smoothing_iterations;
+  params.deep_coverage_alpha = config_.deep_coverage_alpha;
+  SmoothingReport sr;
+  arena_.execute([&] { sr = smoother_->smooth(s, params); });
+  rep.smoothed_vertices = sr.moved;
+  rep.seconds_smooth = seconds_since(t0);
 }
 
 // §4.2.1. Every radius depends on vertex positions only (not on the
@@ -1160,6 +1201,7 @@ IterationReport RefinerState::step() {
   IterationReport rep;
   rep.iteration = ++iteration_;
 
+  smooth_surface(rep);
   auto t0 = Clock::now();
   compute_radii();
   rep.seconds_radii = seconds_since(t0);

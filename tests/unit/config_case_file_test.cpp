@@ -84,7 +84,7 @@ TEST(ConfigCaseFile, EveryKeyIsReadIntoItsField) {
                        "boundary_type": "wall", "boundary_name": "ground"},
     "patches": {"Top": {"boundary_type": "symmetry"}},
     "refinement": {"lipschitz": 0.25, "deep_coverage_alpha": 0.2, "max_iterations": 5,
-                   "max_shrink_iterations": 7, "smoothing_iterations": 0,
+                   "max_shrink_iterations": 7, "smoothing_iterations": 3,
                    "stagnation_iterations": 3, "min_radius_relative": 1e-4},
     "interior": {"method": "graded", "spacing": 2.5, "density": 0.01,
                  "graded_iterations": 4, "growth": 2},
@@ -108,7 +108,7 @@ TEST(ConfigCaseFile, EveryKeyIsReadIntoItsField) {
   EXPECT_DOUBLE_EQ(c.deep_coverage_alpha, 0.2);
   EXPECT_EQ(c.limits.max_iterations, 5);
   EXPECT_EQ(c.limits.max_shrink_iterations, 7);
-  EXPECT_EQ(c.limits.smoothing_iterations, 0);
+  EXPECT_EQ(c.limits.smoothing_iterations, 3);
   EXPECT_EQ(c.limits.stagnation_iterations, 3);
   EXPECT_DOUBLE_EQ(c.limits.min_radius_relative, 1e-4);
   EXPECT_EQ(c.interior.method, InteriorMethod::graded);
