@@ -346,7 +346,20 @@ class RefinerState {
   Vec3 project_to_region(const Vec3& p, std::uint32_t region) const;
   /// §4.2.4: smoothing passes before the radii (core/refine/smoothing.h).
   void smooth_surface(IterationReport& rep);
+  /// A run with smoothing that stops unconverged starts over without it
+  /// (termination: at most twice the iteration limit), so smoothing never
+  /// costs a case its convergence. Returns true when it restarted.
+  bool retry_without_smoothing();
+  bool smoothing_active() const {
+    return config_.limits.smoothing_iterations > 0 && !smoothing_suspended_;
+  }
+  // While smoothing, a stall this long gives up on it (u.off stalled after
+  // 44 iterations, 25 of them without progress, then converged in 36 without).
+  static constexpr int kSmoothingPatience = 8;
   std::unique_ptr<SurfaceSmoother> smoother_;
+  Mesh initial_mesh_;  // the input mesh, kept when smoothing is on
+  bool smoothing_suspended_ = false;
+  int iteration_base_ = 0;  // iteration_ at the restart
   void publish(const IterationReport& rep, const std::vector<std::uint8_t>& bad);
   double max_area(std::uint32_t patch) const { return patch_max_area_[patch]; }
 
@@ -417,6 +430,7 @@ RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
   }
   analyse_input(domain);
   build_mesh();
+  if (config_.limits.smoothing_iterations > 0) initial_mesh_ = mesh_;
 }
 
 void RefinerState::analyse_input(const Domain& domain) {
@@ -567,7 +581,7 @@ Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const 
 }
 
 void RefinerState::smooth_surface(IterationReport& rep) {
-  if (config_.limits.smoothing_iterations <= 0) return;
+  if (config_.limits.smoothing_iterations <= 0 || smoothing_suspended_) return;
   const auto t0 = Clock::now();
   if (!smoother_) {
     SmoothingPLC plc;
@@ -601,6 +615,22 @@ void RefinerState::smooth_surface(IterationReport& rep) {
   arena_.execute([&] { sr = smoother_->smooth(s, params); });
   rep.smoothed_vertices = sr.moved;
   rep.seconds_smooth = seconds_since(t0);
+}
+
+bool RefinerState::retry_without_smoothing() {
+  if (config_.limits.smoothing_iterations <= 0 || smoothing_suspended_) return false;
+  smoothing_suspended_ = true;
+  iteration_base_ = iteration_;
+  mesh_ = initial_mesh_;
+  initial_mesh_ = Mesh{};
+  radius_.assign(mesh_.pos.size(), 0.0);
+  condition_.assign(mesh_.pos.size(), LimitingCondition::sizing);
+  best_bad_ = SIZE_MAX;
+  since_best_ = 0;
+  converged_ = false;
+  finished = false;
+  stop_reason.clear();
+  return true;
 }
 
 // §4.2.1. Every radius depends on vertex positions only (not on the
@@ -1307,13 +1337,17 @@ IterationReport RefinerState::step() {
     } else if (splits == 0) {
       finished = true;
       stop_reason = "stagnation (nothing left to split above the radius floor)";
-    } else if (since_best_ >= std::max(1, config_.limits.stagnation_iterations)) {
+    } else if (since_best_ >=
+               std::max(1, smoothing_active()
+                               ? std::min(config_.limits.stagnation_iterations, kSmoothingPatience)
+                               : config_.limits.stagnation_iterations)) {
       finished = true;
       stop_reason = "stagnation";
-    } else if (iteration_ >= config_.limits.max_iterations) {
+    } else if (iteration_ - iteration_base_ >= config_.limits.max_iterations) {
       finished = true;
       stop_reason = "iteration limit";
     }
+    if (finished) rep.restarted_without_smoothing = retry_without_smoothing();
   }
   rep.seconds = seconds_since(t_start);
   // The snapshot keeps the evaluated state; its report gets the split counts too.

@@ -71,6 +71,9 @@ struct IterationReport {
   std::size_t split_triangles = 0, split_edges = 0, flips = 0, shrunk_spheres = 0;
   int shrink_rounds = 0;
   std::size_t smoothed_vertices = 0;  // vertex moves of the smoothing passes (§4.2.4)
+  // The run with smoothing stopped unconverged here; refinement starts over
+  // from the input without smoothing (refiner.cpp, retry_without_smoothing).
+  bool restarted_without_smoothing = false;
   double min_radius = 0, median_radius = 0;
   double seconds_smooth = 0;
   double seconds_radii = 0, seconds_flips = 0, seconds_shrink = 0, seconds_split = 0, seconds = 0;

@@ -23,14 +23,16 @@ enum Outcome : std::uint8_t {
   kOffSurface,
   kShape,
   kCoverage,
+  kEncroach,
 };
 
 /// Ordered 1-ring of v: fan triangles (v, ring[k], ring[k+1 mod n]) with the
 /// surface's orientation; `chain` gets the neighbours across protected edges.
 bool walk_ring(const SmoothingSurface& s, std::uint32_t v, std::vector<std::uint32_t>& ring,
-               std::vector<std::uint32_t>& chain) {
+               std::vector<std::uint32_t>& chain, std::vector<std::uint8_t>* link_prot = nullptr) {
   ring.clear();
   chain.clear();
+  if (link_prot) link_prot->clear();
   const auto& tris = *s.tris;
   const auto& adj = *s.adj;
   if (v >= s.vtri->size()) return false;
@@ -44,6 +46,7 @@ bool walk_ring(const SmoothingSurface& s, std::uint32_t v, std::vector<std::uint
     const std::uint32_t a = tr[(i + 1) % 3];
     ring.push_back(a);
     if ((*s.prot)[t * 3 + i]) chain.push_back(a);
+    if (link_prot) link_prot->push_back((*s.prot)[t * 3 + (i + 1) % 3]);
     const std::uint32_t h = adj[t * 3 + (i + 2) % 3];
     if (h == kNone || h / 3 >= tris.size()) return false;
     t = h / 3;
@@ -193,8 +196,9 @@ SmoothingReport SurfaceSmoother::smooth(SmoothingSurface& s, const SmoothingPara
 
   // The move of one vertex; writes only pos[v] and param[v].
   auto move_vertex = [&](std::uint32_t v, std::vector<std::uint32_t>& rg,
-                         std::vector<std::uint32_t>& ch, std::vector<Vec3>& pts) -> Outcome {
-    if (!walk_ring(s, v, rg, ch)) return kStay;
+                         std::vector<std::uint32_t>& ch, std::vector<std::uint8_t>& lp,
+                         std::vector<Vec3>& pts) -> Outcome {
+    if (!walk_ring(s, v, rg, ch, &lp)) return kStay;
     pts.resize(rg.size());
     for (std::size_t k = 0; k < rg.size(); ++k) pts[k] = pos[rg[k]];
     const Vec3 p = pos[v];
@@ -260,6 +264,46 @@ SmoothingReport SurfaceSmoother::smooth(SmoothingSurface& s, const SmoothingPara
     const double step = distance(p, q);
     if (!(step > still)) return kStay;
     if (!fan_move_keeps_shape(p, q, pts.data(), pts.size())) return kShape;
+    // Ruppert's encroachment rule, which the refiner's insertion follows
+    // (refiner.cpp, split()): no vertex may newly enter the diametral ball of
+    // a protected edge. Without it, smoothing pulled face vertices towards
+    // protected edges of faceted curved regions, where the spheres of the
+    // two sides limit each other (C2) and shrank to the radius floor
+    // (measured on u.off: not converged, 11 424 triangles, against 5 234
+    // without smoothing).
+    auto in_ball = [](const Vec3& x, const Vec3& a, const Vec3& b) {
+      return squared_distance(x, (a + b) * 0.5) < 0.25 * squared_distance(a, b);
+    };
+    const std::size_t nr = rg.size();
+    if (s.kind[v] == kFaceVertex) {
+      for (std::size_t k = 0; k < nr; ++k) {
+        if (!lp[k]) continue;
+        const Vec3 &a = pts[k], &b = pts[(k + 1) % nr];
+        if (in_ball(q, a, b) && !in_ball(p, a, b)) return kEncroach;
+      }
+    } else {
+      for (std::uint32_t c : ch)
+        for (std::size_t k = 0; k < nr; ++k) {
+          if (rg[k] == ch[0] || rg[k] == ch[1]) continue;
+          if (in_ball(pts[k], q, pos[c]) && !in_ball(pts[k], p, pos[c])) return kEncroach;
+        }
+    }
+    if (s.kind[v] == kFaceVertex) {
+      // C1 (§3.2.3): a sphere must not reach a surface that is not co-smooth,
+      // so moving closer to one shrinks it. Within the sphere's reach (its
+      // last radius, else the longest ring edge) a move may not get closer.
+      double reach = 0;
+      if (radius && v < radius->size()) reach = (*radius)[v];
+      if (!(reach > 0))
+        for (const Vec3& x : pts) reach = std::max(reach, distance(x, p));
+      const std::uint32_t r = (*s.host)[v];
+      auto other = [&](std::uint32_t t) { return (*plc_.region)[t] != r; };
+      const auto hq = plc_.tree->closest(q, other, reach * reach);
+      if (hq.triangle != kNone) {
+        const auto hp = plc_.tree->closest(p, other, reach * reach);
+        if (hq.sqdist < hp.sqdist) return kEncroach;
+      }
+    }
     if (radius) {
       // §6.1: never drift (deeper) into a neighbour's α-deep ball.
       for (std::uint32_t u : rg) {
@@ -283,10 +327,11 @@ SmoothingReport SurfaceSmoother::smooth(SmoothingSurface& s, const SmoothingPara
       tbb::parallel_for(tbb::blocked_range<std::uint32_t>(b, e, 512),
                         [&](const tbb::blocked_range<std::uint32_t>& range) {
                           std::vector<std::uint32_t> rg, ch;
+                          std::vector<std::uint8_t> lp;
                           std::vector<Vec3> pts;
                           for (std::uint32_t k = range.begin(); k != range.end(); ++k) {
                             const std::uint32_t v = order[k];
-                            outcome[v] = move_vertex(v, rg, ch, pts);
+                            outcome[v] = move_vertex(v, rg, ch, lp, pts);
                           }
                         });
       for (std::uint32_t k = b; k < e; ++k) {
@@ -308,6 +353,9 @@ SmoothingReport SurfaceSmoother::smooth(SmoothingSurface& s, const SmoothingPara
             break;
           case kCoverage:
             ++rep.rejected_coverage;
+            break;
+          case kEncroach:
+            ++rep.rejected_encroaching;
             break;
           default:
             break;

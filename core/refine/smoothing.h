@@ -84,6 +84,7 @@ struct SmoothingReport {
   std::size_t rejected_off_surface = 0;  // projection far from the target (left the region)
   std::size_t rejected_shape = 0;        // would flip a triangle or lower the ring's min angle
   std::size_t rejected_coverage = 0;     // would be α-deeply covered by a neighbour (§6.1)
+  std::size_t rejected_encroaching = 0;  // would enter a protected edge's diametral ball
   double max_move = 0;                   // longest accepted move
 };
 

@@ -48,13 +48,24 @@ struct Refined {
 Refined refine(const Domain& d, CaseConfig cfg, int sweeps) {
   cfg.limits.smoothing_iterations = sweeps;
   Refiner r(d, cfg);
-  r.run();
+  const bool verbose = std::getenv("REFINE_VERBOSE") != nullptr;
+  r.run(-1, nullptr, [&](const IterationReport& it) {
+    if (verbose)
+      std::printf("  it %3d  tri %7zu  uncov %5zu  covered %4zu  open %3zu  moved %6zu  rmin %.3g\n",
+                  it.iteration, it.triangles, it.uncovered_triangles, it.covered_seeds,
+                  it.open_protected_edges, it.smoothed_vertices, it.min_radius);
+  });
   Refined out;
   out.snap = r.snapshot();
   out.converged = r.converged();
   out.iterations = r.history().size();
   for (const auto& it : r.history()) out.smoothed += it.smoothed_vertices;
   out.stop = r.stop_reason();
+  if (verbose)
+    for (const auto& reg : out.snap->non_converging)
+      std::printf("  region: %zu triangles at (%.4g, %.4g, %.4g) patch %s, limited by %s\n",
+                  reg.triangles, reg.center.x, reg.center.y, reg.center.z,
+                  out.snap->surface.patch_names[reg.patch].c_str(), to_string(reg.condition));
   return out;
 }
 
