@@ -9,9 +9,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "core/refine/smoothing.h"
+#include "core/refine/spatial.h"
 #include "refine_fixtures.h"
 
 using namespace urbanvoro;
@@ -51,9 +54,10 @@ Refined refine(const Domain& d, CaseConfig cfg, int sweeps) {
   const bool verbose = std::getenv("REFINE_VERBOSE") != nullptr;
   r.run(-1, nullptr, [&](const IterationReport& it) {
     if (verbose)
-      std::printf("  it %3d  tri %7zu  uncov %5zu  covered %4zu  open %3zu  moved %6zu  rmin %.3g\n",
-                  it.iteration, it.triangles, it.uncovered_triangles, it.covered_seeds,
-                  it.open_protected_edges, it.smoothed_vertices, it.min_radius);
+      std::printf(
+          "  it %3d  tri %7zu  uncov %5zu  covered %4zu  open %3zu  moved %6zu  rmin %.3g\n",
+          it.iteration, it.triangles, it.uncovered_triangles, it.covered_seeds,
+          it.open_protected_edges, it.smoothed_vertices, it.min_radius);
   });
   Refined out;
   out.snap = r.snapshot();
@@ -167,6 +171,102 @@ TEST(RefineSmoothingKernels, MovesThatFlipOrDegenerateAreRejected) {
   EXPECT_EQ(min_triangle_angle({0, 0, 0}, {1, 0, 0}, {std::nan(""), 0, 0}), 0.0);
 }
 
+// A flat "pillow" (square [0,1]² as two coincident sheets, top region 0 and
+// bottom region 1, its outline protected) refined by one vertex on the
+// protected edge (0,0)–(1,0) at parameter t: the smallest closed surface with
+// an edge vertex the smoother can slide.
+struct Pillow {
+  std::vector<Vec3> in_points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  std::vector<std::array<std::uint32_t, 3>> in_tris = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}, {1, 3, 2}};
+  std::vector<std::uint32_t> in_region = {0, 0, 1, 1};
+  std::vector<std::array<std::uint32_t, 2>> in_edges = {{0, 1}};
+  refine::TriangleTree tree;
+  std::vector<Vec3> pos;
+  std::vector<double> param;
+  std::vector<std::uint8_t> kind;
+  std::vector<std::uint32_t> host, adj, vtri;
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  std::vector<std::uint8_t> prot;
+  std::vector<double> radius;
+
+  explicit Pillow(double t) {
+    tree.build(in_points, in_tris);
+    pos = in_points;
+    pos.push_back({t, 0, 0});  // vertex 4 on input edge 0
+    param = {0, 0, 0, 0, t};
+    kind = {refine::kInputVertex, refine::kInputVertex, refine::kInputVertex, refine::kInputVertex,
+            refine::kEdgeVertex};
+    host = {0, 1, 2, 3, 0};
+    tris = {{0, 4, 2}, {4, 1, 2}, {0, 2, 3}, {0, 3, 4}, {4, 3, 1}, {1, 3, 2}};
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> half;
+    for (std::uint32_t k = 0; k < tris.size(); ++k)
+      for (std::uint32_t e = 0; e < 3; ++e) half[{tris[k][e], tris[k][(e + 1) % 3]}] = k * 3 + e;
+    adj.assign(tris.size() * 3, 0);
+    prot.assign(tris.size() * 3, 0);
+    vtri.assign(pos.size(), 0);
+    for (const auto& [ab, h] : half) {
+      adj[h] = half.at({ab.second, ab.first});
+      const auto key = std::minmax(ab.first, ab.second);
+      const std::set<std::pair<std::uint32_t, std::uint32_t>> outline = {
+          {0, 4}, {1, 4}, {1, 2}, {2, 3}, {0, 3}};
+      prot[h] = outline.count({key.first, key.second}) != 0;
+      vtri[ab.first] = h / 3;
+    }
+  }
+  refine::SmoothingReport smooth(int sweeps) {
+    refine::SmoothingPLC plc;
+    plc.points = &in_points;
+    plc.triangles = &in_tris;
+    plc.region = &in_region;
+    plc.edges = &in_edges;
+    plc.tree = &tree;
+    plc.region_count = 2;
+    plc.diagonal = std::sqrt(2.0);
+    refine::SurfaceSmoother smoother(plc);
+    refine::SmoothingSurface s;
+    s.pos = &pos;
+    s.param = &param;
+    s.kind = kind.data();
+    s.host = &host;
+    s.tris = &tris;
+    s.adj = &adj;
+    s.prot = &prot;
+    s.vtri = &vtri;
+    s.radius = &radius;
+    refine::SmoothingParams params;
+    params.sweeps = sweeps;
+    return smoother.smooth(s, params);
+  }
+};
+
+TEST(RefineSmoothingKernels, EdgeVertexSlidesAlongItsInputEdgeOnly) {
+  Pillow p(0.2);
+  const auto rep = p.smooth(3);
+  EXPECT_GE(rep.moved, 1u);
+  // The 1-D centroid of its chain neighbours (0,0,0) and (1,0,0), exactly on the edge.
+  EXPECT_EQ(p.pos[4], (Vec3{0.5, 0, 0}));
+  EXPECT_EQ(p.param[4], 0.5);
+  for (int v = 0; v < 4; ++v) EXPECT_EQ(p.pos[v], p.in_points[v]) << "input vertex " << v;
+}
+
+TEST(RefineSmoothingKernels, DegenerateEdgeVertexAndHugeRadiiStayFinite) {
+  // The edge vertex almost on a corner (zero-area fan triangles).
+  Pillow a(1e-300);
+  a.smooth(4);
+  for (const Vec3& x : a.pos) EXPECT_TRUE(is_finite(x));
+  EXPECT_EQ(a.pos[4].y, 0.0);
+  EXPECT_EQ(a.pos[4].z, 0.0);
+  EXPECT_GE(a.param[4], 0.0);
+  EXPECT_LE(a.param[4], 1.0);
+  // Huge and infinite radii of the neighbours (the §6.1 test): rejected, no NaN.
+  Pillow b(0.2);
+  b.radius = {1e300, std::numeric_limits<double>::infinity(), 1e300, 1e300, 1e300};
+  const auto rep = b.smooth(2);
+  EXPECT_EQ(rep.moved, 0u);
+  EXPECT_GE(rep.rejected_coverage, 1u);
+  EXPECT_EQ(b.pos[4], (Vec3{0.2, 0, 0}));
+}
+
 // ------------------------------------------------------------ in the refiner
 
 TEST(RefineSmoothing, BoxDomainStaysOnSurfaceAndConverges) {
@@ -196,6 +296,46 @@ TEST(RefineSmoothing, PartWithProtectedEdgesStaysOnItsEdges) {
   EXPECT_TRUE(verify_brute_force(*run.snap).ok());
   expect_on_surface(run, d);
   EXPECT_EQ(protected_vertices_off_their_edge(*run.snap, d), 0u);
+}
+
+TEST(RefineSmoothing, FacetedCylinderJointConverges) {
+  const Domain d = load_domain(std::filesystem::path(URBANVORO_DATA_DIR) / "plc/joint.off");
+  const Refined run = refine(d, CaseConfig{}, 2);
+  ASSERT_TRUE(run.converged) << run.stop;
+  EXPECT_GT(run.smoothed, 0u);
+  EXPECT_TRUE(verify_brute_force(*run.snap).ok());
+  expect_on_surface(run, d);
+}
+
+TEST(RefineSmoothing, UnconvergedRunRestartsWithoutSmoothingAndTerminates) {
+  // Termination with smoothing: a run that stops unconverged (here at the
+  // iteration limit) starts over from the input without smoothing, once; the
+  // whole refinement then ends within twice the limit.
+  const Domain d = city_domain();
+  CaseConfig cfg;
+  cfg.limits.max_iterations = 3;
+  cfg.limits.smoothing_iterations = 2;
+  Refiner r(d, cfg);
+  r.run();
+  EXPECT_TRUE(r.finished());
+  EXPECT_FALSE(r.converged());
+  EXPECT_EQ(r.stop_reason(), "iteration limit");
+  const auto& h = r.history();
+  ASSERT_EQ(h.size(), 6u);
+  EXPECT_TRUE(h[2].restarted_without_smoothing);
+  std::size_t moved_after = 0;
+  for (std::size_t k = 3; k < h.size(); ++k) {
+    EXPECT_FALSE(h[k].restarted_without_smoothing);
+    moved_after += h[k].smoothed_vertices;
+  }
+  EXPECT_EQ(moved_after, 0u);
+  // The restart really is the run without smoothing: the same surface.
+  CaseConfig plain = cfg;
+  plain.limits.smoothing_iterations = 0;
+  Refiner p(d, plain);
+  p.run();
+  EXPECT_EQ(r.snapshot()->surface.vertices, p.snapshot()->surface.vertices);
+  EXPECT_EQ(r.snapshot()->surface.triangles, p.snapshot()->surface.triangles);
 }
 
 TEST(RefineSmoothing, NeedleFanStaysFiniteAndTerminates) {
