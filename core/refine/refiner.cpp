@@ -353,8 +353,9 @@ class RefinerState {
   bool smoothing_active() const {
     return config_.limits.smoothing_iterations > 0 && !smoothing_suspended_;
   }
-  // While smoothing, a stall this long gives up on it (u.off stalled after
-  // 44 iterations, 25 of them without progress, then converged in 36 without).
+  // While smoothing, a stall this long gives up on it (u.off, which does not
+  // converge with smoothing: 78 iterations before giving up with the default
+  // patience of 25, 37 with 8; then 36 without smoothing to converge).
   static constexpr int kSmoothingPatience = 8;
   std::unique_ptr<SurfaceSmoother> smoother_;
   Mesh initial_mesh_;  // the input mesh, kept when smoothing is on

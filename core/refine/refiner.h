@@ -23,15 +23,33 @@
 //   bisection only, part.off kept needle fans around a vertex at every scale
 //   and stalled at the radius floor, and joint, u, oblong did not converge
 //   (details in refiner.cpp, split()).
-// - No smoothing (§4.2.4): RefineLimits::smoothing_iterations is not used.
-//   Every vertex is inserted exactly on an input edge (parameterised) or on
-//   its smooth region (power centre or midpoint, projected onto the input
-//   triangles of that region), and never moves, so no vertex
-//   can leave the surface or become NaN, and the thesis' failure mode
-//   (centroidal smoothing drifting into deeply covered regions, §5.2) cannot
-//   occur. Every case that converges does so without it; the one that does
-//   not (fandisk.off) stalls next to a corner where two protected edges meet
-//   at 19°, and smoothing was not measured there.
+// - Smoothing (§4.2.4, core/refine/smoothing.h) exists but is OFF by default
+//   (RefineLimits::smoothing_iterations = 0). With N > 0, N Gauss–Seidel
+//   passes run at the start of every iteration, before the radii: face
+//   vertices move to their 1-ring's centroid (flat regions in the plane,
+//   curved ones tangentially and projected back onto the input triangles of
+//   their region), vertices on protected edges slide along their input edge,
+//   input vertices never move; a move is kept only when finite, on the
+//   surface, not flipping or lowering the ring's smallest angle, not
+//   encroaching a protected edge, not closer to a non-co-smooth surface and
+//   not α-deep in a neighbour's sphere (§6.1). A run with smoothing that stops
+//   unconverged starts over from the input without it (retry_without_smoothing),
+//   so a case that converges without smoothing converges with it, within
+//   twice the iteration limit. Measured (2 passes against none, 13 cases:
+//   plc/ but fandisk, city4cfd/, samples; refine_smoothing_test
+//   DISABLED_Measure and `urbanvoro mesh` report.json): every case converges;
+//   the mean smallest triangle angle rises on 11 (by up to 3.7°: joint 39.6 →
+//   43.3°); surfaces get up to 21 % fewer triangles (oblong 12 198 → 9 652)
+//   and meshes up to 27 % fewer cells (oblong 24 026 → 17 661); the max
+//   non-orthogonality falls on 9 (box_building_water 62.3 → 47.2°) but rises
+//   on 3 (sphere966 40.2 → 51.6°) — and the max skewness exceeds checkMesh's
+//   limit of 4 on cube.off (4.01) and part.off (4.08), where no case does
+//   without smoothing (≤ 3.99). Variants (no edge sliding; only vertices
+//   away from features) moved the skewness failures to oblong, joint,
+//   single_building instead of removing them, so the default stays off.
+//   u.off: smoothing stalls (C2-limited spheres next to an input sliver by a
+//   sharp edge), the restart converges as before (73 iterations, not 36).
+//   fandisk.off converges neither way.
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
