@@ -17,15 +17,21 @@
 // - A move is kept only when it is finite, lands on the region (projection
 //   distance small against the move), keeps every ring triangle's orientation
 //   and does not lower the ring's smallest angle ("smart" Laplacian): the
-//   surface's minimum angle can only grow, so no triangle degenerates or flips.
+//   surface's minimum angle can only grow under smoothing, so no triangle
+//   degenerates or flips. Two more guards keep the refiner's invariants:
+//   Ruppert's encroachment rule (no vertex newly inside a protected edge's
+//   diametral ball, as for insertions, refiner.cpp split()) and C1 (a face
+//   vertex within its sphere's reach of a surface that is not co-smooth may
+//   not move closer to it, which would shrink its sphere).
 // - Overlap-aware (§6.1): the thesis' failure was centroids drifting into
 //   deeply covered regions, forcing spheres to shrink towards zero (§5.2.1).
 //   A move that would bring the vertex α-deeply inside a neighbour's sphere
 //   (|x − p_j| < (1 − α)·r_j with the radii of the previous iteration, the C4
-//   definition used by the refiner) is rejected, so smoothing never makes C4
-//   cut a neighbour's radius. Everything else (radii, flips, seeds) is
-//   recomputed by the refinement iteration that follows, which repairs what a
-//   move costs; the refiner's iteration limit and stagnation test still bound
+//   definition used by the refiner) is rejected, so smoothing does not make
+//   C4 cut a ring neighbour's radius. Everything else (radii, flips, seeds)
+//   is recomputed by the refinement iteration that follows, which repairs
+//   what a move costs; the iteration limit, the stagnation test and the
+//   restart without smoothing (refiner.cpp, retry_without_smoothing) bound
 //   the loop.
 // - Gauss–Seidel by colour classes of a greedy vertex colouring: vertices of
 //   one class are not adjacent, so they move in parallel and each move is
@@ -75,7 +81,6 @@ struct SmoothingSurface {
 struct SmoothingParams {
   int sweeps = 0;                    // Gauss–Seidel sweeps (RefineLimits::smoothing_iterations)
   double deep_coverage_alpha = 0.1;  // α of C4 (§3.2.3), for the overlap test
-  int threads = 0;                   // unused: runs in the caller's TBB arena
 };
 
 struct SmoothingReport {
@@ -108,7 +113,8 @@ bool fan_move_keeps_shape(const Vec3& p, const Vec3& q, const Vec3* ring, std::s
 class SurfaceSmoother {
  public:
   explicit SurfaceSmoother(const SmoothingPLC& plc);
-  /// Runs params.sweeps sweeps over the surface (in the calling TBB arena).
+  /// Runs params.sweeps sweeps over the surface (parallel in the calling TBB
+  /// arena; the result does not depend on the thread count).
   SmoothingReport smooth(SmoothingSurface& s, const SmoothingParams& params) const;
   /// Whether smooth region r is planar (all its input vertices within
   /// 1e-12 × diagonal of one plane).

@@ -46,6 +46,7 @@ struct Refined {
   std::shared_ptr<const RefinementSnapshot> snap;
   bool converged = false;
   std::size_t iterations = 0, smoothed = 0;
+  double seconds_smooth = 0, seconds = 0;  // summed over the iterations
   std::string stop;
 };
 Refined refine(const Domain& d, CaseConfig cfg, int sweeps) {
@@ -63,7 +64,11 @@ Refined refine(const Domain& d, CaseConfig cfg, int sweeps) {
   out.snap = r.snapshot();
   out.converged = r.converged();
   out.iterations = r.history().size();
-  for (const auto& it : r.history()) out.smoothed += it.smoothed_vertices;
+  for (const auto& it : r.history()) {
+    out.smoothed += it.smoothed_vertices;
+    out.seconds_smooth += it.seconds_smooth;
+    out.seconds += it.seconds;
+  }
   out.stop = r.stop_reason();
   if (verbose)
     for (const auto& reg : out.snap->non_converging)
@@ -428,8 +433,8 @@ TEST(RefineSmoothing, DISABLED_Measure) {
     std::istringstream in(e);
     for (int s; in >> s;) sweeps.push_back(s);
   }
-  std::printf("%-34s %6s %5s %4s %8s %8s %8s %9s %7s\n", "case", "sweeps", "conv", "it",
-              "triangles", "min_deg", "mean_deg", "moves", "seconds");
+  std::printf("%-34s %6s %5s %4s %8s %8s %8s %9s %7s %7s\n", "case", "sweeps", "conv", "it",
+              "triangles", "min_deg", "mean_deg", "moves", "seconds", "smooth%");
   for (const std::string& c : cases) {
     const std::filesystem::path p = c[0] == '@'
                                         ? std::filesystem::path(URBANVORO_SOURCE_DIR) / c.substr(1)
@@ -441,9 +446,10 @@ TEST(RefineSmoothing, DISABLED_Measure) {
       const double sec =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const AngleStats a = angles(run.snap->surface);
-      std::printf("%-34s %6d %5s %4zu %8zu %8.2f %8.2f %9zu %7.2f\n", p.filename().c_str(), s,
+      std::printf("%-34s %6d %5s %4zu %8zu %8.2f %8.2f %9zu %7.2f %7.1f\n", p.filename().c_str(), s,
                   run.converged ? "yes" : "NO", run.iterations, run.snap->surface.triangles.size(),
-                  a.min_deg, a.mean_deg, run.smoothed, sec);
+                  a.min_deg, a.mean_deg, run.smoothed, sec,
+                  run.seconds > 0 ? 100 * run.seconds_smooth / run.seconds : 0.0);
       std::fflush(stdout);
     }
   }
