@@ -64,7 +64,13 @@ double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
 }  // namespace
 
 double min_triangle_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  return std::min({corner_angle(a, b, c), corner_angle(b, c, a), corner_angle(c, a, b)});
+  // The smallest angle lies opposite the shortest side (law of sines): one
+  // atan2 instead of three (the fan test evaluates this ~12 times per move).
+  const double ab = squared_distance(a, b), bc = squared_distance(b, c),
+               ca = squared_distance(c, a);
+  if (ab <= bc && ab <= ca) return corner_angle(c, a, b);
+  if (bc <= ca) return corner_angle(a, b, c);
+  return corner_angle(b, c, a);  // also when a length is NaN: corner_angle gives 0
 }
 
 bool ring_centroid(const Vec3& p, const Vec3* ring, std::size_t n, Vec3& out) {
