@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/refine/smoothing.h"
 #include "core/refine/spatial.h"
 #include "core/seeds/surface_seeds.h"
 #include "core/util/errors.h"
@@ -343,6 +344,23 @@ class RefinerState {
   std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
                     const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
   Vec3 project_to_region(const Vec3& p, std::uint32_t region) const;
+  /// §4.2.4: smoothing passes before the radii (core/refine/smoothing.h).
+  void smooth_surface(IterationReport& rep);
+  /// A run with smoothing that stops unconverged starts over without it
+  /// (termination: at most twice the iteration limit), so smoothing never
+  /// costs a case its convergence. Returns true when it restarted.
+  bool retry_without_smoothing();
+  bool smoothing_active() const {
+    return config_.limits.smoothing_iterations > 0 && !smoothing_suspended_;
+  }
+  // While smoothing, a stall this long gives up on it (u.off, which does not
+  // converge with smoothing: 78 iterations before giving up with the default
+  // patience of 25, 37 with 8; then 36 without smoothing to converge).
+  static constexpr int kSmoothingPatience = 8;
+  std::unique_ptr<SurfaceSmoother> smoother_;
+  Mesh initial_mesh_;  // the input mesh, kept when smoothing is on
+  bool smoothing_suspended_ = false;
+  int iteration_base_ = 0;  // iteration_ at the restart
   void publish(const IterationReport& rep, const std::vector<std::uint8_t>& bad);
   double max_area(std::uint32_t patch) const { return patch_max_area_[patch]; }
 
@@ -413,6 +431,7 @@ RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
   }
   analyse_input(domain);
   build_mesh();
+  if (config_.limits.smoothing_iterations > 0) initial_mesh_ = mesh_;
 }
 
 void RefinerState::analyse_input(const Domain& domain) {
@@ -560,6 +579,59 @@ void RefinerState::build_mesh() {
 Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const {
   const auto hit = in_.tree.closest(p, [&](std::uint32_t t) { return in_.region[t] == region; });
   return hit.triangle == kNone ? p : hit.point;
+}
+
+void RefinerState::smooth_surface(IterationReport& rep) {
+  if (config_.limits.smoothing_iterations <= 0 || smoothing_suspended_) return;
+  const auto t0 = Clock::now();
+  if (!smoother_) {
+    SmoothingPLC plc;
+    plc.points = &in_.points;
+    plc.triangles = &in_.triangles;
+    plc.region = &in_.region;
+    plc.edges = &in_.edges;
+    plc.tree = &in_.tree;
+    plc.region_count = in_.region_count;
+    plc.diagonal = diagonal_;
+    smoother_ = std::make_unique<SurfaceSmoother>(plc);
+  }
+  static_assert(sizeof(Mesh::Kind) == 1 && int(Mesh::edge_vertex) == int(kEdgeVertex) &&
+                    int(Mesh::face_vertex) == int(kFaceVertex) &&
+                    int(Mesh::input_vertex) == int(kInputVertex),
+                "smoothing.h reads Mesh::kind as bytes");
+  SmoothingSurface s;
+  s.pos = &mesh_.pos;
+  s.param = &mesh_.param;
+  s.kind = reinterpret_cast<const std::uint8_t*>(mesh_.kind.data());
+  s.host = &mesh_.host;
+  s.tris = &mesh_.tris;
+  s.adj = &mesh_.adj;
+  s.prot = &mesh_.prot;
+  s.vtri = &mesh_.vtri;
+  s.radius = &radius_;  // the previous iteration's (new vertices have none yet)
+  SmoothingParams params;
+  params.sweeps = config_.limits.smoothing_iterations;
+  params.deep_coverage_alpha = config_.deep_coverage_alpha;
+  SmoothingReport sr;
+  arena_.execute([&] { sr = smoother_->smooth(s, params); });
+  rep.smoothed_vertices = sr.moved;
+  rep.seconds_smooth = seconds_since(t0);
+}
+
+bool RefinerState::retry_without_smoothing() {
+  if (config_.limits.smoothing_iterations <= 0 || smoothing_suspended_) return false;
+  smoothing_suspended_ = true;
+  iteration_base_ = iteration_;
+  mesh_ = initial_mesh_;
+  initial_mesh_ = Mesh{};
+  radius_.assign(mesh_.pos.size(), 0.0);
+  condition_.assign(mesh_.pos.size(), LimitingCondition::sizing);
+  best_bad_ = SIZE_MAX;
+  since_best_ = 0;
+  converged_ = false;
+  finished = false;
+  stop_reason.clear();
+  return true;
 }
 
 // §4.2.1. Every radius depends on vertex positions only (not on the
@@ -1160,6 +1232,7 @@ IterationReport RefinerState::step() {
   IterationReport rep;
   rep.iteration = ++iteration_;
 
+  smooth_surface(rep);
   auto t0 = Clock::now();
   compute_radii();
   rep.seconds_radii = seconds_since(t0);
@@ -1265,13 +1338,17 @@ IterationReport RefinerState::step() {
     } else if (splits == 0) {
       finished = true;
       stop_reason = "stagnation (nothing left to split above the radius floor)";
-    } else if (since_best_ >= std::max(1, config_.limits.stagnation_iterations)) {
+    } else if (since_best_ >=
+               std::max(1, smoothing_active()
+                               ? std::min(config_.limits.stagnation_iterations, kSmoothingPatience)
+                               : config_.limits.stagnation_iterations)) {
       finished = true;
       stop_reason = "stagnation";
-    } else if (iteration_ >= config_.limits.max_iterations) {
+    } else if (iteration_ - iteration_base_ >= config_.limits.max_iterations) {
       finished = true;
       stop_reason = "iteration limit";
     }
+    if (finished) rep.restarted_without_smoothing = retry_without_smoothing();
   }
   rep.seconds = seconds_since(t_start);
   // The snapshot keeps the evaluated state; its report gets the split counts too.
