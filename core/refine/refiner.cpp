@@ -90,6 +90,11 @@ struct InputPLC {
   std::vector<std::array<std::uint32_t, 2>> edge_faces;  // the two triangles
   std::vector<std::uint8_t> edge_protected;
   std::unordered_map<std::uint64_t, std::uint32_t> edge_index;
+  std::vector<std::array<std::uint32_t, 3>> tri_edges;  // per triangle: its three edges
+  // Per region: a protected edge has this region on both sides (a crease
+  // that fades out inside the region, fandisk). Co-smoothness there is
+  // local, see RefinerState::local_c1.
+  std::vector<std::uint8_t> region_wraps;
   std::vector<std::uint8_t> corner;                        // protected vertex
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
   TriangleTree tree;
@@ -321,6 +326,16 @@ class RefinerState {
   void analyse_input(const Domain& domain);
   void build_mesh();
   void compute_radii();
+  /// Where a vertex of a wrapping region may reach without crossing a
+  /// sharp feature (local co-smoothness, see local_c1).
+  struct LocalPatch {
+    double reach = 0;                    // radius of the ball the walk stayed in
+    std::vector<std::uint32_t> reached;  // input triangles reached (sorted)
+    std::vector<std::uint32_t> anchors;  // input triangles that contain the vertex (sorted)
+  };
+  double local_c1(std::uint32_t v, double r, LocalPatch& lp) const;
+  bool locally_apart(std::uint32_t i, std::uint32_t j, double d2,
+                     const std::vector<LocalPatch>& local) const;
   std::size_t flip_to_regular();
   struct CoverEvent {
     std::uint32_t triangle, side, sphere;
@@ -485,6 +500,16 @@ void RefinerState::analyse_input(const Domain& domain) {
     }
     in_.region[t] = root_region[r];
   }
+  in_.tri_edges.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 3; ++i)
+      in_.tri_edges[t][i] =
+          in_.edge_index.at(edge_key(in_.triangles[t][i], in_.triangles[t][(i + 1) % 3]));
+  in_.region_wraps.assign(in_.region_count, 0);
+  for (std::size_t e = 0; e < ne; ++e)
+    if (in_.edge_protected[e] &&
+        in_.region[in_.edge_faces[e][0]] == in_.region[in_.edge_faces[e][1]])
+      in_.region_wraps[in_.region[in_.edge_faces[e][0]]] = 1;
   // Protected vertices (§4.1.1): three or more protected edges, or two that
   // meet at a sharp turn; a single protected edge ending in a vertex (a
   // crease that fades out) is protected too, since no edge sphere chain can
@@ -562,6 +587,113 @@ Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const 
   return hit.triangle == kNone ? p : hit.point;
 }
 
+// Local co-smoothness (thesis §3.2.3 C1: every point of b_i ∩ T "can be
+// reached from p_i without crossing a sharp feature"; §2.5.1). Everywhere
+// else the refiner reads co-smooth as "on a common smooth region", which is
+// exact when every protected edge separates two regions. A crease that fades
+// out inside a region (fandisk: the chain from input vertex 112 ends in a
+// vertex with one protected edge) leaves the same region on both of its
+// sides, so region identity calls the two sides co-smooth and C1/C2 stop
+// separating spheres across a 90° crease. Measured on fandisk (97 of 722
+// protected edges wrap, all in one region): every vertex within 2e-5 of the
+// 19° corner at vertex 112 had only region 0, radii fell to 1e-6 (C3, C4,
+// shrunk) and 15 triangles stayed uncovered after 42 iterations.
+// Here the walk starts at the input triangles that contain p_v and crosses
+// only unprotected input edges that pass through the ball B(p_v, r); a
+// triangle of a wrapping region that meets the ball but is not reached is not
+// co-smooth with p_v, and r is limited to its distance (C1). The walk is
+// repeated in the smaller ball (a path may have left it). Only vertices of
+// wrapping regions pay for this.
+double RefinerState::local_c1(std::uint32_t v, double r, LocalPatch& lp) const {
+  const Vec3& p = mesh_.pos[v];
+  const double tol2 = 1e-18 * diagonal_ * diagonal_;  // on the surface (1e-9 × diagonal)
+  std::vector<std::pair<std::uint32_t, double>> cand;
+  in_.tree.for_each_in_ball(
+      p, r,
+      [&](std::uint32_t t) {
+        const std::uint32_t g = in_.region[t];
+        return in_.region_wraps[g] && mesh_.has_region(v, g);
+      },
+      [&](std::uint32_t t, double d2) {
+        cand.push_back({t, d2});
+      });
+  std::sort(cand.begin(), cand.end());
+  lp.reach = r;
+  lp.reached.clear();
+  lp.anchors.clear();
+  for (const auto& [t, d2] : cand)
+    if (d2 <= tol2) lp.anchors.push_back(t);
+  if (lp.anchors.empty()) return std::numeric_limits<double>::infinity();
+  std::vector<std::uint8_t> flag;
+  std::vector<std::uint32_t> stack;
+  // Marks what the walk reaches inside B(p, R); returns the distance to the
+  // closest triangle it does not reach (inf when none).
+  auto walk = [&](double R) {
+    const double R2 = R * R;
+    flag.assign(cand.size(), 0);
+    stack.clear();
+    for (std::uint32_t k = 0; k < cand.size(); ++k)
+      if (cand[k].second <= tol2) {
+        flag[k] = 1;
+        stack.push_back(k);
+      }
+    while (!stack.empty()) {
+      const std::uint32_t k = stack.back();
+      stack.pop_back();
+      const std::uint32_t t = cand[k].first;
+      for (std::uint32_t e : in_.tri_edges[t]) {
+        if (in_.edge_protected[e]) continue;
+        const std::uint32_t g =
+            in_.edge_faces[e][0] == t ? in_.edge_faces[e][1] : in_.edge_faces[e][0];
+        const auto it =
+            std::lower_bound(cand.begin(), cand.end(), std::make_pair(g, 0.0),
+                             [](const auto& a, const auto& b) { return a.first < b.first; });
+        if (it == cand.end() || it->first != g) continue;
+        const std::uint32_t kg = static_cast<std::uint32_t>(it - cand.begin());
+        if (flag[kg] || !(it->second < R2)) continue;
+        const Vec3 x =
+            closest_point_on_segment(p, in_.points[in_.edges[e][0]], in_.points[in_.edges[e][1]]);
+        if (!(squared_distance(x, p) < R2)) continue;
+        flag[kg] = 1;
+        stack.push_back(kg);
+      }
+    }
+    double lim2 = std::numeric_limits<double>::infinity();
+    for (std::uint32_t k = 0; k < cand.size(); ++k)
+      if (!flag[k] && cand[k].second < R2) lim2 = std::min(lim2, cand[k].second);
+    return std::sqrt(lim2);
+  };
+  double limit = walk(r);
+  for (std::uint32_t k = 0; k < cand.size(); ++k)
+    if (flag[k]) lp.reached.push_back(cand[k].first);
+  for (int round = 0; round < 3 && limit < r; ++round) {
+    const double smaller = walk(limit);
+    if (!(smaller < limit)) break;
+    limit = smaller;
+  }
+  return limit;
+}
+
+// C2 across a crease of a wrapping region: i and j (co-smooth by region) are
+// apart when one lies inside the other's walk ball but none of the input
+// triangles that contain it was reached. Symmetric in i and j, so the
+// pairwise C2 rule below stays consistent.
+bool RefinerState::locally_apart(std::uint32_t i, std::uint32_t j, double d2,
+                                 const std::vector<LocalPatch>& local) const {
+  for (std::uint32_t k = 0; k < mesh_.region_count[i]; ++k) {
+    const std::uint32_t g = mesh_.region_pool[mesh_.region_begin[i] + k];
+    if (!in_.region_wraps[g] && mesh_.has_region(j, g)) return false;  // truly co-smooth
+  }
+  auto apart_from = [&](std::uint32_t a, std::uint32_t b) {
+    const LocalPatch &la = local[a], &lb = local[b];
+    if (la.anchors.empty() || lb.anchors.empty() || !(d2 < la.reach * la.reach)) return false;
+    for (std::uint32_t t : lb.anchors)
+      if (std::binary_search(la.reached.begin(), la.reached.end(), t)) return false;
+    return true;
+  };
+  return apart_from(i, j) || apart_from(j, i);
+}
+
 // §4.2.1. Every radius depends on vertex positions only (not on the
 // connectivity), so it is recomputed from scratch each iteration.
 void RefinerState::compute_radii() {
@@ -574,6 +706,16 @@ void RefinerState::compute_radii() {
   std::vector<std::uint8_t> used(n, 0);
   for (const auto& tr : mesh_.tris)
     for (std::uint32_t v : tr) used[v] = 1;
+  // Vertices on a wrapping region (local co-smoothness, local_c1).
+  std::vector<std::uint8_t> wrapping(n, 0);
+  bool any_wrapping = false;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = 0; k < mesh_.region_count[i]; ++k)
+      if (in_.region_wraps[mesh_.region_pool[mesh_.region_begin[i] + k]]) {
+        wrapping[i] = 1;
+        any_wrapping = true;
+      }
+  std::vector<LocalPatch> local(any_wrapping ? n : 0);
   parallel(n, [&](std::size_t i) {
     if (!used[i]) return;
     const Vec3& p = mesh_.pos[i];
@@ -606,6 +748,13 @@ void RefinerState::compute_radii() {
         c = LimitingCondition::C4;
       }
     }
+    if (wrapping[i]) {
+      const double lim = local_c1(vi, r, local[i]);
+      if (lim < r) {
+        r = lim;
+        c = LimitingCondition::C1;
+      }
+    }
     radius_[i] = r;
     condition_[i] = c;
   });
@@ -619,7 +768,10 @@ void RefinerState::compute_radii() {
     const auto vi = static_cast<std::uint32_t>(i);
     double r = radius_[i];
     tree_.for_each_sphere_near(mesh_.pos[i], radius_[i], radius_, [&](std::uint32_t j, double d2) {
-      if (j == vi || !used[j] || mesh_.co_smooth(vi, j)) return;
+      if (j == vi || !used[j]) return;
+      if (mesh_.co_smooth(vi, j) &&
+          !(wrapping[i] && wrapping[j] && locally_apart(vi, j, d2, local)))
+        return;
       const double d = std::sqrt(d2);
       r = std::min(r, std::max(d - radius_[j], 0.5 * d));
     });

@@ -29,9 +29,12 @@
 //   triangles of that region), and never moves, so no vertex
 //   can leave the surface or become NaN, and the thesis' failure mode
 //   (centroidal smoothing drifting into deeply covered regions, §5.2) cannot
-//   occur. Every case that converges does so without it; the one that does
-//   not (fandisk.off) stalls next to a corner where two protected edges meet
-//   at 19°, and smoothing was not measured there.
+//   occur. Every shared case converges without it.
+// - Co-smoothness (§3.2.3 C1/C2) is "on a common smooth region", except in
+//   regions that wrap around a crease fading out inside them (fandisk):
+//   there it is local, what a walk from the vertex reaches inside its sphere
+//   without crossing a protected edge (refiner.cpp, local_c1()). Without it
+//   fandisk stalled next to input vertex 112 (two protected edges at 19°).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>

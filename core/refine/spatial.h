@@ -190,6 +190,35 @@ class TriangleTree {
     return best;
   }
 
+  /// Calls f(t, squared distance) for every triangle t with accept(t) whose
+  /// closest point lies closer to q than r (in a fixed order).
+  template <class Pred, class F>
+  void for_each_in_ball(const Vec3& q, double r, Pred&& accept, F&& f) const {
+    if (nodes_.empty()) return;
+    const double r2 = r * r;
+    std::int32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& n = nodes_[stack[--top]];
+      if (!(box_sqdist(n.box, q) < r2)) continue;
+      if (n.left >= 0) {
+        stack[top++] = n.right;
+        stack[top++] = n.left;
+        continue;
+      }
+      for (std::uint32_t k = n.begin; k < n.end; ++k) {
+        const std::uint32_t t = order_[k];
+        if (!accept(t)) continue;
+        const auto& tri = (*triangles_)[t];
+        const double d2 =
+            squared_distance(q, closest_point_on_triangle(q, (*points_)[tri[0]], (*points_)[tri[1]],
+                                                          (*points_)[tri[2]]));
+        if (d2 < r2) f(t, d2);
+      }
+    }
+  }
+
  private:
   struct Node {
     BoundingBox box;

@@ -21,9 +21,10 @@ gtest_discover_tests(e2e_cli_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TI
 # each asserts checkMesh's "Mesh OK". Cases not listed here are built but not
 # run by ctest; run them with build/tests/e2e_mesh_test --gtest_filter='*<name>'.
 # Listed: every case that refines to convergence today (see the refinement
-# tests); fandisk does not converge yet (its mesh is refused, exit 2).
+# tests), fandisk included since C1/C2 read co-smoothness locally in regions
+# that wrap around a fading crease (refiner.cpp, local_c1()).
 set(URBANVORO_E2E_MESH_CASES
-  plc_cube plc_cube_meshed plc_cross plc_sphere966 plc_part plc_joint plc_oblong plc_u
+  plc_cube plc_cube_meshed plc_cross plc_sphere966 plc_part plc_joint plc_oblong plc_u plc_fandisk
   city4cfd_single_building city4cfd_box_building_water city4cfd_block_3x3_water
   sample_single_block sample_two_buildings)
 foreach(case ${URBANVORO_E2E_MESH_CASES})

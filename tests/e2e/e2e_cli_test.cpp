@@ -145,14 +145,22 @@ TEST(E2eCli, StopAfterRefineWritesSurfaceSpheresSeedPairsAndReport) {
 }
 
 TEST(E2eCli, UnconvergedSurfaceWhoseMeshIsInvalidWritesNoPolyMeshAndSaysWhatToChange) {
-  // fandisk.off does not converge today (a 19-degree corner between two
-  // protected edges); its unconverged Voronoi mesh has zero-area faces. The user
-  // must get the refinement outputs and a report that say where, no polyMesh,
-  // and advice naming the keys — not "internal error". If fandisk converges
-  // one day, this test needs another non-converging input.
+  // fandisk.off converges (refine_data_test) once its spheres may shrink to
+  // 4.4e-6 (3e-6 of the diagonal) next to the 19-degree corner at input
+  // vertex 112; with a radius floor of 3e-5 of the diagonal it stops there
+  // with a few uncovered triangles, and the Voronoi mesh of that surface has
+  // zero-area faces. The user must get the refinement outputs and a report
+  // that say where, no polyMesh, and advice naming the keys — not "internal
+  // error". If fandisk converges at that floor one day, this test needs
+  // another non-converging input.
   const fs::path scratch = e2e::fresh_dir("cli_unconverged");
   const fs::path out = scratch / "case";
-  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "plc/fandisk.off") +
+  {
+    std::ofstream f(scratch / "fandisk.json");
+    f << "{ \"input\": \"" << (kData / "plc/fandisk.off").string()
+      << "\", \"refinement\": { \"min_radius_relative\": 3e-5 } }\n";
+  }
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "fandisk.json") +
                               " -o " + e2e::quote(out) + " --quiet",
                           scratch);
   ASSERT_EQ(r.exit_code, 2) << r.err;

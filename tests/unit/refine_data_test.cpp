@@ -100,22 +100,18 @@ INSTANTIATE_TEST_SUITE_P(Parts, RefineData,
 // The hard stretch (issue 3): mechanical parts whose faceted curved patches
 // meet flat ones at small angles (part: two protected edges turning 13°;
 // joint: a faceted cylinder; fandisk: a corner where two protected edges meet
-// at 19°). They converge since failing triangles get a vertex at their power
-// centre (refiner.cpp, split()). Verbose:
+// at 19°, next to a crease that fades out so that one smooth region lies on
+// both sides of it). They converge since failing triangles get a vertex at
+// their power centre (refiner.cpp, split()) and, for fandisk, since C1/C2 use
+// local co-smoothness in regions that wrap around a crease (local_c1()).
+// Verbose:
 //   REFINE_VERBOSE=1 refine_data_test --gtest_filter='Stretch*'
 INSTANTIATE_TEST_SUITE_P(Stretch, RefineData,
                          ::testing::Values(Case{"plc/part.off", 1}, Case{"plc/part.off", 0.5},
                                            Case{"plc/u.off", 1}, Case{"plc/u.off", 0.5},
                                            Case{"plc/oblong.off", 1}, Case{"plc/oblong.off", 0.5},
-                                           Case{"plc/joint.off", 1}, Case{"plc/joint.off", 0.5}),
-                         case_name);
-
-// fandisk still stalls at a sharp corner (two protected edges at 19°, see
-// the branch report):
-//   REFINE_VERBOSE=1 refine_data_test --gtest_also_run_disabled_tests
-//   --gtest_filter='DISABLED_Stretch*'
-INSTANTIATE_TEST_SUITE_P(DISABLED_Stretch, RefineData,
-                         ::testing::Values(Case{"plc/fandisk.off", 1},
+                                           Case{"plc/joint.off", 1}, Case{"plc/joint.off", 0.5},
+                                           Case{"plc/fandisk.off", 1},
                                            Case{"plc/fandisk.off", 0.5}),
                          case_name);
 
