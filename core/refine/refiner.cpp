@@ -603,7 +603,17 @@ Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const 
 // triangle of a wrapping region that meets the ball but is not reached is not
 // co-smooth with p_v, and r is limited to its distance (C1). The walk is
 // repeated in the smaller ball (a path may have left it). Only vertices of
-// wrapping regions pay for this.
+// wrapping regions pay for this (6.7% of fandisk's refinement time, perf).
+// With it fandisk converges (38 / 42 iterations, default / halved sizing), but
+// next to the 19° corner radii still go down to 3e-6 of the diagonal: edge
+// vertices near the corner are C1-limited to ~ρ·sin 19° by the other edge's
+// face, the corner's sphere is C3-limited by them, and failing triangles at
+// the corner split the corner's protected edges again and again. Measured and
+// not kept: refusing closed splits of edges at corners sharper than 60°
+// (fandisk stops after 13 iterations with 3 uncovered input-scale triangles,
+// nothing left to split); splitting them at power-of-two distances from the
+// corner (concentric shells, Shewchuk) — default converges in 23 iterations
+// with radii ≥ 4e-5, halved stalls with 6 uncovered.
 double RefinerState::local_c1(std::uint32_t v, double r, LocalPatch& lp) const {
   const Vec3& p = mesh_.pos[v];
   const double tol2 = 1e-18 * diagonal_ * diagonal_;  // on the surface (1e-9 × diagonal)
