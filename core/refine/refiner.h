@@ -49,7 +49,13 @@
 //   single_building instead of removing them, so the default stays off.
 //   u.off: smoothing stalls (C2-limited spheres next to an input sliver by a
 //   sharp edge), the restart converges as before (73 iterations, not 36).
-//   fandisk.off converges neither way.
+//   fandisk.off was measured before its co-smoothness fix (below) and then
+//   converged neither way; smoothing was not re-measured on it since.
+// - Co-smoothness (§3.2.3 C1/C2) is "on a common smooth region", except in
+//   regions that wrap around a crease fading out inside them (fandisk):
+//   there it is local, what a walk from the vertex reaches inside its sphere
+//   without crossing a protected edge (refiner.cpp, local_c1()). Without it
+//   fandisk stalled next to input vertex 112 (two protected edges at 19°).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
