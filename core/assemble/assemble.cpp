@@ -404,12 +404,44 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
       std::size_t added = 0;
       auto holes = close_planar_holes(solid, options.close_holes_max_edges,
                                       "building " + std::to_string(b), &added);
+      bool any_closed = false;
       for (auto& h : holes) {
         rep.holes_closed += h.closed;
+        any_closed |= h.closed;
         rep.holes.push_back(std::move(h));
       }
       rep.hole_faces_added += added;
-      if (added > 0) bv = validate(solid, quiet);
+      // A crack stitched by merging a rim point into the other rim adds no
+      // face: validate again whenever a gap was closed, not only when faces
+      // were added (buildings 31, 69 and 111 of Delft LoD2.2).
+      if (any_closed) bv = validate(solid, quiet);
+    }
+    if (!bv.valid() && options.building_merge_tolerance > 0) {
+      // A crack whose rims run a few millimetres apart and cross (a roof
+      // ridge written twice): join the rims, then close what is left.
+      TriangleSoup merged = extract(input, faces_of[b]);
+      const std::size_t points = merge_close_points(merged, options.building_merge_tolerance);
+      if (points > 0) {
+        std::vector<HoleReport> holes;
+        std::size_t added = 0;
+        if (options.close_holes_max_edges > 0)
+          holes = close_planar_holes(merged, options.close_holes_max_edges,
+                                     "building " + std::to_string(b), &added);
+        ValidationResult mv = validate(merged, quiet);
+        if (mv.valid()) {
+          for (auto& h : holes) {
+            rep.holes_closed += h.closed;
+            rep.holes.push_back(std::move(h));
+          }
+          rep.hole_faces_added += added;
+          ++rep.buildings_repaired;
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%g", options.building_merge_tolerance);
+          rep.notes.push_back("repaired " + where(info[b]) + ": merged " + std::to_string(points) +
+                              " points closer than " + buf + " (" + first_error(bv) + ")");
+          bv = std::move(mv);
+        }
+      }
     }
     if (!bv.valid()) {
       info[b].what = "not a valid closed solid by itself (" + first_error(bv) + ")";
@@ -438,12 +470,19 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     ++rep.buildings_skipped;
     rep.notes.push_back("left out " + where(info[b]) + ": " + info[b].what);
   }
-  detail::SubtractResult sr = detail::subtract_solids(patched(dv.domain.surface), solids);
+  detail::SubtractOptions sopt;
+  sopt.touch_offset = options.touch_offset;
+  detail::SubtractResult sr = detail::subtract_solids(patched(dv.domain.surface), solids, sopt);
   if (!sr.ok) {
     rep.notes.push_back(sr.error);
     return false;
   }
   std::vector<std::size_t> failed;
+  for (const auto& [i, why] : sr.rejected_solids) {
+    const std::size_t b = solid_building[i];
+    info[b].what = "not given to CGAL corefinement: " + why;
+    failed.push_back(b);
+  }
   for (std::size_t i : sr.failed_solids) {
     const std::size_t b = solid_building[i];
     info[b].what = "CGAL corefinement could not unite it with the buildings it overlaps";
@@ -479,9 +518,93 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     rep.notes.push_back("the Boolean result is not a valid domain (" + first_error(v) + ")");
     return false;
   }
+  {
+    // Subtracting buildings can seal off pockets of fluid: thin wedges
+    // between a building's (offset) bottom and terrain that dips below it,
+    // a cavity between touching roofs. No wind reaches them (thesis §2.4:
+    // the domain is the fluid the flow can fill), so as many fluid regions
+    // as the domain without buildings had are kept, the largest, and the
+    // rest (each with building faces) is filled in and reported.
+    auto regions = [](const Domain& d) {
+      std::vector<std::size_t> r;
+      for (std::size_t k = 0; k < d.shells.size(); ++k)
+        if (d.shells[k].nesting_depth == 0 && d.shells[k].volume > 0) r.push_back(k);
+      return r;
+    };
+    const std::size_t keep = regions(dv.domain).size();
+    std::vector<std::size_t> fluid = regions(v.domain);
+    if (fluid.size() > keep) {
+      const Domain& D = v.domain;
+      std::sort(fluid.begin(), fluid.end(), [&](std::size_t a, std::size_t b) {
+        return D.shells[a].volume > D.shells[b].volume;
+      });
+      std::vector<char> has_building(D.shells.size(), 0);
+      for (std::size_t t = 0; t < D.surface.triangles.size(); ++t) {
+        const auto p = D.surface.triangle_patch[t];
+        if (starts_with_ci(D.surface.patch_names[p], options.building_prefix))
+          has_building[D.triangle_shell[t]] = 1;
+      }
+      std::vector<char> drop(D.shells.size(), 0);
+      std::size_t dropped = 0;
+      double volume = 0, largest = 0;
+      for (std::size_t k = keep; k < fluid.size(); ++k)
+        if (has_building[fluid[k]]) {
+          drop[fluid[k]] = 1;
+          ++dropped;
+          volume += D.shells[fluid[k]].volume;
+          largest = std::max(largest, D.shells[fluid[k]].volume);
+        }
+      if (dropped > 0) {
+        TriangleSoup sealed = D.surface;
+        sealed.triangles.clear();
+        sealed.triangle_patch.clear();
+        sealed.triangle_source.clear();
+        for (std::size_t t = 0; t < D.surface.triangles.size(); ++t) {
+          if (drop[D.triangle_shell[t]]) continue;
+          sealed.triangles.push_back(D.surface.triangles[t]);
+          sealed.triangle_patch.push_back(D.surface.triangle_patch[t]);
+        }
+        ValidationResult sv = validate(sealed, options.validation);
+        if (sv.valid()) {
+          char buf[256];
+          std::snprintf(buf, sizeof buf,
+                        "filled %zu sealed pockets of fluid between buildings and the terrain "
+                        "(%.3g in all, the largest %.3g; no flow reaches them)",
+                        dropped, volume, largest);
+          rep.notes.push_back(buf);
+          rep.sealed_pockets_filled = dropped;
+          rep.sealed_pocket_volume = volume;
+          out = std::move(sealed);
+          v = std::move(sv);
+        }
+      }
+    }
+  }
   rep.intersections_resolved = true;
   rep.solids_united = solids.size() - failed.size();
   rep.solid_clusters = sr.clusters;
+  rep.offset_distance = options.touch_offset;
+  rep.buildings_offset = sr.offset_solids.size();
+  rep.offset_groups = sr.offset_clusters;
+  rep.buildings_offset_scaled = sr.offset_scaled;
+  rep.offset_max_displacement = sr.offset_max_displacement;
+  rep.offset_building_ids.clear();
+  for (std::size_t i : sr.offset_solids) rep.offset_building_ids.push_back(solid_building[i]);
+  if (!sr.offset_solids.empty()) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "offset %zu touching buildings (%zu groups) outward by %g before the Boolean "
+                  "step, so that touching became overlapping and CGAL's union and difference "
+                  "stay 2-manifolds (points moved at most %.3g; %zu scaled about their centre "
+                  "instead of mitered); the ids are in the report's touch_offset",
+                  sr.offset_solids.size(), sr.offset_clusters, options.touch_offset,
+                  sr.offset_max_displacement, sr.offset_scaled);
+    rep.notes.push_back(buf);
+  }
+  if (sr.subtracted_per_group)
+    rep.notes.push_back(
+        "the one-shot difference failed: the building groups were subtracted one "
+        "at a time");
   rep.notes.push_back("subtracted the union of " + std::to_string(rep.solids_united) +
                       " building solids (" + std::to_string(sr.clusters) +
                       " groups with overlapping boxes) from the domain without buildings "

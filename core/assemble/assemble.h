@@ -29,6 +29,19 @@ struct AssembleOptions {
   /// the union of the building solids from the domain without buildings with
   /// CGAL corefinement (exact constructions).
   bool resolve_intersections = true;
+  /// Groups of touching buildings whose union, or whose difference from the
+  /// domain, CGAL's corefinement refuses (the result would not be a
+  /// 2-manifold: buildings touching along a wall line or a corner, a
+  /// footprint meeting the terrain edge for edge) are retried with each of
+  /// their buildings offset outward by this distance (input units; 1 mm for
+  /// City4CFD's metres, far below LoD2.2's ~10 cm accuracy): touching then
+  /// becomes overlapping. Reported per building; 0 = never.
+  double touch_offset = 1e-3;
+  /// A building that is not a valid solid after its gaps are closed (a
+  /// crack along a roof ridge whose rims cross) is repaired by merging its
+  /// points closer than this (input units) and closing the gaps again;
+  /// kept only if it then validates. 0 = never.
+  double building_merge_tolerance = 0.01;
   /// Needles and slivers: edges shorter than this fraction of the bounding-
   /// box diagonal are collapsed where that moves no patch boundary, sharp
   /// edge or corner (collapse_short_edges); 0 = none.
@@ -115,7 +128,19 @@ struct AssembleReport {
   bool intersections_resolved = false;
   std::size_t solids_united = 0;   // building solids in the union
   std::size_t solid_clusters = 0;  // groups of solids with overlapping boxes
-  std::size_t passes = 0;          // assembly passes (one more per round of skipped buildings)
+  /// Buildings united offset outward by touch_offset, the groups they form,
+  /// the largest distance a point moved, and how many were scaled about
+  /// their centre instead of mitered (a notch narrower than the offset).
+  std::size_t buildings_offset = 0, offset_groups = 0, buildings_offset_scaled = 0;
+  double offset_distance = 0, offset_max_displacement = 0;
+  std::vector<std::size_t> offset_building_ids;  // building ids (as in problems)
+  /// Fluid regions sealed off by the Boolean step (between a building and
+  /// the terrain), filled in: how many and their volume.
+  std::size_t sealed_pockets_filled = 0;
+  double sealed_pocket_volume = 0;
+  /// Buildings repaired by merging close points (building_merge_tolerance).
+  std::size_t buildings_repaired = 0;
+  std::size_t passes = 0;  // assembly passes (one more per round of skipped buildings)
   bool volume_before_defined = false;
   double volume_before = 0;  // fluid volume of the input, when it is valid as read
   double volume_after = 0;   // fluid volume of the result (valid only)
@@ -173,6 +198,13 @@ CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
 std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
                                            const std::string& where, std::size_t* faces_added,
                                            bool height_field = false);
+
+/// Merges the points of `soup` closer than `tolerance` to each other (each
+/// group onto one of its points, which keeps its coordinates), removes the
+/// faces that become degenerate and the pairs of faces that end up on the
+/// same three points (a crack's two rims). Returns the points merged. Used
+/// on one building at a time (AssembleOptions::building_merge_tolerance).
+std::size_t merge_close_points(TriangleSoup& soup, double tolerance);
 
 /// Writes `surface` as OBJ in user coordinates (origin added back, shortest
 /// round-trip decimals), one `g` per patch with faces, via a temporary file

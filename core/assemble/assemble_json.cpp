@@ -25,6 +25,15 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
   j["intersections_resolved"] = rep.intersections_resolved;
   j["building_solids_united"] = rep.solids_united;
   j["building_clusters"] = rep.solid_clusters;
+  j["touch_offset"] = {{"distance", rep.offset_distance},
+                       {"buildings", rep.buildings_offset},
+                       {"groups", rep.offset_groups},
+                       {"scaled_not_mitered", rep.buildings_offset_scaled},
+                       {"max_displacement", rep.offset_max_displacement},
+                       {"building_ids", rep.offset_building_ids}};
+  j["buildings_repaired"] = rep.buildings_repaired;
+  j["sealed_pockets_filled"] = rep.sealed_pockets_filled;
+  j["sealed_pocket_volume"] = rep.sealed_pocket_volume;
   j["buildings_in"] = rep.buildings_in;
   j["buildings_out"] = rep.buildings_out;
   j["buildings_skipped"] = rep.buildings_skipped;

@@ -19,6 +19,28 @@ struct PatchedMesh {
   std::vector<std::uint32_t> patch;
 };
 
+/// Outcome of offset_outward.
+struct OffsetOutcome {
+  bool ok = false;
+  std::string method;           // "mitered" (planes moved by the distance) or "scaled"
+  double max_displacement = 0;  // largest distance a point moved
+};
+
+/// Moves every face of a closed, outward-oriented solid outward by
+/// `distance` (mitered vertex offset; where that would make the surface
+/// intersect itself, a scaling about its box centre whose farthest point
+/// moves by `distance`). Faces keep their patches; the topology does not
+/// change. Returns !ok (and leaves `solid` unchanged) when neither gives a
+/// surface without self-intersections.
+OffsetOutcome offset_outward(PatchedMesh& solid, double distance);
+
+struct SubtractOptions {
+  /// Groups of touching solids whose union or difference CGAL refuses
+  /// (non-manifold results) are retried with every solid of the group
+  /// offset outward by this much (offset_outward); 0 = never.
+  double touch_offset = 0;
+};
+
 struct SubtractResult {
   bool ok = false;
   std::string error;  // why not, when !ok
@@ -31,6 +53,17 @@ struct SubtractResult {
   /// solids (failed_subtraction) are left out of `mesh`.
   std::size_t failed_clusters = 0;
   std::vector<std::size_t> failed_subtraction;
+  /// Solids that were rejected before any CGAL call (not closed, not a
+  /// 2-manifold, self-intersecting or without volume), with the reason.
+  std::vector<std::pair<std::size_t, std::string>> rejected_solids;
+  /// Solids that went into the result offset outward (touch_offset), the
+  /// groups they form, and the largest displacement of a point.
+  std::vector<std::size_t> offset_solids;
+  std::size_t offset_clusters = 0;
+  double offset_max_displacement = 0;
+  std::size_t offset_scaled = 0;  // of offset_solids: scaled, not mitered
+  /// Subtraction needed one group at a time (the one-shot difference failed).
+  bool subtracted_per_group = false;
 };
 
 /// domain − (solid_0 ∪ solid_1 ∪ …) with CGAL PMP corefinement (Epeck):
@@ -38,6 +71,7 @@ struct SubtractResult {
 /// subtracted from the domain. Every output face keeps the patch of the
 /// input face it lies in; output points are the exact results rounded to
 /// double (input points are reproduced exactly).
-SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<PatchedMesh>& solids);
+SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<PatchedMesh>& solids,
+                               const SubtractOptions& options = {});
 
 }  // namespace urbanvoro::detail

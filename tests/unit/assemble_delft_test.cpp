@@ -85,50 +85,68 @@ TEST(AssembleDelft, LoD12AssemblesIntoAValidDomainWithAllPatches) {
   EXPECT_NEAR(separate, v, 1e-6 * v);
 }
 
-// NOT achieved yet (issue 5 stays open for it). LoD2.2's terrain has gaps
-// under buildings whose bottoms do not duplicate terrain triangles: all 195
-// are closed now (flat footprints in their plane, a few non-flat ones as the
-// terrain seen from above, cracks whose rims cross stitched), so the domain
-// without buildings is valid. Four buildings are not closed solids by
-// themselves (three keep a crossed crack in their bottom, one intersects
-// itself): the refusal names each one.
-TEST(AssembleDelft, LoD22ClosesItsGroundGapsAndReportsTheRest) {
+// LoD2.2 (issue 5's acceptance). Its terrain has gaps under buildings whose
+// bottoms do not duplicate terrain triangles: all 195 are closed (flat
+// footprints in their plane, a few as the terrain seen from above, cracks
+// whose rims cross stitched). Buildings 31, 69 and 111 keep a 3-edge crack
+// in their bottom (a wall point a fraction of a micrometre off the bottom's
+// edge), stitched; building 55's roof ridge is written as two rims a few
+// millimetres apart, repaired by merging its points closer than 1 cm. The
+// 150 buildings then are valid solids, but touching ones (a wall line, a
+// corner, a footprint on the terrain's closed gap) give non-manifold unions
+// and differences: those groups are offset outward by 1 mm first. The
+// result is one fluid region `check` accepts, with every input patch.
+TEST(AssembleDelft, LoD22AssemblesIntoAValidDomainWithAllPatches) {
   const AssembleResult r = assemble(read_surface({kDelft / "Delft_lod22.obj"}));
-  ASSERT_FALSE(r.valid());
   const AssembleReport& rep = r.report;
+  ASSERT_TRUE(r.valid()) << (rep.notes.empty() ? "" : rep.notes.back());
+  EXPECT_EQ(rep.triangles_in, 74107u);
   EXPECT_EQ(rep.coincident_pairs_removed, 1579u);
-  EXPECT_EQ(rep.holes_closed, 195u);
-  EXPECT_EQ(rep.holes.size(), rep.holes_closed);
-  EXPECT_GE(rep.hole_faces_added, 150u);
-  std::size_t ground = 0;
+  EXPECT_EQ(rep.buildings_in, 150u);
+  EXPECT_EQ(rep.buildings_skipped, 0u);
+  EXPECT_EQ(rep.solids_united, 150u);
+  EXPECT_TRUE(rep.problems.empty());
+  EXPECT_EQ(rep.buildings_repaired, 1u);  // building 55
+  EXPECT_EQ(rep.buildings_out, 35u);      // as many groups of touching buildings as LoD1.2
+  std::size_t ground = 0, cracks = 0;
   for (const auto& h : rep.holes) {
+    EXPECT_TRUE(h.closed) << h.where << ": " << h.what;
     ground += h.where == "the domain without buildings";
-    EXPECT_GE(h.edges, 3u);
-    EXPECT_GT(h.perimeter, 0);
-    // Inside the 250 x 215 m domain; the terrain's at terrain height.
+    if (h.where == "building 31" || h.where == "building 69" || h.where == "building 111") {
+      EXPECT_EQ(h.edges, 3u);
+      EXPECT_EQ(h.closed_as, "stitched crack");
+      ++cracks;
+    }
     EXPECT_LT(std::abs(h.location.x), 125);
     EXPECT_LT(std::abs(h.location.y), 108);
-    if (h.where == "the domain without buildings") {
-      EXPECT_LT(std::abs(h.location.z), 2);
-    }
-    EXPECT_TRUE(h.closed_as == "plane" || h.closed_as == "height field" ||
-                h.closed_as == "stitched crack")
-        << h.closed_as;
   }
   EXPECT_EQ(ground, 182u);
-  bool reason = false;
-  for (const auto& n : rep.notes)
-    reason |= n.find("4 buildings are not closed solids by themselves") != std::string::npos;
-  EXPECT_TRUE(reason);
-  ASSERT_EQ(rep.problems.size(), 4u);
-  const std::size_t expected[] = {31, 55, 69, 111};
-  for (std::size_t i = 0; i < 4; ++i) {
-    const BuildingProblem& p = rep.problems[i];
-    EXPECT_EQ(p.building, expected[i]);
-    EXPECT_NE(p.what.find("not a valid closed solid by itself"), std::string::npos) << p.what;
-    EXPECT_GT(p.faces, 0u);
-    EXPECT_FALSE(p.bbox.empty());
-  }
+  EXPECT_EQ(cracks, 3u);
+  // The offset: reported, and far below the data's ~10 cm accuracy.
+  EXPECT_GT(rep.buildings_offset, 0u);
+  EXPECT_EQ(rep.offset_building_ids.size(), rep.buildings_offset);
+  EXPECT_DOUBLE_EQ(rep.offset_distance, 1e-3);
+  EXPECT_GT(rep.offset_max_displacement, 0);
+  EXPECT_LE(rep.offset_max_displacement, 4e-3 + 1e-12);
+  const std::set<std::string> expected{"Terrain", "Buildings", "Side_0",     "Side_1", "Side_2",
+                                       "Side_3",  "Top",       "Vegetation", "Water"};
+  EXPECT_EQ(std::set<std::string>(rep.patch_names_in.begin(), rep.patch_names_in.end()), expected);
+  EXPECT_EQ(patches_with_faces(r.validation.domain), expected);
+
+  const auto path = std::filesystem::temp_directory_path() / "assemble_delft_lod22.obj";
+  write_domain_obj(r.validation.domain.surface, path.string());
+  ValidationResult back = validate(read_surface({path}));
+  std::filesystem::remove(path);
+  EXPECT_TRUE(back.valid());
+  for (const auto& d : back.diagnostics.items) EXPECT_NE(d.severity, Severity::error) << d.message;
+  EXPECT_EQ(patches_with_faces(back.domain), expected);
+  EXPECT_EQ(back.domain.shell_count, 1u);  // sealed pockets under buildings filled in
+  EXPECT_NEAR(back.domain.enclosed_volume, rep.volume_after, 1e-6 * rep.volume_after);
+  // The buildings displace fluid (the box without them holds 5 355 897.92
+  // m³; measured: LoD1.2 leaves 5.2786e6, LoD2.2 5.2944e6, its pitched
+  // roofs displacing less than LoD1.2's flat blocks).
+  EXPECT_LT(rep.volume_after, 5355897.92 - 1e4);
+  EXPECT_GT(rep.volume_after, 5355897.92 - 2e5);
 }
 
 // The Seattle STL set: the patches (one STL each) are not stitched to each
