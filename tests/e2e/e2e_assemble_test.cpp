@@ -151,3 +151,42 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
                                    "Top", "Vegetation", "Water"}));
   fs::remove_all(scratch);
 }
+
+// Issue 5's acceptance for LoD2.2: `urbanvoro assemble Delft_lod22.obj`
+// writes a domain that `urbanvoro check` accepts, one fluid region with all
+// nine patches of the input, every building kept (the 1 mm offset of
+// touching buildings and the repairs are reported; tests/unit/
+// assemble_boolean_test.cpp has one small case per failure kind).
+TEST(E2eAssemble, DelftLoD22AssemblesIntoADomainCheckAccepts) {
+  const fs::path scratch = e2e::fresh_dir("assemble_delft_lod22");
+  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod22.obj";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path domain = scratch / "domain.obj", report = scratch / "report.json";
+  const auto a = e2e::run(e2e::urbanvoro() + " assemble " + e2e::quote(input) + " -o " +
+                              e2e::quote(domain) + " --report " + e2e::quote(report),
+                          scratch);
+  ASSERT_EQ(a.exit_code, 0) << a.err << a.out;
+  EXPECT_NE(a.out.find("result: valid domain"), std::string::npos) << a.out;
+  const auto rep = nlohmann::json::parse(e2e::slurp(report));
+  EXPECT_TRUE(rep["valid"].get<bool>());
+  EXPECT_EQ(rep["buildings_in"].get<int>(), 150);
+  EXPECT_EQ(rep["buildings_skipped"].get<int>(), 0);
+  EXPECT_EQ(rep["building_solids_united"].get<int>(), 150);
+  EXPECT_GT(rep["touch_offset"]["buildings"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(rep["touch_offset"]["distance"].get<double>(), 1e-3);
+
+  const auto c = e2e::run(e2e::urbanvoro() + " check " + e2e::quote(domain) + " --json", scratch);
+  ASSERT_EQ(c.exit_code, 0) << c.err << c.out.substr(0, 4000);
+  const auto check = nlohmann::json::parse(c.out);
+  EXPECT_TRUE(check["valid"].get<bool>());
+  EXPECT_EQ(check["errors"].get<int>(), 0);
+  EXPECT_EQ(check["shell_count"].get<int>(), 1);
+  std::set<std::string> names;
+  for (const auto& p : check["patches"])
+    if (p["faces"].get<int>() > 0) names.insert(p["name"].get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"Terrain", "Buildings", "Side_0", "Side_1", "Side_2",
+                                          "Side_3", "Top", "Vegetation", "Water"}));
+  EXPECT_NEAR(check["enclosed_volume"].get<double>(), rep["volume_after"].get<double>(),
+              1e-6 * rep["volume_after"].get<double>());
+  fs::remove_all(scratch);
+}
