@@ -29,6 +29,8 @@ struct AssembleArgs {
   std::size_t max_problems = 20;
   double collapse_edges_relative = 1e-4;
   int close_holes_max_edges = 64;
+  double touch_offset = 1e-3;
+  double building_merge_tolerance = 0.01;
 };
 
 std::string fmt(double v, const char* f = "%.6g") {
@@ -61,6 +63,8 @@ int run_assemble(const AssembleArgs& args) {
   ao.building_prefix = args.building_prefix;
   ao.collapse_edges_relative = args.collapse_edges_relative;
   ao.close_holes_max_edges = args.close_holes_max_edges;
+  ao.touch_offset = args.touch_offset;
+  ao.building_merge_tolerance = args.building_merge_tolerance;
   const AssembleResult r = assemble(std::move(soup), ao);
   const AssembleReport& rep = r.report;
   const double seconds =
@@ -163,6 +167,15 @@ void add_assemble_command(CLI::App& app, Runner& runner) {
   cmd->add_option("--close-holes-max-edges", args->close_holes_max_edges,
                   "close planar gaps of at most this many edges (default 64; 0 = none)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--touch-offset", args->touch_offset,
+                  "offset groups of touching buildings whose union or difference would not be a "
+                  "2-manifold outward by this distance (input units) before the Boolean step, each "
+                  "one reported (default 0.001; 0 = never)")
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--building-merge-tolerance", args->building_merge_tolerance,
+                  "repair a building that is not a closed solid after its gaps are closed by "
+                  "merging its points closer than this (input units; default 0.01; 0 = never)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->callback([&runner, args] { runner = [args] { return run_assemble(*args); }; });
 }
 

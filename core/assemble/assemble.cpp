@@ -844,6 +844,30 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
                                         options.sharp_angle_deg, options.validation, &collapsed);
     if (rep.collapse.collapsed > 0) result.validation = std::move(collapsed);
     if (!rep.collapse.note.empty()) rep.notes.push_back(rep.collapse.note);
+    if (rep.intersections_resolved && options.collapse_corner_edges_relative > 0) {
+      // Rounding the Boolean step's exact intersection points to doubles
+      // leaves edges down to 1e-15 between corners (offset buildings whose
+      // facades were coplanar): collapse those too, where that stays valid.
+      TriangleSoup again = result.validation.domain.surface;
+      const double tiny = options.collapse_corner_edges_relative * box.diagonal();
+      ValidationResult cv;
+      const CollapseReport cr =
+          collapse_short_edges(again, tiny, options.sharp_angle_deg, options.validation, &cv, tiny);
+      rep.collapse.corner_reverted = cr.reverted;
+      if (cr.collapsed > 0) {
+        rep.collapse.corner_collapsed = cr.collapsed;
+        rep.collapse.collapsed += cr.collapsed;
+        rep.collapse.volume_change += cr.volume_change;
+        rep.collapse.shortest_edge_after = cr.shortest_edge_after;
+        rep.collapse.smallest_angle_deg_after = cr.smallest_angle_deg_after;
+        result.validation = std::move(cv);
+      }
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "collapsed %zu edges shorter than %.3g between corners (Boolean rounding)%s",
+                    cr.collapsed, tiny, cr.reverted ? " (reverted: the result was not valid)" : "");
+      rep.notes.push_back(buf);
+    }
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "collapsed %zu of %zu edges shorter than %.3g (%zu kept: both ends on features, "

@@ -52,6 +52,11 @@ struct AssembleOptions {
   /// Open loops of at most this many edges in the domain without buildings or
   /// in one building are closed when planar (close_planar_holes); 0 = none.
   int close_holes_max_edges = 64;
+  /// After the Boolean step: edges shorter than this fraction of the
+  /// bounding-box diagonal are collapsed even between corners or across
+  /// feature lines (collapse_short_edges' corner_length), where the result
+  /// stays valid; 0 = none.
+  double collapse_corner_edges_relative = 1e-6;
   ValidationOptions validation;
 };
 
@@ -76,6 +81,10 @@ struct CollapseReport {
   std::size_t kept_feature = 0;   // both ends fixed (corners or off the feature line)
   std::size_t kept_geometry = 0;  // would flip or bend a face, or break the manifold
   double volume_change = 0;       // enclosed volume after minus before
+  /// The second pass after the Boolean step (corner_length): edges between
+  /// corners collapsed, and whether that pass was reverted.
+  std::size_t corner_collapsed = 0;
+  bool corner_reverted = false;
   double shortest_edge_before = 0, shortest_edge_after = 0;
   double smallest_angle_deg_before = 0, smallest_angle_deg_after = 0;
   bool reverted = false;  // the collapsed surface did not validate: the input is kept
@@ -183,9 +192,13 @@ TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>&
 /// refinement's spheres down to their length. The result is validated; when
 /// it is not valid the surface is left unchanged (report.reverted); when it
 /// is and `validated` is given, it receives that validation.
+/// Edges shorter than `corner_length` may also move a corner or leave a
+/// feature line (by less than that length): the Boolean step's rounding of
+/// exact intersection points leaves edges of 1e-15 to 1e-6 between corners.
 CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
                                     double sharp_angle_deg, const ValidationOptions& validation,
-                                    ValidationResult* validated = nullptr);
+                                    ValidationResult* validated = nullptr,
+                                    double corner_length = 0);
 
 /// Closes the open loops of `soup` with at most `max_edges` edges whose
 /// points lie in one plane (within 1e-6 of the bounding-box diagonal), by

@@ -586,7 +586,7 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
 
 CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
                                     double sharp_angle_deg, const ValidationOptions& validation,
-                                    ValidationResult* validated) {
+                                    ValidationResult* validated, double corner_length) {
   CollapseReport rep;
   rep.max_length = max_length;
   edge_and_angle_extremes(surface, rep.shortest_edge_before, rep.smallest_angle_deg_before);
@@ -664,7 +664,10 @@ CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
   // the link condition (the collapse keeps a 2-manifold).
   auto can_move = [&](std::uint32_t b, std::uint32_t a, bool& feature_block) -> bool {
     feature_block = false;
-    const auto fb = feature_neighbours(b);
+    // An edge shorter than corner_length may move a corner or leave a
+    // feature line: by less than that, far below any accuracy.
+    const bool free = length(P[a] - P[b]) < corner_length;
+    const auto fb = free ? std::vector<std::uint32_t>{} : feature_neighbours(b);
     if (!fb.empty()) {
       // b lies on a feature line: it may only slide along it, onto a, and
       // only where the line runs straight through b (it then stays put).

@@ -2,8 +2,9 @@
 // and peak resident memory of the process (getrusage, so run one benchmark
 // per process for a per-input figure). Run:
 //   build/bench/assemble_bench --benchmark_filter='LoD22/'
-// (LoD22SkipBad subtracts building groups one at a time once the one-shot
-// difference fails: about 10 s of CPU.)
+// LoD2.2 assembles into a valid domain with all 150 buildings (touching
+// groups offset by 1 mm, building 55 repaired): counters valid = 1,
+// buildings_skipped = 0, buildings_offset, sealed_pockets.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -21,7 +22,9 @@ void run(benchmark::State& state, const std::filesystem::path& input, bool skip)
   urbanvoro::AssembleOptions options;
   options.skip_bad_buildings = skip;
   bool valid = false;
-  std::size_t out = 0, skipped = 0, holes = 0, collapsed = 0, problems = 0;
+  std::size_t out = 0, skipped = 0, holes = 0, collapsed = 0, problems = 0, offset = 0, pockets = 0,
+              repaired = 0;
+  double volume = 0;
   for (auto _ : state) {
     const urbanvoro::AssembleResult r = urbanvoro::assemble(soup, options);
     valid = r.valid();
@@ -30,6 +33,10 @@ void run(benchmark::State& state, const std::filesystem::path& input, bool skip)
     holes = r.report.holes_closed;
     collapsed = r.report.collapse.collapsed;
     problems = r.report.problems.size();
+    offset = r.report.buildings_offset;
+    pockets = r.report.sealed_pockets_filled;
+    repaired = r.report.buildings_repaired;
+    volume = r.report.volume_after;
     benchmark::DoNotOptimize(out);
   }
   rusage ru{};
@@ -41,6 +48,10 @@ void run(benchmark::State& state, const std::filesystem::path& input, bool skip)
   state.counters["gaps_closed"] = static_cast<double>(holes);
   state.counters["edges_collapsed"] = static_cast<double>(collapsed);
   state.counters["buildings_reported"] = static_cast<double>(problems);
+  state.counters["buildings_offset"] = static_cast<double>(offset);
+  state.counters["buildings_repaired"] = static_cast<double>(repaired);
+  state.counters["sealed_pockets"] = static_cast<double>(pockets);
+  state.counters["volume_after"] = volume;
   state.counters["peak_MiB"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
