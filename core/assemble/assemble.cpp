@@ -591,12 +591,13 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   rep.offset_building_ids.clear();
   for (std::size_t i : sr.offset_solids) rep.offset_building_ids.push_back(solid_building[i]);
   if (!sr.offset_solids.empty()) {
-    char buf[320];
+    char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "offset %zu touching buildings (%zu groups) outward by %g before the Boolean "
-                  "step, so that touching became overlapping and CGAL's union and difference "
-                  "stay 2-manifolds (points moved at most %.3g; %zu scaled about their centre "
-                  "instead of mitered); the ids are in the report's touch_offset",
+                  "offset %zu buildings (%zu groups) outward by %g before the Boolean step: "
+                  "unoffset, their union or its difference from the domain would not be a "
+                  "2-manifold (touching along a line or a point, a footprint on the terrain's "
+                  "edges); overlapping, it is. Points moved at most %.3g; %zu scaled about "
+                  "their centre instead of mitered; ids in the report's touch_offset",
                   sr.offset_solids.size(), sr.offset_clusters, options.touch_offset,
                   sr.offset_max_displacement, sr.offset_scaled);
     rep.notes.push_back(buf);

@@ -98,7 +98,7 @@ TEST(AssembleBoolean, BuildingsTouchingAlongAnEdgeAreOffsetAndUnited) {
   EXPECT_EQ(faces_of(d, "Top"), 32u);
   bool said = false;
   for (const auto& n : rep.notes)
-    said |= n.find("offset 2 touching buildings") != std::string::npos;
+    said |= n.find("offset 2 buildings (1 groups) outward by 0.001") != std::string::npos;
   EXPECT_TRUE(said) << notes(rep);
 }
 
