@@ -506,14 +506,60 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     ++rep.buildings_skipped;
     rep.notes.push_back("left out " + where(info[b]) + ": " + info[b].what);
   }
+  // The Boolean result rounded to doubles: to nearest first, then CGAL's
+  // interval approximations. Rounding can make a micrometre sliver cross a
+  // neighbour or two points fall on one; each rounding is validated, and
+  // one whose only fault is a self-intersection gets its edges far below
+  // any accuracy collapsed (corners included), kept only if then valid.
+  auto rounded = [&](detail::PatchedMesh& m, TriangleSoup& out, std::string& note) {
+    out = TriangleSoup{};
+    out.origin = input.origin;
+    out.patch_names = input.patch_names;
+    out.source_files = input.source_files;
+    out.points = std::move(m.points);
+    out.triangles = std::move(m.triangles);
+    out.triangle_patch = std::move(m.patch);
+    ValidationResult v = validate(out, options.validation);
+    if (!v.valid() && v.diagnostics.find("self_intersection", Severity::error) &&
+        options.collapse_corner_edges_relative > 0) {
+      ValidationOptions no_intersections = options.validation;
+      no_intersections.check_self_intersections = false;
+      ValidationResult oriented = validate(out, no_intersections);
+      if (oriented.valid()) {
+        TriangleSoup s = oriented.domain.surface;
+        BoundingBox box;
+        for (const auto& p : s.points) box.add(p);
+        const double tiny = options.collapse_corner_edges_relative * box.diagonal();
+        ValidationResult cv;
+        const CollapseReport cr =
+            collapse_short_edges(s, tiny, options.sharp_angle_deg, options.validation, &cv, tiny);
+        if (cr.collapsed > 0 && !cr.reverted) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "the rounded Boolean result intersected itself; collapsing %zu edges "
+                        "shorter than %.3g made it valid",
+                        cr.collapsed, tiny);
+          note = buf;
+          out = std::move(s);
+          v = std::move(cv);
+        }
+      }
+    }
+    return v;
+  };
   TriangleSoup out;
-  out.origin = input.origin;
-  out.patch_names = input.patch_names;
-  out.source_files = input.source_files;
-  out.points = std::move(sr.mesh.points);
-  out.triangles = std::move(sr.mesh.triangles);
-  out.triangle_patch = std::move(sr.mesh.patch);
-  ValidationResult v = validate(out, options.validation);
+  std::string note;
+  ValidationResult v = rounded(sr.mesh_nearest, out, note);
+  if (!v.valid()) {
+    const std::string nearest_error = first_error(v);
+    note.clear();
+    v = rounded(sr.mesh, out, note);
+    rep.notes.push_back("rounded to nearest, the Boolean result was not valid (" +
+                        nearest_error.substr(0, 120) + "); " +
+                        (v.valid() ? "CGAL's interval approximations were"
+                                   : "CGAL's interval approximations were not either"));
+  }
+  if (!note.empty()) rep.notes.push_back(note);
   if (!v.valid()) {
     rep.notes.push_back("the Boolean result is not a valid domain (" + first_error(v) + ")");
     return false;

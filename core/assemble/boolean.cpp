@@ -296,6 +296,10 @@ SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<Patc
   for (auto v : d.vertices()) {
     index[v] = static_cast<std::uint32_t>(out.mesh.points.size());
     const auto& p = d.point(v);
+    // Interval approximations first (what to_double of a lazy number gives
+    // when its interval is within a relative 1e-5), then the exact values
+    // rounded to nearest: either rounding may make a micrometre sliver
+    // cross a neighbour, so the caller gets both and keeps the valid one.
     out.mesh.points.push_back(
         {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
   }
@@ -307,6 +311,13 @@ SubtractResult subtract_solids(const PatchedMesh& domain, const std::vector<Patc
     if (k != 3) continue;
     out.mesh.triangles.push_back(tr);
     out.mesh.patch.push_back(pm[f]);
+  }
+  out.mesh_nearest = out.mesh;
+  for (auto v : d.vertices()) {
+    const auto& p = d.point(v);
+    out.mesh_nearest.points[index[v]] = {CGAL::to_double(CGAL::exact(p.x())),
+                                         CGAL::to_double(CGAL::exact(p.y())),
+                                         CGAL::to_double(CGAL::exact(p.z()))};
   }
   out.ok = true;
   return out;

@@ -45,6 +45,9 @@ struct SubtractResult {
   bool ok = false;
   std::string error;  // why not, when !ok
   PatchedMesh mesh;   // the fluid region: domain minus the union of the solids
+  /// The same with every point rounded to nearest from its exact value
+  /// (`mesh` has CGAL's interval approximations, within a relative 1e-5).
+  PatchedMesh mesh_nearest;
   /// Solids that could not be united with the others (corefinement refused
   /// them: non-manifold output or a self-intersection); left out of `mesh`.
   std::vector<std::size_t> failed_solids;
