@@ -567,8 +567,9 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
   {
     // Subtracting buildings can seal off pockets of fluid: thin wedges
     // between a building's (offset) bottom and terrain that dips below it,
-    // a cavity between touching roofs. No wind reaches them (thesis §2.4:
-    // the domain is the fluid the flow can fill), so as many fluid regions
+    // a cavity between touching roofs. No wind reaches them (the merged
+    // City4CFD geometry of thesis §2.4 is the one boundary of the CFD
+    // domain, the air the flow can fill), so as many fluid regions
     // as the domain without buildings had are kept, the largest, and the
     // rest (each with building faces) is filled in and reported.
     auto regions = [](const Domain& d) {
