@@ -29,6 +29,8 @@ struct AssembleArgs {
   std::size_t max_problems = 20;
   double collapse_edges_relative = 1e-4;
   int close_holes_max_edges = 64;
+  double touch_offset = 1e-3;
+  double building_merge_tolerance = 0.01;
   double snap_tolerance = 0.1;
 };
 
@@ -62,6 +64,8 @@ int run_assemble(const AssembleArgs& args) {
   ao.building_prefix = args.building_prefix;
   ao.collapse_edges_relative = args.collapse_edges_relative;
   ao.close_holes_max_edges = args.close_holes_max_edges;
+  ao.touch_offset = args.touch_offset;
+  ao.building_merge_tolerance = args.building_merge_tolerance;
   ao.snap_tolerance = args.snap_tolerance;
   const AssembleResult r = assemble(std::move(soup), ao);
   const AssembleReport& rep = r.report;
@@ -165,6 +169,15 @@ void add_assemble_command(CLI::App& app, Runner& runner) {
   cmd->add_option("--close-holes-max-edges", args->close_holes_max_edges,
                   "close planar gaps of at most this many edges (default 64; 0 = none)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--touch-offset", args->touch_offset,
+                  "offset groups of touching buildings whose union or difference would not be a "
+                  "2-manifold outward by this distance (input units) before the Boolean step, each "
+                  "one reported (default 0.001; 0 = never)")
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--building-merge-tolerance", args->building_merge_tolerance,
+                  "repair a building that is not a closed solid after its gaps are closed by "
+                  "merging its points closer than this (input units; default 0.01; 0 = never)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--snap-tolerance", args->snap_tolerance,
                   "geometric tolerance in input units (m): vertices closer than this merge and a "
                   "vertex this close to an edge joins it, where the result stays valid (default "
