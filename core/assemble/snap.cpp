@@ -36,8 +36,8 @@
 //    them; after 8 rounds without success the input is kept.
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
-// Delft LoD1.2 (tolerance 0.1 m): 1 014 vertices merged, 712 inserted into
-// edges, 29 left in place, two rounds, 6.5 s CPU on top of assembly's 2 s.
+// Delft LoD1.2 (tolerance 0.1 m): 1 015 vertices merged, 711 inserted into
+// edges, 29 left in place, two rounds; the whole assembly 4.6 s CPU.
 #include <algorithm>
 #include <array>
 #include <cmath>
