@@ -118,7 +118,11 @@ TEST(AssembleDelft, LoD22AssemblesIntoAValidDomainWithAllPatches) {
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_TRUE(rep.problems.empty());
   EXPECT_EQ(rep.buildings_repaired, 1u);  // building 55
-  EXPECT_EQ(rep.buildings_out, 35u);      // as many groups of touching buildings as LoD1.2
+  // As many groups of touching buildings as LoD1.2: 35 exactly, 34 once the
+  // geometric tolerance (0.1 m) joins the two that stand 2-10 cm apart.
+  EXPECT_EQ(rep.buildings_out, 34u);
+  EXPECT_TRUE(rep.snap.applied) << rep.snap.note;
+  EXPECT_LE(rep.snap.max_displacement, 0.1 + 1e-12);
   std::size_t ground = 0, cracks = 0;
   for (const auto& h : rep.holes) {
     EXPECT_TRUE(h.closed) << h.where << ": " << h.what;
