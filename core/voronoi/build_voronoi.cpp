@@ -7,7 +7,12 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -58,9 +63,10 @@ std::string describe_site(std::size_t i, const Vec3& p) {
 
 struct RawFace {
   std::int32_t owner = -1, neighbour = -1;  // neighbour -1: boundary face
-  std::uint32_t patch = 0;                  // output patch (boundary faces)
   std::uint32_t outside_site = 0;           // tie-break for boundary faces
-  std::uint32_t first = 0, size = 0;        // into the class-id buffer
+  std::uint32_t first = 0, size = 0;        // into its block's class-id buffer
+  std::uint16_t patch = 0;                  // output patch (boundary faces)
+  std::uint16_t block = 0;                  // the block of vertices that made it
 };
 
 /// Output patches: input patches mapped through the overrides; equal output
@@ -90,14 +96,40 @@ PatchMap map_patches(const std::vector<std::string>& names, const VoronoiOptions
   return m;
 }
 
-/// What the dual walk produces while the triangulation is alive.
+/// What the dual walk produces while the triangulation is alive. Faces are
+/// made per block of vertices (blocks run in parallel); each block keeps its
+/// own loop buffer so no block waits for another.
 struct DualParts {
   PolyMesh mesh;  // cells, cell sites and patches filled in
   std::vector<RawFace> faces;
-  std::vector<std::uint32_t> loop;  // class roots of all kept faces
-  std::vector<Vec3> centre;         // per tet; class roots carry the class point
+  std::vector<std::vector<std::uint32_t>> loops;  // per block: class roots of its faces
+  std::vector<Vec3> centre;                       // per tet; class roots carry the class point
 };
 
+/// Lexicographic order of sorted tet vertex (site) indices: a tet's name that
+/// does not depend on where CGAL stored it.
+using TetKey = std::array<std::uint32_t, 4>;
+
+/// Parity of the permutation (p0 p1 p2 p3) of (0 1 2 3): CGAL stores every
+/// finite cell positively oriented, so orientation(v_p0, v_p1, v_p2, v_p3) is
+/// positive exactly for even permutations (no predicate needed).
+bool odd_permutation(int p0, int p1, int p2, int p3) {
+  const int p[4] = {p0, p1, p2, p3};
+  int inversions = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) inversions += p[i] > p[j];
+  return inversions & 1;
+}
+
+// Determinism (issue 4: the same mesh whatever the thread count). CGAL's
+// Delaunay_triangulation_3 is unique for a point set (cospherical ties are
+// broken by a symbolic perturbation in the points' lexicographic order, not
+// by insertion order), but the parallel insertion stores its tetrahedra in a
+// run-dependent order. Nothing below depends on that order: every
+// per-tet figure is computed from the tet's vertices sorted by site index,
+// the representative of a merged class is its member with the smallest
+// TetKey, union-find partitions do not depend on the order of unions, and
+// faces are sorted by unique keys before numbering.
 template <class DT>
 DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
                   const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
@@ -111,12 +143,19 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
 
   // Every site must be a vertex of its own: a duplicate would silently steal
   // another site's cell.
+  std::vector<Vertex_handle> vertices;  // storage order (CGAL's spatial sort: cache friendly)
+  vertices.reserve(n);
   {
     std::vector<std::uint8_t> seen(n, 0);
     std::size_t wrong = 0;
     for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
+      if (v->info() >= n || seen[v->info()]) {
+        ++wrong;
+        continue;
+      }
       seen[v->info()] = 1;
       if (to_vec(v->point()) != sites.points[v->info()]) ++wrong;
+      vertices.push_back(v);
     }
     if (wrong)
       throw VoronoiError("build_voronoi: " + std::to_string(wrong) +
@@ -136,148 +175,210 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   {
     std::vector<Vertex_handle> hull;
     dt.finite_adjacent_vertices(dt.infinite_vertex(), std::back_inserter(hull));
+    Vertex_handle worst;
     for (Vertex_handle v : hull)
-      if (sites.inside[v->info()])
-        throw VoronoiError("build_voronoi: inside " + describe_site(v->info(), to_vec(v->point())) +
-                           " lies on the convex hull of all sites, so its Voronoi cell is "
-                           "unbounded; the outside sites must enclose every inside site");
+      if (sites.inside[v->info()] && (worst == Vertex_handle() || v->info() < worst->info()))
+        worst = v;
+    if (worst != Vertex_handle())
+      throw VoronoiError("build_voronoi: inside " +
+                         describe_site(worst->info(), to_vec(worst->point())) +
+                         " lies on the convex hull of all sites, so its Voronoi cell is "
+                         "unbounded; the outside sites must enclose every inside site");
   }
 
   // Tetrahedra: index, circumcentre or snapped surface vertex (rule a).
   std::vector<Cell_handle> cells;
   cells.reserve(dt.number_of_finite_cells());
-  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
-    c->info() = static_cast<std::uint32_t>(cells.size());
-    cells.push_back(c);
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+    if (dt.is_infinite(c)) {
+      c->info() = kNone;
+    } else {
+      c->info() = static_cast<std::uint32_t>(cells.size());
+      cells.push_back(c);
+    }
   }
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
-    if (dt.is_infinite(c)) c->info() = kNone;
   st.delaunay_cells = cells.size();
   const std::size_t nc = cells.size();
+  // The tet's vertex slots in increasing site order.
+  auto sorted_slots = [&](Cell_handle c) {
+    std::array<int, 4> s{0, 1, 2, 3};
+    const std::uint32_t id[4] = {c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+                                 c->vertex(3)->info()};
+    std::sort(s.begin(), s.end(), [&](int a, int b) { return id[a] < id[b]; });
+    return s;
+  };
+  auto key_of = [&](std::uint32_t k) {
+    const Cell_handle c = cells[k];
+    TetKey t{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+             c->vertex(3)->info()};
+    std::sort(t.begin(), t.end());
+    return t;
+  };
 
   std::vector<Vec3> centre(nc);
   std::vector<std::uint32_t> snap(nc, kNone);  // surface vertex the circumcentre is, if any
-  std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> circle_keys;
-  auto circumcentre = K().construct_circumcenter_3_object();
-  for (std::size_t k = 0; k < nc; ++k) {
-    Cell_handle c = cells[k];
-    centre[k] = to_vec(circumcentre(c->vertex(0)->point(), c->vertex(1)->point(),
-                                    c->vertex(2)->point(), c->vertex(3)->point()));
-    if (!surface) continue;
-    // The surface vertices on whose spheres each site lies by construction:
-    // a seed on its triangle's three, a vertex site on its own one.
-    std::array<std::array<std::uint32_t, 3>, 4> on;
-    std::array<int, 4> non{};
-    int seeds = 0;
-    for (int i = 0; i < 4; ++i) {
-      const std::uint32_t site = c->vertex(i)->info();
-      if (sites.triangle[site] >= 0) {
-        on[i] = surface->triangles[sites.triangle[site]];
-        non[i] = 3;
-      } else if (!sites.vertex.empty() && sites.vertex[site] >= 0) {
-        on[i][0] = static_cast<std::uint32_t>(sites.vertex[site]);
-        non[i] = 1;
+  std::vector<std::uint8_t> cosph(nc, 0);      // rule (b): bit i: neighbour i is cospherical
+  using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
+  tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
+  const auto& gt = dt.geom_traits();
+  // Per tet, independent (parallel): circumcentre, rules (a)/(a') and the
+  // exact in-sphere tests of rule (b) against the higher-index neighbours.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 2048), [&](const auto& range) {
+    auto circumcentre = gt.construct_circumcenter_3_object();
+    auto side = gt.side_of_oriented_sphere_3_object();
+    std::vector<CircleKey>& circle_keys = circle_parts.local();
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const Cell_handle c = cells[k];
+      // Rule (b): adjacent tets are one Voronoi vertex when the neighbour's
+      // opposite vertex is exactly on the circumsphere (exact predicate;
+      // symmetric, so each pair is tested once, from its lower index).
+      std::uint8_t bits = 0;
+      for (int i = 0; i < 4; ++i) {
+        const Cell_handle nb = c->neighbor(i);
+        if (nb->info() == kNone || nb->info() < k) continue;
+        const Point& q = nb->vertex(nb->index(c))->point();
+        if (side(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
+                 c->vertex(3)->point(), q) == CGAL::ON_ORIENTED_BOUNDARY)
+          bits |= std::uint8_t(1u << i);
       }
-      seeds += non[i] > 0;
-    }
-    if (seeds < 3) continue;
-    // Vertices common to the sites other than `skip` (all of which lie on
-    // some sphere): every such site lies on those vertices' spheres.
-    auto common_vertices = [&](int skip, std::uint32_t* out) {
-      int n = 0;
-      const int first = skip == 0 ? 1 : 0;
-      for (int j = 0; j < non[first]; ++j) {
-        const std::uint32_t v = on[first][j];
-        bool in_all = true;
-        for (int i = 0; i < 4 && in_all; ++i) {
-          if (i == skip || i == first) continue;
-          in_all = std::find(on[i].begin(), on[i].begin() + non[i], v) != on[i].begin() + non[i];
+      cosph[k] = bits;
+      const std::array<int, 4> s = sorted_slots(c);
+      centre[k] = to_vec(circumcentre(c->vertex(s[0])->point(), c->vertex(s[1])->point(),
+                                      c->vertex(s[2])->point(), c->vertex(s[3])->point()));
+      if (!surface) continue;
+      // The surface vertices on whose spheres each site lies by construction:
+      // a seed on its triangle's three, a vertex site on its own one.
+      std::array<std::array<std::uint32_t, 3>, 4> on;
+      std::array<int, 4> non{};
+      std::array<std::uint32_t, 4> site_of{};
+      int seeds = 0;
+      for (int i = 0; i < 4; ++i) {
+        const std::uint32_t site = c->vertex(s[i])->info();
+        site_of[i] = site;
+        if (sites.triangle[site] >= 0) {
+          on[i] = surface->triangles[sites.triangle[site]];
+          non[i] = 3;
+        } else if (!sites.vertex.empty() && sites.vertex[site] >= 0) {
+          on[i][0] = static_cast<std::uint32_t>(sites.vertex[site]);
+          non[i] = 1;
         }
-        if (in_all) out[n++] = v;
+        seeds += non[i] > 0;
       }
-      return n;
-    };
-    std::uint32_t common[3];
-    const int ncommon = seeds == 4 ? common_vertices(-1, common) : 0;
-    if (ncommon > 0) {
-      // The four sites lie on v's sphere, so p_v is their circumcentre. Two
-      // (or three) common vertices: a flat sliver around edge uv whose
-      // computed circumcentre is ill-conditioned; the nearer vertex is the
-      // one the neighbouring well-shaped tets snap to.
-      std::uint32_t best = common[0];
-      double best_d = squared_distance(centre[k], surface->vertices[best]);
-      for (int i = 1; i < ncommon; ++i) {
-        const double d = squared_distance(centre[k], surface->vertices[common[i]]);
-        if (d < best_d) best = common[i], best_d = d;
+      if (seeds < 3) continue;
+      // Vertices common to the sites other than `skip` (all of which lie on
+      // some sphere): every such site lies on those vertices' spheres.
+      auto common_vertices = [&](int skip, std::uint32_t* out) {
+        int m = 0;
+        const int first = skip == 0 ? 1 : 0;
+        for (int j = 0; j < non[first]; ++j) {
+          const std::uint32_t v = on[first][j];
+          bool in_all = true;
+          for (int i = 0; i < 4 && in_all; ++i) {
+            if (i == skip || i == first) continue;
+            in_all = std::find(on[i].begin(), on[i].begin() + non[i], v) != on[i].begin() + non[i];
+          }
+          if (in_all) out[m++] = v;
+        }
+        return m;
+      };
+      std::uint32_t common[3];
+      const int ncommon = seeds == 4 ? common_vertices(-1, common) : 0;
+      if (ncommon > 0) {
+        // The four sites lie on v's sphere, so p_v is their circumcentre. Two
+        // (or three) common vertices: a flat sliver around edge uv whose
+        // computed circumcentre is ill-conditioned; the nearer vertex is the
+        // one the neighbouring well-shaped tets snap to.
+        std::uint32_t best = common[0];
+        double best_d = squared_distance(centre[k], surface->vertices[best]);
+        for (int i = 1; i < ncommon; ++i) {
+          const double d = squared_distance(centre[k], surface->vertices[common[i]]);
+          if (d < best_d) best = common[i], best_d = d;
+        }
+        snap[k] = best;
+        centre[k] = surface->vertices[best];
+        continue;
       }
-      snap[k] = best;
-      centre[k] = surface->vertices[best];
-      ++st.snapped_to_surface_vertex;
-      continue;
+      // Rule (a'): three sites on the circle where the spheres of u and v meet
+      // (seeds of the two triangles of edge uv) fix that circle, so the
+      // circumsphere depends only on (uv, fourth site): all tets with the same
+      // key share one circumcentre, though rounding makes them differ.
+      for (int o = 0; o < 4; ++o) {
+        if (seeds == 3 && non[o] > 0) continue;
+        std::uint32_t uv[3];
+        if (common_vertices(o, uv) != 2) continue;
+        circle_keys.push_back({{std::min(uv[0], uv[1]), std::max(uv[0], uv[1]), site_of[o]},
+                               static_cast<std::uint32_t>(k)});
+      }
     }
-    // Rule (a'): three sites on the circle where the spheres of u and v meet
-    // (seeds of the two triangles of edge uv) fix that circle, so the
-    // circumsphere depends only on (uv, fourth site): all tets with the same
-    // key share one circumcentre, though rounding makes them differ.
-    for (int o = 0; o < 4; ++o) {
-      if (seeds == 3 && non[o] > 0) continue;
-      std::uint32_t uv[3];
-      if (common_vertices(o, uv) != 2) continue;
-      circle_keys.push_back({{std::min(uv[0], uv[1]), std::max(uv[0], uv[1]), c->vertex(o)->info()},
-                             static_cast<std::uint32_t>(k)});
-    }
-  }
+  });
   report(0.55);
 
-  // Rule (b): adjacent tets are one Voronoi vertex when the neighbour's
-  // opposite vertex is exactly on the circumsphere (exact predicate). Rule (a)
-  // classes join by their surface vertex.
+  // Merging (sequential, cheap): rule (b) pairs, rule (a) classes by their
+  // surface vertex, rule (a') by circle key. The partition does not depend
+  // on the order of the unions.
   UnionFind uf(nc);
-  auto side = dt.geom_traits().side_of_oriented_sphere_3_object();
   for (std::size_t k = 0; k < nc; ++k) {
-    Cell_handle c = cells[k];
-    for (int i = 0; i < 4; ++i) {
-      Cell_handle nb = c->neighbor(i);
-      if (nb->info() == kNone || nb->info() < k) continue;
-      const Point& q = nb->vertex(nb->index(c))->point();
-      if (side(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
-               c->vertex(3)->point(), q) == CGAL::ON_ORIENTED_BOUNDARY) {
-        if (uf.unite(static_cast<std::uint32_t>(k), nb->info())) ++st.cospherical_merges;
-      }
+    if (!cosph[k]) continue;
+    for (int i = 0; i < 4; ++i)
+      if (cosph[k] >> i & 1)
+        if (uf.unite(static_cast<std::uint32_t>(k), cells[k]->neighbor(i)->info()))
+          ++st.cospherical_merges;
+  }
+  std::vector<std::uint8_t>().swap(cosph);
+  if (surface) {
+    std::vector<std::uint32_t> first_with_vertex(surface->vertices.size(), kNone);
+    for (std::size_t k = 0; k < nc; ++k) {
+      if (snap[k] == kNone) continue;
+      ++st.snapped_to_surface_vertex;
+      std::uint32_t& first = first_with_vertex[snap[k]];
+      if (first == kNone)
+        first = static_cast<std::uint32_t>(k);
+      else
+        uf.unite(first, static_cast<std::uint32_t>(k));
     }
   }
   {
-    std::unordered_map<std::uint32_t, std::uint32_t> first_with_vertex;
-    for (std::size_t k = 0; k < nc; ++k) {
-      if (snap[k] == kNone) continue;
-      auto [it, fresh] = first_with_vertex.emplace(snap[k], static_cast<std::uint32_t>(k));
-      if (!fresh) uf.unite(it->second, static_cast<std::uint32_t>(k));
+    std::vector<CircleKey> circle_keys;
+    for (auto& part : circle_parts) {
+      circle_keys.insert(circle_keys.end(), part.begin(), part.end());
+      std::vector<CircleKey>().swap(part);
     }
+    std::sort(circle_keys.begin(), circle_keys.end());
+    for (std::size_t i = 1; i < circle_keys.size(); ++i)
+      if (circle_keys[i].first == circle_keys[i - 1].first &&
+          uf.unite(circle_keys[i - 1].second, circle_keys[i].second))
+        ++st.circle_merges;
   }
-  std::sort(circle_keys.begin(), circle_keys.end());
-  for (std::size_t i = 1; i < circle_keys.size(); ++i)
-    if (circle_keys[i].first == circle_keys[i - 1].first &&
-        uf.unite(circle_keys[i - 1].second, circle_keys[i].second))
-      ++st.circle_merges;
-  // The class point: its surface vertex if it has one, else the circumcentre
-  // of its lowest-index tet (all members share it up to rounding).
-  std::vector<std::uint32_t> root(nc);
-  for (std::size_t k = 0; k < nc; ++k) root[k] = uf.find(static_cast<std::uint32_t>(k));
-  for (std::size_t k = 0; k < nc; ++k) {
-    const std::uint32_t r = root[k];
-    if (snap[k] == kNone) continue;
-    if (snap[r] == kNone) {
-      snap[r] = snap[k];
-      centre[r] = centre[k];
-    } else if (snap[r] != snap[k]) {
-      ++st.snap_conflicts;
+  // Roots in place: a union makes the smaller index the root, so parent[k]
+  // <= k and one ascending pass resolves every tet to its root.
+  std::vector<std::uint32_t>& root = uf.parent;
+  for (std::size_t k = 0; k < nc; ++k) root[k] = root[root[k]];
+  // The class point: its surface vertex if it has one (the smallest, should
+  // two members disagree), else the circumcentre of its member with the
+  // smallest TetKey (all members share it up to rounding).
+  {
+    std::vector<std::uint32_t> rep(nc, kNone), class_snap(nc, kNone);
+    for (std::size_t k = 0; k < nc; ++k) {
+      const std::uint32_t r = root[k];
+      if (snap[k] != kNone) class_snap[r] = std::min(class_snap[r], snap[k]);
+      if (r == k) continue;  // a root; its members come after it
+      if (rep[r] == kNone) rep[r] = r;
+      if (key_of(static_cast<std::uint32_t>(k)) < key_of(rep[r]))
+        rep[r] = static_cast<std::uint32_t>(k);
+    }
+    for (std::size_t k = 0; k < nc; ++k) {
+      if (snap[k] != kNone && snap[k] != class_snap[root[k]]) ++st.snap_conflicts;
+      if (root[k] != k) continue;
+      if (class_snap[k] != kNone)
+        centre[k] = surface->vertices[class_snap[k]];
+      else if (rep[k] != kNone)
+        centre[k] = centre[rep[k]];
     }
   }
   report(0.65);
   // Only the class roots are needed from here on.
   std::vector<Cell_handle>().swap(cells);
   std::vector<std::uint32_t>().swap(snap);
-  std::vector<std::uint32_t>().swap(uf.parent);
 
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
@@ -290,104 +391,180 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   st.inside_sites = mesh.cell_count;
 
   const PatchMap pm = map_patches(patch_names, options);
-  auto orient = dt.geom_traits().orientation_3_object();
+  if (pm.patches.size() > 0xffff) throw VoronoiError("build_voronoi: more than 65535 patches");
 
-  std::vector<RawFace> faces;
-  std::vector<std::uint32_t> loop;            // class roots of all kept faces
-  std::vector<std::uint32_t> around, sorted;  // scratch: one face
-  faces.reserve(mesh.cell_count * 8);
   // Each Delaunay edge with an inside end, once: from its inside end, or
   // from the lower site of an internal edge. Walking the inside vertices
-  // skips the outside–outside edges entirely.
-  // Vertices in storage order, which follows CGAL's spatial sort: the cells
-  // around consecutive edges stay in cache (site order would not).
-  std::vector<typename DT::Edge> incident;
-  std::size_t visited = 0;
-  for (auto vit = dt.finite_vertices_begin(); vit != dt.finite_vertices_end(); ++vit) {
-    const std::size_t site = vit->info();
-    if ((++visited & 0xffff) == 0) report(0.65 + 0.25 * double(visited) / double(n));
-    if (!sites.inside[site]) continue;
-    incident.clear();
-    dt.finite_incident_edges(vit, std::back_inserter(incident));
-    for (const auto& e : incident) {
-      Vertex_handle va = e.first->vertex(e.second), vb = e.first->vertex(e.third);
-      if (va->info() != site) std::swap(va, vb);
-      std::uint32_t a = va->info(), b = vb->info();
-      if (sites.inside[b] && b < a) continue;  // done from b
-      // Orient from a to b with a the owner: the inside site of a boundary
-      // edge, the lower cell of an internal one (a < b gives cell_of[a] < cell_of[b]).
-      const bool ib = sites.inside[b];
-      around.clear();
-      auto cc = dt.incident_cells(e), done = cc;
-      Cell_handle c0 = cc;
-      do {
-        // Unreachable after the hull check; kept as an invariant.
-        if (cc->info() == kNone) throw VoronoiError("build_voronoi: inside cell touches infinity");
-        around.push_back(root[cc->info()]);
-        ++cc;
-      } while (cc != done);
-      // The polygon turns the way its cells turn around the edge (its edges are
-      // dual to the facets, §2.2.1). Cells c0, c1 share facet (a, b, w); x is
-      // c0's fourth vertex: the turn x → w is positive about a → b exactly when
-      // the tet (a, b, x, w) is positively oriented.
+  // skips the outside–outside edges entirely. Vertices in storage order
+  // (CGAL's spatial sort keeps neighbouring vertices' cells in cache), in
+  // fixed blocks that run in parallel and each fill their own buffers; the
+  // blocks' faces are sorted by unique keys afterwards.
+  struct Scratch {
+    std::vector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
+    std::vector<Cell_handle> incident, stack;
+    std::vector<std::uint32_t> around, sorted;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  struct Block {
+    std::vector<RawFace> faces;
+    std::vector<std::uint32_t> loop;
+    std::size_t vanished = 0, vanished_foreign = 0, foreign = 0, pinched = 0;
+    std::string error;
+  };
+  const std::size_t nv = vertices.size();
+  const std::size_t nblocks = std::min<std::size_t>(256, std::max<std::size_t>(1, nv / 2048));
+  if (nblocks > 0xffff) throw VoronoiError("build_voronoi: too many blocks");
+  std::vector<Block> blocks(nblocks);
+  auto walk_block = [&](std::size_t bi) {
+    Block& out = blocks[bi];
+    Scratch& sc = scratch.local();
+    if (sc.cell_mark.size() != nc) sc.cell_mark.assign(nc, 0);
+    if (sc.site_mark.size() != n) sc.site_mark.assign(n, 0);
+    const std::size_t v0 = nv * bi / nblocks, v1 = nv * (bi + 1) / nblocks;
+    out.faces.reserve((v1 - v0) * 8);
+    out.loop.reserve((v1 - v0) * 40);
+    for (std::size_t vi = v0; vi < v1; ++vi) {
+      const Vertex_handle va = vertices[vi];
+      const std::uint32_t a = va->info();
+      if (!sites.inside[a]) continue;
+      const std::uint32_t stamp = a + 1;
+      // The tets around a: a walk across the faces that contain a.
+      sc.incident.clear();
+      sc.stack.clear();
       {
-        cc = done;
-        ++cc;
-        Cell_handle c1 = cc;
-        const int j = c0->neighbor(0) == c1   ? 0
-                      : c0->neighbor(1) == c1 ? 1
-                      : c0->neighbor(2) == c1 ? 2
-                                              : 3;
-        Vertex_handle x = c0->vertex(j), w;
-        for (int i = 0; i < 4; ++i) {
-          Vertex_handle v = c0->vertex(i);
-          if (v != va && v != vb && v != x) w = v;
+        const Cell_handle c0 = va->cell();
+        if (c0->info() == kNone) {
+          out.error = "build_voronoi: inside cell touches infinity";
+          return;
         }
-        if (orient(va->point(), vb->point(), x->point(), w->point()) == CGAL::NEGATIVE)
-          std::reverse(around.begin(), around.end());
+        sc.cell_mark[c0->info()] = stamp;
+        sc.stack.push_back(c0);
       }
-      // Merged circumcentres: drop consecutive repeats (cyclically).
-      std::size_t m = 0;
-      for (std::size_t i = 0; i < around.size(); ++i)
-        if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
-      while (m > 1 && around[m - 1] == around[0]) --m;
-      around.resize(m);
-      const bool boundary = !ib;
-      const bool foreign =
-          boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
-      if (m < 3) {
-        ++st.vanished_faces;
-        if (foreign) ++st.vanished_foreign_faces;
-        continue;
+      while (!sc.stack.empty()) {
+        const Cell_handle c = sc.stack.back();
+        sc.stack.pop_back();
+        sc.incident.push_back(c);
+        for (int i = 0; i < 4; ++i) {
+          if (c->vertex(i) == va) continue;
+          const Cell_handle nb = c->neighbor(i);
+          // Unreachable after the hull check; kept as an invariant.
+          if (nb->info() == kNone) {
+            out.error = "build_voronoi: inside cell touches infinity";
+            return;
+          }
+          if (sc.cell_mark[nb->info()] == stamp) continue;
+          sc.cell_mark[nb->info()] = stamp;
+          sc.stack.push_back(nb);
+        }
       }
-      sorted.assign(around.begin(), around.end());
-      std::sort(sorted.begin(), sorted.end());
-      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ++st.pinched_faces;
-      if (foreign) ++st.foreign_boundary_faces;
-      RawFace f;
-      f.owner = cell_of[a];
-      f.neighbour = boundary ? -1 : cell_of[b];
-      if (boundary) {
-        const std::uint32_t in_patch = sites.patch[b];
-        if (in_patch >= pm.input_to_output.size())
-          throw VoronoiError("build_voronoi: outside " + describe_site(b, sites.points[b]) +
-                             " names patch " + std::to_string(in_patch) + " of " +
-                             std::to_string(pm.input_to_output.size()));
-        f.patch = pm.input_to_output[in_patch];
+      for (const Cell_handle c : sc.incident) {
+        const int ia = c->index(va);
+        for (int ib = 0; ib < 4; ++ib) {
+          if (ib == ia) continue;
+          const Vertex_handle vb = c->vertex(ib);
+          const std::uint32_t b = vb->info();
+          if (sc.site_mark[b] == stamp) continue;
+          sc.site_mark[b] = stamp;
+          if (sites.inside[b] && b < a) continue;  // done from b
+          // The ring of tets around edge ab, from c: cross the facet (a, b,
+          // w), whose opposite vertex in the current tet is x.
+          int iw = -1, ix = -1;
+          for (int i = 0; i < 4; ++i)
+            if (i != ia && i != ib) (iw < 0 ? iw : ix) = i;
+          // The polygon turns the way its cells turn around the edge (its
+          // edges are dual to the facets, §2.2.1): the turn x → w is positive
+          // about a → b exactly when the tet (a, b, x, w) is positively
+          // oriented, i.e. (ia, ib, ix, iw) is an even permutation.
+          const bool reverse = odd_permutation(ia, ib, ix, iw);
+          sc.around.clear();
+          Cell_handle cur = c;
+          Vertex_handle w = c->vertex(iw), x = c->vertex(ix);
+          do {
+            sc.around.push_back(root[cur->info()]);
+            const Cell_handle next = cur->neighbor(cur->index(x));
+            if (next->info() == kNone) {
+              out.error = "build_voronoi: inside cell touches infinity";
+              return;
+            }
+            const Vertex_handle e = next->vertex(next->index(cur));
+            x = w;
+            w = e;
+            cur = next;
+          } while (cur != c);
+          std::vector<std::uint32_t>& around = sc.around;
+          if (reverse) std::reverse(around.begin(), around.end());
+          // Merged circumcentres: drop consecutive repeats (cyclically).
+          std::size_t m = 0;
+          for (std::size_t i = 0; i < around.size(); ++i)
+            if (m == 0 || around[i] != around[m - 1]) around[m++] = around[i];
+          while (m > 1 && around[m - 1] == around[0]) --m;
+          around.resize(m);
+          const bool boundary = !sites.inside[b];
+          const bool foreign =
+              boundary && sites.triangle[b] >= 0 && sites.triangle[a] != sites.triangle[b];
+          if (m < 3) {
+            ++out.vanished;
+            if (foreign) ++out.vanished_foreign;
+            continue;
+          }
+          sc.sorted.assign(around.begin(), around.end());
+          std::sort(sc.sorted.begin(), sc.sorted.end());
+          if (std::adjacent_find(sc.sorted.begin(), sc.sorted.end()) != sc.sorted.end())
+            ++out.pinched;
+          if (foreign) ++out.foreign;
+          RawFace f;
+          f.owner = cell_of[a];
+          f.neighbour = boundary ? -1 : cell_of[b];
+          if (boundary) {
+            const std::uint32_t in_patch = sites.patch[b];
+            if (in_patch >= pm.input_to_output.size()) {
+              out.error = "build_voronoi: outside " + describe_site(b, sites.points[b]) +
+                          " names patch " + std::to_string(in_patch) + " of " +
+                          std::to_string(pm.input_to_output.size());
+              return;
+            }
+            f.patch = static_cast<std::uint16_t>(pm.input_to_output[in_patch]);
+          }
+          f.outside_site = b;
+          f.block = static_cast<std::uint16_t>(bi);
+          f.first = static_cast<std::uint32_t>(out.loop.size());
+          f.size = static_cast<std::uint32_t>(m);
+          out.loop.insert(out.loop.end(), around.begin(), around.end());
+          out.faces.push_back(f);
+        }
       }
-      f.outside_site = b;
-      f.first = static_cast<std::uint32_t>(loop.size());
-      f.size = static_cast<std::uint32_t>(m);
-      loop.insert(loop.end(), around.begin(), around.end());
-      faces.push_back(f);
     }
+  };
+  // Waves of blocks, so progress (which may throw Cancelled) is reported
+  // from this thread only.
+  constexpr std::size_t kWaves = 8;
+  for (std::size_t wave = 0; wave < kWaves; ++wave) {
+    const std::size_t b0 = nblocks * wave / kWaves, b1 = nblocks * (wave + 1) / kWaves;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(b0, b1, 1), [&](const auto& r) {
+      for (std::size_t bi = r.begin(); bi != r.end(); ++bi) walk_block(bi);
+    });
+    for (std::size_t bi = b0; bi < b1; ++bi)
+      if (!blocks[bi].error.empty()) throw VoronoiError(blocks[bi].error);
+    report(0.65 + 0.25 * double(wave + 1) / double(kWaves));
+  }
+  scratch.clear();
+  DualParts parts;
+  std::size_t total = 0;
+  for (const Block& b : blocks) total += b.faces.size();
+  parts.faces.reserve(total);
+  parts.loops.reserve(nblocks);
+  for (Block& b : blocks) {
+    st.vanished_faces += b.vanished;
+    st.vanished_foreign_faces += b.vanished_foreign;
+    st.foreign_boundary_faces += b.foreign;
+    st.pinched_faces += b.pinched;
+    parts.faces.insert(parts.faces.end(), b.faces.begin(), b.faces.end());
+    std::vector<RawFace>().swap(b.faces);
+    parts.loops.push_back(std::move(b.loop));
   }
   report(0.9);
   mesh.patches = pm.patches;
-  DualParts parts;
   parts.mesh = std::move(mesh);
-  parts.faces = std::move(faces);
-  parts.loop = std::move(loop);
   parts.centre = std::move(centre);
   return parts;
 }
@@ -397,11 +574,11 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
 PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
   PolyMesh mesh = std::move(parts.mesh);
   std::vector<RawFace>& faces = parts.faces;
-  const std::vector<std::uint32_t>& loop = parts.loop;
   const std::vector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
-  // OpenFOAM order: internal faces upper-triangular, then per patch.
-  std::sort(faces.begin(), faces.end(), [](const RawFace& p, const RawFace& q) {
+  // OpenFOAM order: internal faces upper-triangular, then per patch. The
+  // keys are unique (one face per Delaunay edge), so the order is too.
+  tbb::parallel_sort(faces.begin(), faces.end(), [](const RawFace& p, const RawFace& q) {
     const bool pb = p.neighbour < 0, qb = q.neighbour < 0;
     if (pb != qb) return !pb;
     if (pb && p.patch != q.patch) return p.patch < q.patch;
@@ -411,20 +588,44 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
   });
 
   // Points numbered by first use; each face starts at its lexicographically
-  // smallest point so the output does not depend on CGAL's cell order.
+  // smallest point so the output does not depend on CGAL's cell order (two
+  // equal points in one face: the rotation whose point sequence is smallest).
   std::vector<std::uint32_t> point_of(nc, kNone);
-  auto lex_less = [&](std::uint32_t p, std::uint32_t q) {
+  auto lex_cmp = [&](std::uint32_t p, std::uint32_t q) {
     const Vec3 &u = centre[p], &v = centre[q];
-    return u.x != v.x ? u.x < v.x : u.y != v.y ? u.y < v.y : u.z < v.z;
+    if (u.x != v.x) return u.x < v.x ? -1 : 1;
+    if (u.y != v.y) return u.y < v.y ? -1 : 1;
+    if (u.z != v.z) return u.z < v.z ? -1 : 1;
+    return 0;
   };
+  std::size_t loop_size = 0;
+  for (const auto& l : parts.loops) loop_size += l.size();
   mesh.face_offsets.reserve(faces.size() + 1);
-  mesh.face_points.reserve(loop.size());
+  mesh.face_points.reserve(loop_size);
   mesh.owner.reserve(faces.size());
+  mesh.points.reserve(nc / 4);
   for (const RawFace& f : faces) {
-    const std::uint32_t* p = loop.data() + f.first;
+    const std::uint32_t* p = parts.loops[f.block].data() + f.first;
     std::uint32_t start = 0;
-    for (std::uint32_t i = 1; i < f.size; ++i)
-      if (lex_less(p[i], p[start])) start = i;
+    bool tie = false;
+    for (std::uint32_t i = 1; i < f.size; ++i) {
+      const int c = lex_cmp(p[i], p[start]);
+      if (c < 0) {
+        start = i;
+        tie = false;
+      } else if (c == 0) {
+        tie = true;
+      }
+    }
+    if (tie) {
+      for (std::uint32_t s = 0; s < f.size; ++s) {
+        if (s == start || lex_cmp(p[s], p[start]) != 0) continue;
+        int c = 0;
+        for (std::uint32_t i = 1; i < f.size && c == 0; ++i)
+          c = lex_cmp(p[(s + i) % f.size], p[(start + i) % f.size]);
+        if (c < 0) start = s;
+      }
+    }
     for (std::uint32_t i = 0; i < f.size; ++i) {
       const std::uint32_t r = p[(start + i) % f.size];
       if (point_of[r] == kNone) {
@@ -447,8 +648,9 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
       next = fi;
     }
   }
+  std::vector<RawFace>().swap(faces);
+  std::vector<std::vector<std::uint32_t>>().swap(parts.loops);
   st.voronoi_vertices = mesh.points.size();
-
   // Invariants of a valid mesh: finite points, no zero-length edge, no
   // zero-area face. Non-finite values mean a bug: never hand them on.
   BoundingBox box;
@@ -458,17 +660,28 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
     box.add(mesh.points[i]);
   }
   const double diag = box.diagonal();
-  for (std::size_t f = 0; f < mesh.face_count(); ++f) {
-    const std::uint32_t b0 = mesh.face_offsets[f], e0 = mesh.face_offsets[f + 1];
-    Vec3 area{}, p0 = mesh.points[mesh.face_points[b0]];
-    for (std::uint32_t i = b0; i < e0; ++i) {
-      const Vec3& u = mesh.points[mesh.face_points[i]];
-      const Vec3& v = mesh.points[mesh.face_points[i + 1 < e0 ? i + 1 : b0]];
-      if (distance(u, v) <= 1e-12 * diag) ++st.short_edges;
-      area += cross(u - p0, v - p0);
-    }
-    if (0.5 * length(area) <= 1e-24 * diag * diag) ++st.tiny_faces;
-  }
+  using Counts = std::pair<std::size_t, std::size_t>;  // short edges, tiny faces
+  const Counts bad = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, mesh.face_count(), 4096), Counts{0, 0},
+      [&](const auto& r, Counts c) {
+        for (std::size_t f = r.begin(); f != r.end(); ++f) {
+          const std::uint32_t b0 = mesh.face_offsets[f], e0 = mesh.face_offsets[f + 1];
+          Vec3 area{}, p0 = mesh.points[mesh.face_points[b0]];
+          for (std::uint32_t i = b0; i < e0; ++i) {
+            const Vec3& u = mesh.points[mesh.face_points[i]];
+            const Vec3& v = mesh.points[mesh.face_points[i + 1 < e0 ? i + 1 : b0]];
+            if (distance(u, v) <= 1e-12 * diag) ++c.first;
+            area += cross(u - p0, v - p0);
+          }
+          if (0.5 * length(area) <= 1e-24 * diag * diag) ++c.second;
+        }
+        return c;
+      },
+      [](Counts a, Counts b) {
+        return Counts{a.first + b.first, a.second + b.second};
+      });
+  st.short_edges = bad.first;
+  st.tiny_faces = bad.second;
   return mesh;
 }
 
@@ -482,9 +695,9 @@ std::string default_patch_type(const std::string& name) {
   return "patch";
 }
 
-PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
-                            const RefinedSurface* surface, const VoronoiOptions& options,
-                            VoronoiStats* stats_out, const ProgressCallback& progress) {
+namespace {
+
+void check_sites(const DualSites& sites, const RefinedSurface* surface) {
   const std::size_t n = sites.points.size();
   if (sites.inside.size() != n || sites.triangle.size() != n || sites.patch.size() != n ||
       (!sites.vertex.empty() && sites.vertex.size() != n))
@@ -505,55 +718,161 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
           static_cast<std::size_t>(sites.vertex[i]) >= surface->vertices.size())
         throw VoronoiError("build_voronoi: " + describe_site(i, sites.points[i]) +
                            " names a vertex beyond the surface");
+}
+
+/// Makes the vertex set of `dt` the sites (matching by exact position),
+/// removing and inserting the difference and renumbering every vertex to
+/// its site index. False (nothing changed) when more than a quarter of the
+/// sites would change: a fresh insertion is faster then.
+template <class DT>
+bool update_vertices(DT& dt, const DualSites& sites, VoronoiStats& st) {
+  const std::size_t n = sites.points.size();
+  auto less = [&](std::uint32_t i, std::uint32_t j) {
+    const Vec3 &u = sites.points[i], &v = sites.points[j];
+    return u.x != v.x ? u.x < v.x : u.y != v.y ? u.y < v.y : u.z < v.z;
+  };
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), std::uint32_t{0});
+  tbb::parallel_sort(order.begin(), order.end(), less);
+  std::vector<std::uint8_t> matched(n, 0);
+  std::vector<typename DT::Vertex_handle> gone;
+  std::size_t kept = 0;
+  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
+    const Vec3 p = to_vec(v->point());
+    auto it = std::lower_bound(order.begin(), order.end(), p, [&](std::uint32_t i, const Vec3& q) {
+      const Vec3& u = sites.points[i];
+      return u.x != q.x ? u.x < q.x : u.y != q.y ? u.y < q.y : u.z < q.z;
+    });
+    if (it != order.end() && sites.points[*it] == p && !matched[*it]) {
+      matched[*it] = 1;
+      v->info() = *it;
+      ++kept;
+    } else {
+      gone.push_back(v);
+    }
+  }
+  if (gone.size() + (n - kept) > n / 4) return false;
+  for (auto v : gone) dt.remove(v);
+  typename DT::Vertex_handle hint;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (matched[i]) continue;
+    const Vec3& p = sites.points[i];
+    hint = dt.insert(Point(p.x, p.y, p.z), hint);
+    hint->info() = i;  // a duplicate position: dual_of reports the site it lost
+  }
+  st.reused_triangulation = true;
+  st.removed_sites = gone.size();
+  st.inserted_sites = n - kept;
+  return true;
+}
+
+}  // namespace
+
+struct VoronoiTriangulation::Impl {
+  std::unique_ptr<SeqDT> seq;
+  std::unique_ptr<ParDT> par;
+  void clear() {
+    seq.reset();
+    par.reset();
+  }
+};
+
+VoronoiTriangulation::VoronoiTriangulation() : impl_(std::make_unique<Impl>()) {}
+VoronoiTriangulation::~VoronoiTriangulation() = default;
+VoronoiTriangulation::VoronoiTriangulation(VoronoiTriangulation&&) noexcept = default;
+VoronoiTriangulation& VoronoiTriangulation::operator=(VoronoiTriangulation&&) noexcept = default;
+void VoronoiTriangulation::clear() {
+  impl_->clear();
+}
+bool VoronoiTriangulation::empty() const {
+  return !impl_->seq && !impl_->par;
+}
+
+namespace {
+
+/// The Voronoi stage proper; `keep` null: the triangulation is freed before
+/// the OpenFOAM numbering (lower peak memory).
+PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
+                    const RefinedSurface* surface, VoronoiTriangulation::Impl* keep,
+                    const VoronoiOptions& options, VoronoiStats* stats_out,
+                    const ProgressCallback& progress) {
+  check_sites(sites, surface);
+  const std::size_t n = sites.points.size();
   VoronoiStats st;
   st.sites = n;
-  std::vector<std::pair<Point, std::uint32_t>> pts;
-  pts.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    pts.emplace_back(Point(sites.points[i].x, sites.points[i].y, sites.points[i].z),
-                     static_cast<std::uint32_t>(i));
-
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = options.threads <= 0 ? hw : options.threads;
-  PolyMesh mesh;
+  // Every TBB loop of the stage (the dual's too) runs on at most `threads`.
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(threads));
+  VoronoiTriangulation::Impl local;
+  VoronoiTriangulation::Impl& tri = keep ? *keep : local;
   const auto t0 = std::chrono::steady_clock::now();
-  if (threads == 1 || n < 20000) {
-    DualParts parts;
-    {
-      SeqDT dt(pts.begin(), pts.end());
-      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
-      st.delaunay_seconds = seconds_since(t0);
-      if (progress) progress(0.5);
-      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    }
-    mesh = assemble(std::move(parts), st);
-    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
-  } else {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                              static_cast<std::size_t>(threads));
-    BoundingBox box;
-    for (const Vec3& p : sites.points) box.add(p);
-    CGAL::Bbox_3 bb(box.min.x, box.min.y, box.min.z, box.max.x, box.max.y, box.max.z);
-    typename ParDT::Lock_data_structure locks(bb, 50);
-    DualParts parts;
-    {
-      ParDT dt(pts.begin(), pts.end(), &locks);
-      std::vector<std::pair<Point, std::uint32_t>>().swap(pts);
-      st.delaunay_seconds = seconds_since(t0);
-      if (progress) progress(0.5);
-      parts = dual_of(dt, sites, patch_names, surface, options, st, progress);
-    }
-    mesh = assemble(std::move(parts), st);
-    st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
+  // A kept triangulation of the other kind stays in use: the result does not
+  // depend on which one made it.
+  bool ready = false;
+  try {
+    if (tri.seq) ready = update_vertices(*tri.seq, sites, st);
+    if (tri.par) ready = update_vertices(*tri.par, sites, st);
+  } catch (...) {
+    tri.clear();
+    throw;
   }
+  if (!ready) {
+    tri.clear();
+    std::vector<std::pair<Point, std::uint32_t>> pts;
+    pts.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      pts.emplace_back(Point(sites.points[i].x, sites.points[i].y, sites.points[i].z),
+                       static_cast<std::uint32_t>(i));
+    if (threads == 1 || n < 20000) {
+      tri.seq = std::make_unique<SeqDT>(pts.begin(), pts.end());
+    } else {
+      BoundingBox box;
+      for (const Vec3& p : sites.points) box.add(p);
+      CGAL::Bbox_3 bb(box.min.x, box.min.y, box.min.z, box.max.x, box.max.y, box.max.z);
+      typename ParDT::Lock_data_structure locks(bb, 50);
+      tri.par = std::make_unique<ParDT>(pts.begin(), pts.end(), &locks);
+      // Later insertions and removals (update_vertices) are sequential.
+      tri.par->set_lock_data_structure(nullptr);
+    }
+  }
+  st.delaunay_seconds = seconds_since(t0);
+  if (progress) progress(0.5);
+  DualParts parts;
+  try {
+    if (tri.seq)
+      parts = dual_of(*tri.seq, sites, patch_names, surface, options, st, progress);
+    else
+      parts = dual_of(*tri.par, sites, patch_names, surface, options, st, progress);
+  } catch (...) {
+    tri.clear();  // cell infos may be half renumbered: never reuse
+    throw;
+  }
+  if (!keep) tri.clear();
+  PolyMesh mesh = assemble(std::move(parts), st);
+  st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
   return mesh;
 }
 
-PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
-                       const VoronoiOptions& options, VoronoiStats* stats,
-                       const ProgressCallback& progress) {
+}  // namespace
+
+PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
+                            const RefinedSurface* surface, const VoronoiOptions& options,
+                            VoronoiStats* stats, const ProgressCallback& progress) {
+  return build_dual(sites, patch_names, surface, nullptr, options, stats, progress);
+}
+
+PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
+                            const RefinedSurface* surface, VoronoiTriangulation& keep,
+                            const VoronoiOptions& options, VoronoiStats* stats,
+                            const ProgressCallback& progress) {
+  return build_dual(sites, patch_names, surface, &keep.impl(), options, stats, progress);
+}
+
+DualSites dual_sites(const RefinedSurface& surface, const Sites& sites) {
   DualSites d;
   const std::size_t n = 2 * sites.seed_pairs.size() + sites.interior.size();
   d.points.reserve(n);
@@ -587,9 +906,31 @@ PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
     d.patch.push_back(0);
     if (!sites.interior_vertex.empty()) d.vertex.push_back(sites.interior_vertex[i]);
   }
+  return d;
+}
+
+namespace {
+std::vector<std::string> patch_names_of(const RefinedSurface& surface) {
   std::vector<std::string> names = surface.patch_names;
   if (names.empty()) names.push_back("boundary");
-  PolyMesh mesh = build_voronoi_dual(d, names, &surface, options, stats, progress);
+  return names;
+}
+}  // namespace
+
+PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
+                       const VoronoiOptions& options, VoronoiStats* stats,
+                       const ProgressCallback& progress) {
+  PolyMesh mesh = build_voronoi_dual(dual_sites(surface, sites), patch_names_of(surface), &surface,
+                                     options, stats, progress);
+  mesh.origin = surface.origin;
+  return mesh;
+}
+
+PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
+                       VoronoiTriangulation& keep, const VoronoiOptions& options,
+                       VoronoiStats* stats, const ProgressCallback& progress) {
+  PolyMesh mesh = build_voronoi_dual(dual_sites(surface, sites), patch_names_of(surface), &surface,
+                                     keep, options, stats, progress);
   mesh.origin = surface.origin;
   return mesh;
 }

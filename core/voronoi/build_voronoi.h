@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -36,7 +37,8 @@ struct PatchOverride {
 struct VoronoiOptions {
   /// Keyed by input patch name. Patches renamed to the same name merge.
   std::map<std::string, PatchOverride> patch_overrides;
-  /// Threads for the Delaunay insertion: 1 = sequential, 0 = all cores.
+  /// Threads for the Delaunay insertion and the dual: 1 = sequential, 0 =
+  /// all cores. The mesh is the same whatever the count.
   int threads = 1;
 };
 
@@ -61,6 +63,10 @@ struct VoronoiStats {
   std::size_t short_edges = 0;    // edges shorter than 1e-12 of the bbox diagonal
   std::size_t tiny_faces = 0;     // faces with area below 1e-24 of diagonal²
   double delaunay_seconds = 0, dual_seconds = 0;
+  /// Built on a kept triangulation (VoronoiTriangulation): sites inserted
+  /// and removed instead of a new Delaunay tetrahedralization.
+  bool reused_triangulation = false;
+  std::size_t inserted_sites = 0, removed_sites = 0;
 };
 
 /// City4CFD naming convention: Terrain, Buildings*, Water, Vegetation are
@@ -90,11 +96,51 @@ PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::strin
                             const RefinedSurface* surface, const VoronoiOptions& options = {},
                             VoronoiStats* stats = nullptr, const ProgressCallback& progress = {});
 
+/// The Delaunay tetrahedralization of the last build, kept for the next one:
+/// a build of nearly the same sites (the skewness repair adds and removes a
+/// few interior sites) inserts and removes only those instead of
+/// tetrahedralizing again. The mesh is the one a fresh build gives, bit for
+/// bit: CGAL's Delaunay_triangulation_3 is unique for a point set
+/// (cospherical ties are broken by a symbolic perturbation in lexicographic
+/// point order, not insertion order) and the dual does not depend on the
+/// order in which CGAL stores its tetrahedra. Holds the triangulation's
+/// memory until destroyed or cleared.
+class VoronoiTriangulation {
+ public:
+  VoronoiTriangulation();
+  ~VoronoiTriangulation();
+  VoronoiTriangulation(VoronoiTriangulation&&) noexcept;
+  VoronoiTriangulation& operator=(VoronoiTriangulation&&) noexcept;
+  void clear();
+  bool empty() const;
+  struct Impl;  // CGAL types: in build_voronoi.cpp only
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// build_voronoi_dual on the triangulation kept in `keep` (updated to the
+/// new sites, or built when empty or when most sites changed); `keep` holds
+/// the triangulation of `sites` afterwards.
+PolyMesh build_voronoi_dual(const DualSites& sites, const std::vector<std::string>& patch_names,
+                            const RefinedSurface* surface, VoronoiTriangulation& keep,
+                            const VoronoiOptions& options = {}, VoronoiStats* stats = nullptr,
+                            const ProgressCallback& progress = {});
+
+/// The flat DualSites of build_voronoi (seed pairs, then interior sites).
+DualSites dual_sites(const RefinedSurface& surface, const Sites& sites);
+
 /// Flattens surface seed pairs (inside, outside) and interior sites (inside)
 /// and builds their dual. Boundary faces take the patch of the seed pair's
 /// triangle; mesh points are in local coordinates, `origin` copied.
 PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
                        const VoronoiOptions& options = {}, VoronoiStats* stats = nullptr,
                        const ProgressCallback& progress = {});
+
+/// build_voronoi on a kept triangulation (see VoronoiTriangulation).
+PolyMesh build_voronoi(const RefinedSurface& surface, const Sites& sites,
+                       VoronoiTriangulation& keep, const VoronoiOptions& options = {},
+                       VoronoiStats* stats = nullptr, const ProgressCallback& progress = {});
 
 }  // namespace urbanvoro

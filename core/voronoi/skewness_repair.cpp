@@ -45,7 +45,16 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       if (progress) progress((round + f) / double(rounds + 1));
     };
   };
-  PolyMesh mesh = build_voronoi(surface, sites, options, stats, stage(0));
+  // Each round changes a few interior sites: the kept triangulation takes
+  // them by insertion and removal, and the dual is the one a rebuild gives
+  // (core/voronoi/build_voronoi.h, VoronoiTriangulation).
+  VoronoiTriangulation kept;
+  auto build = [&](int round) {
+    if (!repair.reuse_triangulation || rounds == 0)
+      return build_voronoi(surface, sites, options, stats, stage(round));
+    return build_voronoi(surface, sites, kept, options, stats, stage(round));
+  };
+  PolyMesh mesh = build(0);
   const std::size_t ns = sites.seed_pairs.size();
   std::vector<std::uint32_t> vertex_site_count(surface.vertices.size(), 0);
   for (std::int32_t v : sites.interior_vertex)
@@ -186,7 +195,8 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     rs.added_sites += added.size();
     rs.removed_sites += removed.size();
     ++rs.rounds;
-    mesh = build_voronoi(surface, sites, options, stats, stage(round + 1));
+    mesh = PolyMesh();  // the old mesh is not needed: lower peak memory
+    mesh = build(round + 1);
   }
   if (progress) progress(1.0);
   if (repair_stats) *repair_stats = rs;

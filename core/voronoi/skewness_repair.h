@@ -40,6 +40,10 @@ struct SkewnessRepairOptions {
   double target = 3.6;
   int max_rounds = 4;           // Voronoi rebuilds at most (0: no repair)
   double sphere_margin = 0.05;  // as InteriorTuning::sphere_margin
+  /// Rebuilds insert and remove the changed sites in the first build's
+  /// Delaunay triangulation instead of tetrahedralizing again (same mesh,
+  /// bit for bit; false: a fresh build per round, for comparison).
+  bool reuse_triangulation = true;
 };
 
 struct SkewnessRepairStats {

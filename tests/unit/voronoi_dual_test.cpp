@@ -67,6 +67,9 @@ TEST(VoronoiDual, RandomSitesGiveClosedValidCells) {
   EXPECT_NEAR(total, 0.125, 0.02);
 }
 
+// 24000 sites: above the parallel-insertion threshold, so two threads use
+// CGAL's Parallel_tag triangulation, whose tets are stored in a run-dependent
+// order; the mesh must not show it.
 TEST(VoronoiDual, DeterministicAndThreadIndependent) {
   const DualSites s = random_box_sites(24000, 11);
   VoronoiOptions one, two;
@@ -74,13 +77,92 @@ TEST(VoronoiDual, DeterministicAndThreadIndependent) {
   two.threads = 2;
   const PolyMesh a = build_voronoi_dual(s, kBoxPatches, nullptr, one);
   const PolyMesh b = build_voronoi_dual(s, kBoxPatches, nullptr, two);
-  EXPECT_EQ(a.points.size(), b.points.size());
-  EXPECT_EQ(a.face_points, b.face_points);
-  EXPECT_EQ(a.owner, b.owner);
-  EXPECT_EQ(a.neighbour, b.neighbour);
-  ASSERT_EQ(a.points.size(), b.points.size());
-  for (std::size_t i = 0; i < a.points.size(); ++i)
-    ASSERT_LT(distance(a.points[i], b.points[i]), 1e-12) << "point " << i;
+  const PolyMesh c = build_voronoi_dual(s, kBoxPatches, nullptr, two);
+  EXPECT_TRUE(test::identical_polymesh(a, b));
+  EXPECT_TRUE(test::identical_polymesh(b, c));
+}
+
+// The degenerate case: a lattice, where every Voronoi vertex merges 8
+// cospherical sites (whose tets CGAL picks by its symbolic perturbation).
+TEST(VoronoiDual, LatticeIsThreadIndependent) {
+  const int n = 28;  // 21952 sites
+  DualSites s;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        s.points.push_back({0.1 * i, 0.1 * j, 0.1 * k});
+        s.inside.push_back(i > 0 && j > 0 && k > 0 && i < n - 1 && j < n - 1 && k < n - 1);
+        s.triangle.push_back(-1);
+        s.patch.push_back(0);
+      }
+  VoronoiOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const PolyMesh a = build_voronoi_dual(s, {"walls"}, nullptr, one);
+  const PolyMesh b = build_voronoi_dual(s, {"walls"}, nullptr, two);
+  EXPECT_TRUE(test::identical_polymesh(a, b));
+  EXPECT_EQ(a.points.size(), 27u * 27u * 27u);
+}
+
+// A kept triangulation updated by insertion and removal gives the mesh of a
+// fresh build of the new sites, whatever kind (sequential, parallel) made it.
+TEST(VoronoiDual, KeptTriangulationEqualsFreshBuild) {
+  DualSites s = random_box_sites(24000, 12);
+  for (int threads : {1, 2}) {
+    VoronoiOptions o;
+    o.threads = threads;
+    VoronoiTriangulation kept;
+    VoronoiStats st;
+    const PolyMesh first = build_voronoi_dual(s, kBoxPatches, nullptr, kept, o, &st);
+    EXPECT_FALSE(st.reused_triangulation);
+    EXPECT_TRUE(test::identical_polymesh(first, build_voronoi_dual(s, kBoxPatches, nullptr, o)));
+    // Remove some inside sites, move one, add new ones (at the end, as the
+    // skewness repair does): indices of all later sites shift.
+    DualSites t;
+    std::size_t removed = 1;  // the moved site
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.3, 0.7);
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      if (s.inside[i] && i % 97 == 0) {
+        ++removed;
+        continue;
+      }
+      t.points.push_back(i == 501 ? Vec3{0.5, 0.5, 0.5} : s.points[i]);
+      t.inside.push_back(s.inside[i]);
+      t.triangle.push_back(-1);
+      t.patch.push_back(s.patch[i]);
+    }
+    for (int i = 0; i < 40; ++i) {
+      t.points.push_back({u(rng), u(rng), u(rng)});
+      t.inside.push_back(1);
+      t.triangle.push_back(-1);
+      t.patch.push_back(0);
+    }
+    const PolyMesh again = build_voronoi_dual(t, kBoxPatches, nullptr, kept, o, &st);
+    EXPECT_TRUE(st.reused_triangulation);
+    EXPECT_EQ(st.inserted_sites, 41u);
+    EXPECT_EQ(st.removed_sites, removed);
+    EXPECT_GT(removed, 10u);
+    EXPECT_FALSE(kept.empty());
+    VoronoiOptions other;
+    other.threads = 3 - threads;
+    EXPECT_TRUE(test::identical_polymesh(again, build_voronoi_dual(t, kBoxPatches, nullptr, other)))
+        << threads << " threads";
+  }
+}
+
+// A duplicate among the new sites is the same error on a kept triangulation,
+// and the triangulation is not reused afterwards.
+TEST(VoronoiDual, KeptTriangulationRejectsDuplicates) {
+  DualSites s = random_box_sites(3000, 13);
+  VoronoiTriangulation kept;
+  build_voronoi_dual(s, kBoxPatches, nullptr, kept);
+  s.points.push_back(s.points[100]);
+  s.inside.push_back(1);
+  s.triangle.push_back(-1);
+  s.patch.push_back(0);
+  EXPECT_THROW(build_voronoi_dual(s, kBoxPatches, nullptr, kept), VoronoiError);
+  EXPECT_TRUE(kept.empty());
 }
 
 // A lattice with a non-dyadic spacing: every interior Voronoi vertex is the

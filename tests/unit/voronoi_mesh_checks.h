@@ -73,6 +73,28 @@ inline std::string closed_surface_problem(const PolyMesh& m,
   return {};
 }
 
+/// The same mesh bit for bit: points, faces, owner/neighbour, patches,
+/// cells (determinism, issue 4).
+inline ::testing::AssertionResult identical_polymesh(const PolyMesh& a, const PolyMesh& b) {
+  if (a.points.size() != b.points.size())
+    return ::testing::AssertionFailure()
+           << a.points.size() << " vs " << b.points.size() << " points";
+  for (std::size_t i = 0; i < a.points.size(); ++i)
+    if (!(a.points[i] == b.points[i]))
+      return ::testing::AssertionFailure() << "point " << i << " differs";
+  if (a.face_offsets != b.face_offsets || a.face_points != b.face_points)
+    return ::testing::AssertionFailure() << "face loops differ";
+  if (a.owner != b.owner || a.neighbour != b.neighbour)
+    return ::testing::AssertionFailure() << "owner/neighbour differ";
+  if (a.cell_count != b.cell_count || a.patches.size() != b.patches.size())
+    return ::testing::AssertionFailure() << "cells or patches differ";
+  for (std::size_t p = 0; p < a.patches.size(); ++p)
+    if (a.patches[p].name != b.patches[p].name || a.patches[p].start != b.patches[p].start ||
+        a.patches[p].size != b.patches[p].size || a.patches[p].type != b.patches[p].type)
+      return ::testing::AssertionFailure() << "patch " << p << " differs";
+  return ::testing::AssertionSuccess();
+}
+
 inline ::testing::AssertionResult valid_polymesh(const PolyMesh& m) {
   const std::size_t nf = m.face_count(), ni = m.internal_face_count();
   if (m.face_offsets.size() != nf + 1) return ::testing::AssertionFailure() << "face_offsets size";

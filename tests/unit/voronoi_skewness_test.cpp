@@ -127,6 +127,32 @@ TEST(VoronoiSkewness, RepairBringsEveryInternalFaceBelowTargetAndKeepsTheBoundar
     }
 }
 
+// The repair's rounds on the first build's triangulation (sites inserted
+// and removed) give exactly the mesh and sites of fresh rebuilds per round.
+TEST(VoronoiSkewness, RepairOnTheKeptTriangulationEqualsFreshRebuilds) {
+  const RefinedSurface surface = test::conforming_icosphere(3, 10.0);
+  Sites sites;
+  sites.seed_pairs = test::all_seed_pairs(surface);
+  sites.interior =
+      sample_interior(surface, sites.seed_pairs, {}, 11, {}, nullptr, {}, &sites.interior_vertex);
+  SkewnessRepairOptions kept, fresh;
+  kept.target = fresh.target = 2.0;  // low, so there are rounds to compare
+  fresh.reuse_triangulation = false;
+  Sites a = sites, b = sites;
+  SkewnessRepairStats ra, rb;
+  VoronoiStats sa, sb;
+  const PolyMesh ma = build_voronoi_repaired(surface, a, {}, kept, &sa, &ra);
+  const PolyMesh mb = build_voronoi_repaired(surface, b, {}, fresh, &sb, &rb);
+  ASSERT_GT(ra.rounds, 0);
+  EXPECT_TRUE(sa.reused_triangulation);
+  EXPECT_FALSE(sb.reused_triangulation);
+  EXPECT_EQ(ra.rounds, rb.rounds);
+  EXPECT_EQ(a.interior, b.interior);
+  EXPECT_EQ(a.interior_vertex, b.interior_vertex);
+  EXPECT_TRUE(test::identical_polymesh(ma, mb));
+  EXPECT_EQ(ra.final_max_skewness, rb.final_max_skewness);
+}
+
 TEST(VoronoiSkewness, OutsideSpheresUsesTheMargin) {
   const RefinedSurface surface = test::conforming_icosphere(2, 1.0);
   const Vec3 p = surface.vertices[0];
