@@ -98,7 +98,12 @@ std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
           {"short_edges", double(s.short_edges)},
           {"tiny_faces", double(s.tiny_faces)},
           {"delaunay_seconds", s.delaunay_seconds},
-          {"dual_seconds", s.dual_seconds}};
+          {"dual_seconds", s.dual_seconds},
+          // The last build (after the skewness repair's rounds): on the kept
+          // triangulation, with these many sites inserted and removed.
+          {"reused_triangulation", s.reused_triangulation ? 1.0 : 0.0},
+          {"inserted_sites", double(s.inserted_sites)},
+          {"removed_sites", double(s.removed_sites)}};
 }
 
 // Per-cell arrays for ParaView: volume, the worst non-orthogonality of the

@@ -16,8 +16,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <thread>
@@ -599,7 +601,6 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
   // Points numbered by first use; each face starts at its lexicographically
   // smallest point so the output does not depend on CGAL's cell order (two
   // equal points in one face: the rotation whose point sequence is smallest).
-  std::vector<std::uint32_t> point_of(nc, kNone);
   auto lex_cmp = [&](std::uint32_t p, std::uint32_t q) {
     const Vec3 &u = centre[p], &v = centre[q];
     if (u.x != v.x) return u.x < v.x ? -1 : 1;
@@ -607,46 +608,95 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
     if (u.z != v.z) return u.z < v.z ? -1 : 1;
     return 0;
   };
-  std::size_t loop_size = 0;
-  for (const auto& l : parts.loops) loop_size += l.size();
-  mesh.face_offsets.reserve(faces.size() + 1);
-  mesh.face_points.reserve(loop_size);
-  mesh.owner.reserve(faces.size());
-  mesh.points.reserve(nc / 4);
-  for (const RawFace& f : faces) {
-    const std::uint32_t* p = parts.loops[f.block].data() + f.first;
-    std::uint32_t start = 0;
-    bool tie = false;
-    for (std::uint32_t i = 1; i < f.size; ++i) {
-      const int c = lex_cmp(p[i], p[start]);
-      if (c < 0) {
-        start = i;
-        tie = false;
-      } else if (c == 0) {
-        tie = true;
+  const std::size_t nf = faces.size();
+  mesh.face_offsets.assign(nf + 1, 0);
+  for (std::size_t f = 0; f < nf; ++f)
+    mesh.face_offsets[f + 1] = mesh.face_offsets[f] + faces[f].size;
+  std::size_t internal = 0;
+  while (internal < nf && faces[internal].neighbour >= 0) ++internal;
+  mesh.owner.resize(nf);
+  mesh.neighbour.resize(internal);
+  std::vector<std::uint32_t>& loops = mesh.face_points;  // class ids first, point ids after
+  loops.resize(mesh.face_offsets[nf]);
+  // Each face rotated to its start (parallel, independent per face).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& range) {
+    for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+      const RawFace& f = faces[fi];
+      const std::uint32_t* p = parts.loops[f.block].data() + f.first;
+      std::uint32_t start = 0;
+      bool tie = false;
+      for (std::uint32_t i = 1; i < f.size; ++i) {
+        const int c = lex_cmp(p[i], p[start]);
+        if (c < 0) {
+          start = i;
+          tie = false;
+        } else if (c == 0) {
+          tie = true;
+        }
       }
-    }
-    if (tie) {
-      for (std::uint32_t s = 0; s < f.size; ++s) {
-        if (s == start || lex_cmp(p[s], p[start]) != 0) continue;
-        int c = 0;
-        for (std::uint32_t i = 1; i < f.size && c == 0; ++i)
-          c = lex_cmp(p[(s + i) % f.size], p[(start + i) % f.size]);
-        if (c < 0) start = s;
+      if (tie) {
+        for (std::uint32_t s = 0; s < f.size; ++s) {
+          if (s == start || lex_cmp(p[s], p[start]) != 0) continue;
+          int c = 0;
+          for (std::uint32_t i = 1; i < f.size && c == 0; ++i)
+            c = lex_cmp(p[(s + i) % f.size], p[(start + i) % f.size]);
+          if (c < 0) start = s;
+        }
       }
+      std::uint32_t* out = loops.data() + mesh.face_offsets[fi];
+      for (std::uint32_t i = 0; i < f.size; ++i) out[i] = p[(start + i) % f.size];
+      mesh.owner[fi] = f.owner;
+      if (fi < internal) mesh.neighbour[fi] = f.neighbour;
     }
-    for (std::uint32_t i = 0; i < f.size; ++i) {
-      const std::uint32_t r = p[(start + i) % f.size];
-      if (point_of[r] == kNone) {
-        point_of[r] = static_cast<std::uint32_t>(mesh.points.size());
-        mesh.points.push_back(centre[r]);
+  });
+  std::vector<std::vector<std::uint32_t>>().swap(parts.loops);
+  // Points numbered by first use in that face order, as a sequential walk
+  // would: the first position of each class (an atomic minimum, whatever
+  // the order of the threads), then the first positions counted per block.
+  const std::size_t np = loops.size();
+  std::vector<std::uint32_t> point_of(nc, kNone);
+  {
+    std::unique_ptr<std::atomic<std::uint32_t>[]> first(new std::atomic<std::uint32_t>[nc]);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 16384), [&](const auto& range) {
+      for (std::size_t k = range.begin(); k != range.end(); ++k)
+        first[k].store(kNone, std::memory_order_relaxed);
+    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16384), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        std::atomic<std::uint32_t>& a = first[loops[i]];
+        std::uint32_t cur = a.load(std::memory_order_relaxed);
+        const auto pos = static_cast<std::uint32_t>(i);
+        while (pos < cur && !a.compare_exchange_weak(cur, pos, std::memory_order_relaxed)) {
+        }
       }
-      mesh.face_points.push_back(point_of[r]);
-    }
-    mesh.face_offsets.push_back(static_cast<std::uint32_t>(mesh.face_points.size()));
-    mesh.owner.push_back(f.owner);
-    if (f.neighbour >= 0) mesh.neighbour.push_back(f.neighbour);
+    });
+    const std::size_t nblocks = std::max<std::size_t>(1, std::min<std::size_t>(1024, np / 8192));
+    std::vector<std::uint32_t> base(nblocks + 1, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const auto& range) {
+      for (std::size_t b = range.begin(); b != range.end(); ++b) {
+        std::uint32_t count = 0;
+        for (std::size_t i = np * b / nblocks; i < np * (b + 1) / nblocks; ++i)
+          count += first[loops[i]].load(std::memory_order_relaxed) == i;
+        base[b + 1] = count;
+      }
+    });
+    for (std::size_t b = 0; b < nblocks; ++b) base[b + 1] += base[b];
+    mesh.points.resize(base[nblocks]);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const auto& range) {
+      for (std::size_t b = range.begin(); b != range.end(); ++b) {
+        std::uint32_t next = base[b];
+        for (std::size_t i = np * b / nblocks; i < np * (b + 1) / nblocks; ++i) {
+          const std::uint32_t r = loops[i];
+          if (first[r].load(std::memory_order_relaxed) != i) continue;
+          point_of[r] = next;
+          mesh.points[next++] = centre[r];
+        }
+      }
+    });
   }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16384), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) loops[i] = point_of[loops[i]];
+  });
   {
     std::size_t next = mesh.neighbour.size();
     std::size_t fi = next;
@@ -658,7 +708,6 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
     }
   }
   std::vector<RawFace>().swap(faces);
-  std::vector<std::vector<std::uint32_t>>().swap(parts.loops);
   st.voronoi_vertices = mesh.points.size();
   // Invariants of a valid mesh: finite points, no zero-length edge, no
   // zero-area face. Non-finite values mean a bug: never hand them on.
@@ -669,6 +718,9 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
     box.add(mesh.points[i]);
   }
   const double diag = box.diagonal();
+  // Squared thresholds: an edge of length <= 1e-12 diag, an area <= 1e-24 diag².
+  const double min_edge2 = (1e-12 * diag) * (1e-12 * diag);
+  const double min_area2 = (1e-24 * diag * diag) * (1e-24 * diag * diag);
   using Counts = std::pair<std::size_t, std::size_t>;  // short edges, tiny faces
   const Counts bad = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, mesh.face_count(), 4096), Counts{0, 0},
@@ -679,10 +731,10 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
           for (std::uint32_t i = b0; i < e0; ++i) {
             const Vec3& u = mesh.points[mesh.face_points[i]];
             const Vec3& v = mesh.points[mesh.face_points[i + 1 < e0 ? i + 1 : b0]];
-            if (distance(u, v) <= 1e-12 * diag) ++c.first;
+            if (squared_distance(u, v) <= min_edge2) ++c.first;
             area += cross(u - p0, v - p0);
           }
-          if (0.5 * length(area) <= 1e-24 * diag * diag) ++c.second;
+          if (0.25 * dot(area, area) <= min_area2) ++c.second;
         }
         return c;
       },

@@ -1,7 +1,9 @@
-// Voronoi stage per million cells: Delaunay + dual (build_voronoi_dual)
-// against bare CGAL Delaunay_triangulation_3 insertion of the same points,
-// each measured in its own forked child so peak memory (getrusage
-// ru_maxrss) belongs to that step alone.
+// Voronoi stage per million cells: Delaunay + dual (build_voronoi_dual),
+// then the ASCII polyMesh export (write_polymesh), against bare CGAL
+// Delaunay_triangulation_3 insertion of the same points, each measured in
+// its own forked child so peak memory (getrusage ru_maxrss) belongs to that
+// step alone. CPU seconds are those of the measured step (all threads): on
+// a shared, loaded machine they move less than wall seconds.
 //
 //   build/bench/voronoi_bench [million_cells=1] [threads=1]
 //
@@ -16,10 +18,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
 
+#include "core/export/polymesh_writer.h"
 #include "core/voronoi/build_voronoi.h"
 
 namespace {
@@ -29,7 +33,18 @@ using urbanvoro::Vec3;
 
 struct Measure {
   double seconds = 0, peak_mb = 0, extra = 0, cpu_seconds = 0;
+  double step_cpu = 0, export_seconds = 0, export_cpu = 0;
 };
+
+double cpu_now() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec +
+         1e-6 * ru.ru_stime.tv_usec;
+}
+
+// Filled by the work in the child, sent back with its Measure.
+double g_step_cpu = 0, g_export_seconds = 0, g_export_cpu = 0;
 
 // Runs `work` in a child process; it returns seconds and an extra figure.
 Measure in_child(const std::function<std::pair<double, double>()>& work) {
@@ -44,7 +59,7 @@ Measure in_child(const std::function<std::pair<double, double>()>& work) {
     getrusage(RUSAGE_SELF, &ru);
     const double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec +
                        1e-6 * ru.ru_stime.tv_usec;
-    Measure m{s, ru.ru_maxrss / 1024.0, extra, cpu};
+    Measure m{s, ru.ru_maxrss / 1024.0, extra, cpu, g_step_cpu, g_export_seconds, g_export_cpu};
     if (write(fd[1], &m, sizeof m) != sizeof m) _exit(2);
     _exit(0);
   }
@@ -105,17 +120,26 @@ void run(const char* name, const DualSites& s, int threads) {
     std::vector<K::Point_3> pts;
     pts.reserve(s.points.size());
     for (const Vec3& p : s.points) pts.emplace_back(p.x, p.y, p.z);
-    const double t0 = now();
+    const double t0 = now(), c0 = cpu_now();
     CGAL::Delaunay_triangulation_3<K> dt(pts.begin(), pts.end());
+    g_step_cpu = cpu_now() - c0;
     return std::make_pair(now() - t0, double(dt.number_of_finite_cells()));
   });
   const Measure ours = in_child([&] {
     urbanvoro::VoronoiOptions o;
     o.threads = threads;
     urbanvoro::VoronoiStats st;
-    const double t0 = now();
+    const double t0 = now(), c0 = cpu_now();
     const urbanvoro::PolyMesh m = urbanvoro::build_voronoi_dual(s, {"boundary"}, nullptr, o, &st);
     const double total = now() - t0;
+    g_step_cpu = cpu_now() - c0;
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("voronoi_bench_" + std::to_string(getpid()));
+    const double t1 = now(), c1 = cpu_now();
+    urbanvoro::write_polymesh(m, dir);
+    g_export_seconds = now() - t1;
+    g_export_cpu = cpu_now() - c1;
+    std::filesystem::remove_all(dir);
     std::printf(
         "  %s: %zu cells, %zu faces, %zu points; delaunay %.2f s, dual %.2f s, "
         "short edges %zu, tiny faces %zu\n",
@@ -125,16 +149,20 @@ void run(const char* name, const DualSites& s, int threads) {
     return std::make_pair(total, st.delaunay_seconds);
   });
   std::printf("%s (%zu sites, %zu cells, threads %d)\n", name, s.points.size(), cells, threads);
-  // Wall time of the measured step; CPU time of the whole child (includes
-  // making the input), which is what counts on a shared, loaded machine.
+  // Wall and CPU time of the measured step; CPU counts every thread.
   std::printf(
-      "  bare CGAL Delaunay:      %7.2f s wall (child %.2f s cpu)  %7.0f MB peak   (per 1M cells: "
+      "  bare CGAL Delaunay:      %7.2f s wall %7.2f s cpu  %7.0f MB peak   (per 1M cells: "
       "%.2f s)\n",
-      bare.seconds, bare.cpu_seconds, bare.peak_mb, bare.seconds * per);
+      bare.seconds, bare.step_cpu, bare.peak_mb, bare.seconds * per);
   std::printf(
-      "  build_voronoi_dual:      %7.2f s wall (child %.2f s cpu)  %7.0f MB peak   (per 1M cells: "
+      "  build_voronoi_dual:      %7.2f s wall %7.2f s cpu  %7.0f MB peak   (per 1M cells: "
       "%.2f s, %.0f MB)\n",
-      ours.seconds, ours.cpu_seconds, ours.peak_mb, ours.seconds * per, ours.peak_mb * per);
+      ours.seconds, ours.step_cpu, ours.peak_mb, ours.seconds * per, ours.peak_mb * per);
+  std::printf(
+      "  + polyMesh export:       %7.2f s wall %7.2f s cpu                  (per 1M cells: %.2f s; "
+      "Voronoi + export %.2f s wall, %.2f s cpu)\n",
+      ours.export_seconds, ours.export_cpu, ours.export_seconds * per,
+      (ours.seconds + ours.export_seconds) * per, (ours.step_cpu + ours.export_cpu) * per);
   std::printf("  ratio to bare Delaunay:  %7.2f x time, %.2f x memory\n",
               ours.seconds / bare.seconds, ours.peak_mb / bare.peak_mb);
 }
