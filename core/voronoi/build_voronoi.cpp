@@ -223,6 +223,24 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
   tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
   const auto& gt = dt.geom_traits();
+  // Rule (b): adjacent tets are one Voronoi vertex when the neighbour's
+  // opposite vertex is exactly on the circumsphere (exact predicate;
+  // symmetric, so each pair is tested once, from its lower index).
+  auto side = gt.side_of_oriented_sphere_3_object();
+  auto cospherical_bits = [&](std::size_t k) {
+    const Cell_handle c = cells[k];
+    std::uint8_t bits = 0;
+    for (int i = 0; i < 4; ++i) {
+      const Cell_handle nb = c->neighbor(i);
+      if (nb->info() == kNone || nb->info() < k) continue;
+      if (snap[k] != kNone && snap[k] == snap[nb->info()]) continue;
+      const Point& q = nb->vertex(nb->index(c))->point();
+      if (side(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
+               c->vertex(3)->point(), q) == CGAL::ON_ORIENTED_BOUNDARY)
+        bits |= std::uint8_t(1u << i);
+    }
+    return bits;
+  };
   // Per tet, independent (parallel): circumcentre and rules (a)/(a'); then
   // the exact in-sphere tests of rule (b) against the higher-index
   // neighbours, except where rule (a) merges the pair anyway (both snap to
@@ -236,7 +254,10 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       const std::array<int, 4> s = sorted_slots(c);
       centre[k] = to_vec(circumcentre(c->vertex(s[0])->point(), c->vertex(s[1])->point(),
                                       c->vertex(s[2])->point(), c->vertex(s[3])->point()));
-      if (!surface) continue;
+      if (!surface) {
+        cosph[k] = cospherical_bits(k);  // no snaps: one pass
+        continue;
+      }
       // The surface vertices on whose spheres each site lies by construction:
       // a seed on its triangle's three, a vertex site on its own one.
       std::array<std::array<std::uint32_t, 3>, 4> on;
@@ -302,26 +323,11 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       }
     }
   });
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 2048), [&](const auto& range) {
-    auto side = gt.side_of_oriented_sphere_3_object();
-    for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      const Cell_handle c = cells[k];
-      // Rule (b): adjacent tets are one Voronoi vertex when the neighbour's
-      // opposite vertex is exactly on the circumsphere (exact predicate;
-      // symmetric, so each pair is tested once, from its lower index).
-      std::uint8_t bits = 0;
-      for (int i = 0; i < 4; ++i) {
-        const Cell_handle nb = c->neighbor(i);
-        if (nb->info() == kNone || nb->info() < k) continue;
-        if (snap[k] != kNone && snap[k] == snap[nb->info()]) continue;
-        const Point& q = nb->vertex(nb->index(c))->point();
-        if (side(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
-                 c->vertex(3)->point(), q) == CGAL::ON_ORIENTED_BOUNDARY)
-          bits |= std::uint8_t(1u << i);
-      }
-      cosph[k] = bits;
-    }
-  });
+  // With a surface the tests need every tet's snap first: a second pass.
+  if (surface)
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 2048), [&](const auto& range) {
+      for (std::size_t k = range.begin(); k != range.end(); ++k) cosph[k] = cospherical_bits(k);
+    });
   report(0.55);
 
   // Merging (sequential, cheap): rule (b) pairs, rule (a) classes by their
