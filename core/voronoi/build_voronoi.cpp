@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -661,7 +662,18 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
   // the order of the threads), then the first positions counted per block.
   const std::size_t np = loops.size();
   std::vector<std::uint32_t> point_of(nc, kNone);
-  {
+  if (tbb::this_task_arena::max_concurrency() == 1) {
+    // One thread: the sequential walk itself (one pass, no atomics).
+    mesh.points.reserve(nc / 4);
+    for (std::size_t i = 0; i < np; ++i) {
+      std::uint32_t& r = loops[i];
+      if (point_of[r] == kNone) {
+        point_of[r] = static_cast<std::uint32_t>(mesh.points.size());
+        mesh.points.push_back(centre[r]);
+      }
+      r = point_of[r];
+    }
+  } else {
     std::unique_ptr<std::atomic<std::uint32_t>[]> first(new std::atomic<std::uint32_t>[nc]);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 16384), [&](const auto& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k)
@@ -699,10 +711,10 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
         }
       }
     });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16384), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) loops[i] = point_of[loops[i]];
+    });
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16384), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) loops[i] = point_of[loops[i]];
-  });
   {
     std::size_t next = mesh.neighbour.size();
     std::size_t fi = next;
