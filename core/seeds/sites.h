@@ -14,12 +14,12 @@ namespace urbanvoro {
 /// The refined triangulation whose triangles become the mesh's boundary faces.
 /// Orientation: normals point out of the fluid (as in Domain).
 struct RefinedSurface {
-  std::vector<Vec3> vertices;                       // local coordinates
+  std::vector<Vec3> vertices;  // local coordinates
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<std::uint32_t> triangle_patch;        // index into patch_names
+  std::vector<std::uint32_t> triangle_patch;  // index into patch_names
   std::vector<std::string> patch_names;
-  std::vector<double> radius;                       // sphere radius per vertex
-  Vec3 origin{0, 0, 0};                             // add to get user coordinates
+  std::vector<double> radius;  // sphere radius per vertex
+  Vec3 origin{0, 0, 0};        // add to get user coordinates
 };
 
 /// The two intersection points of a triangle's sphere triplet (appendix A).

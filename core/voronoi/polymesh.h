@@ -11,8 +11,8 @@
 namespace urbanvoro {
 
 struct PolyMeshPatch {
-  std::string name;   // OpenFOAM patch name (the input group, unless renamed)
-  std::string type;   // "wall", "patch", ...
+  std::string name;       // OpenFOAM patch name (the input group, unless renamed)
+  std::string type;       // "wall", "patch", ...
   std::size_t start = 0;  // first face of the patch
   std::size_t size = 0;   // number of faces
 };
@@ -28,7 +28,7 @@ struct PolyMesh {
   std::vector<std::int32_t> neighbour;  // one per internal face (owner < neighbour)
   std::vector<PolyMeshPatch> patches;   // boundary faces follow the internal ones, patch by patch
   std::size_t cell_count = 0;
-  std::vector<Vec3> cell_site;          // the Voronoi site of each cell
+  std::vector<Vec3> cell_site;  // the Voronoi site of each cell
   Vec3 origin{0, 0, 0};
 
   std::size_t face_count() const { return owner.size(); }
