@@ -114,6 +114,14 @@ struct AssemblyParams {
   /// merge, a vertex this close to an edge joins it); 0 = off. City4CFD's
   /// LoD1.2 footprints are accurate to ~10 cm.
   double snap_tolerance = 0.1;
+  /// Touching buildings whose Boolean result would be non-manifold are
+  /// offset outward by this (input units) and retried; 0 = never
+  /// (AssembleOptions::touch_offset).
+  double touch_offset = 1e-3;
+  /// A building still not a closed solid after its gaps are closed has its
+  /// points closer than this merged (input units); 0 = never
+  /// (AssembleOptions::building_merge_tolerance).
+  double building_merge_tolerance = 0.01;
 };
 
 struct CaseConfig {

@@ -42,9 +42,9 @@ const std::vector<std::string> kWindKeys = {
     "reference_height", "roughness_length", "kinematic_viscosity",
     "iterations",       "processors",       "patches"};
 const std::vector<std::string> kWindPatchKeys = {"role", "roughness_length"};
-const std::vector<std::string> kAssemblyKeys = {"mode", "skip_bad_buildings",
-                                                "collapse_edges_relative", "close_holes_max_edges",
-                                                "snap_tolerance"};
+const std::vector<std::string> kAssemblyKeys = {
+    "mode",           "skip_bad_buildings", "collapse_edges_relative", "close_holes_max_edges",
+    "snap_tolerance", "touch_offset",       "building_merge_tolerance"};
 const std::vector<std::string> kInteriorKeys = {"method", "spacing", "density", "graded_iterations",
                                                 "growth"};
 
@@ -121,6 +121,10 @@ const IntRange kProcessors{1, 4096};
 const RealRange kCollapseRelative{0, 0.01, false, false};
 const IntRange kCloseHolesMaxEdges{0, 100000};
 const RealRange kSnapTolerance{0, kInf, false, false};
+// The CLI's ranges (app/cli/cmd_assemble.cpp): beyond them the "repair"
+// would visibly change the buildings.
+const RealRange kTouchOffset{0, 0.1, false, false};
+const RealRange kBuildingMerge{0, 1, false, false};
 
 const std::vector<std::string> kInteriorMethods = {"random", "graded", "lattice"};
 const std::vector<std::string> kStlAxes = {"z_up", "y_up"};
@@ -393,6 +397,11 @@ const char* const kMeanCollapse =
     "edges shorter than this fraction of the bounding-box diagonal collapse; 0 = none";
 const char* const kMeanSnapTolerance =
     "geometric tolerance in input units (m): assembled details below it are snapped away; 0 = off";
+const char* const kMeanTouchOffset =
+    "outward offset (input units) of touching buildings whose union would not be a 2-manifold; "
+    "0 = never";
+const char* const kMeanBuildingMerge =
+    "points of a broken building closer than this (input units) are merged to repair it; 0 = never";
 const char* const kMeanCloseHoles = "largest planar gap (edges around it) that is closed; 0 = none";
 
 // ---------------------------------------------------------------------------
@@ -632,6 +641,10 @@ void check_assembly(const AssemblyParams& a) {
             kCloseHolesMaxEdges, kMeanCloseHoles);
   check_real(a.snap_tolerance, "/assembly/snap_tolerance", "snap_tolerance", kSnapTolerance,
              kMeanSnapTolerance);
+  check_real(a.touch_offset, "/assembly/touch_offset", "touch_offset", kTouchOffset,
+             kMeanTouchOffset);
+  check_real(a.building_merge_tolerance, "/assembly/building_merge_tolerance",
+             "building_merge_tolerance", kBuildingMerge, kMeanBuildingMerge);
 }
 
 AssemblyParams read_assembly(const json& x) {
@@ -660,6 +673,13 @@ AssemblyParams read_assembly(const json& x) {
   if (auto* v = member(x, "snap_tolerance"))
     a.snap_tolerance =
         get_real(*v, p + "/snap_tolerance", "snap_tolerance", kSnapTolerance, kMeanSnapTolerance);
+  if (auto* v = member(x, "touch_offset"))
+    a.touch_offset =
+        get_real(*v, p + "/touch_offset", "touch_offset", kTouchOffset, kMeanTouchOffset);
+  if (auto* v = member(x, "building_merge_tolerance"))
+    a.building_merge_tolerance =
+        get_real(*v, p + "/building_merge_tolerance", "building_merge_tolerance", kBuildingMerge,
+                 kMeanBuildingMerge);
   check_assembly(a);
   return a;
 }
@@ -1025,7 +1045,9 @@ json to_json(const CaseConfig& c) {
       {"skip_bad_buildings", c.assembly.skip_bad_buildings},
       {"collapse_edges_relative", c.assembly.collapse_edges_relative},
       {"close_holes_max_edges", c.assembly.close_holes_max_edges},
-      {"snap_tolerance", c.assembly.snap_tolerance}};
+      {"snap_tolerance", c.assembly.snap_tolerance},
+      {"touch_offset", c.assembly.touch_offset},
+      {"building_merge_tolerance", c.assembly.building_merge_tolerance}};
   return j;
 }
 

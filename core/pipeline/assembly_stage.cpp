@@ -28,6 +28,8 @@ AssembleOptions assemble_options(const CaseConfig& config) {
   options.collapse_edges_relative = ap.collapse_edges_relative;
   options.close_holes_max_edges = ap.close_holes_max_edges;
   options.snap_tolerance = ap.snap_tolerance;
+  options.touch_offset = ap.touch_offset;
+  options.building_merge_tolerance = ap.building_merge_tolerance;
   // The collapse must not remove an edge the refiner would protect (§4.1.1).
   options.sharp_angle_deg = config.patch_defaults.sharp_angle_deg;
   return options;

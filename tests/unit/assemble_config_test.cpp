@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/config/case_file.h"
+#include "core/pipeline/assembly_stage.h"
 #include "core/util/errors.h"
 
 namespace urbanvoro {
@@ -15,15 +16,25 @@ TEST(AssembleConfig, DefaultsEveryKeyAndRoundTrip) {
   EXPECT_DOUBLE_EQ(d.assembly.collapse_edges_relative, 1e-4);
   EXPECT_EQ(d.assembly.close_holes_max_edges, 64);
   EXPECT_DOUBLE_EQ(d.assembly.snap_tolerance, 0.1);
+  EXPECT_DOUBLE_EQ(d.assembly.touch_offset, 1e-3);
+  EXPECT_DOUBLE_EQ(d.assembly.building_merge_tolerance, 0.01);
   const CaseConfig c = parse_case_text(R"({"input": "a", "assembly": {"mode": "off",
       "skip_bad_buildings": true, "collapse_edges_relative": 0, "close_holes_max_edges": 8,
-      "snap_tolerance": 0.25}})",
+      "snap_tolerance": 0.25, "touch_offset": 0.002, "building_merge_tolerance": 0}})",
                                        "");
   EXPECT_EQ(c.assembly.mode, AssemblyMode::off);
   EXPECT_TRUE(c.assembly.skip_bad_buildings);
   EXPECT_DOUBLE_EQ(c.assembly.collapse_edges_relative, 0);
   EXPECT_EQ(c.assembly.close_holes_max_edges, 8);
   EXPECT_DOUBLE_EQ(c.assembly.snap_tolerance, 0.25);
+  EXPECT_DOUBLE_EQ(c.assembly.touch_offset, 0.002);
+  EXPECT_DOUBLE_EQ(c.assembly.building_merge_tolerance, 0);
+  // What `mesh` and the GUI pass to assemble() (core/pipeline/assembly_stage.h).
+  const AssembleOptions o = assemble_options(c);
+  EXPECT_DOUBLE_EQ(o.touch_offset, 0.002);
+  EXPECT_DOUBLE_EQ(o.building_merge_tolerance, 0);
+  EXPECT_DOUBLE_EQ(o.snap_tolerance, 0.25);
+  EXPECT_EQ(o.close_holes_max_edges, 8);
   EXPECT_EQ(to_json(c)["assembly"]["mode"], "off");
   const CaseConfig again = parse_case_text(to_json(c).dump(), "");
   EXPECT_EQ(to_json(again), to_json(c));
@@ -47,6 +58,10 @@ TEST(AssembleConfig, MistakesNameTheirPath) {
        "close_holes_max_edges"},
       {R"("assembly": {"snap_tolerance": -0.1})", "/assembly/snap_tolerance", "snap_tolerance"},
       {R"("assembly": {"snap_tolerance": "10cm"})", "/assembly/snap_tolerance", "snap_tolerance"},
+      {R"("assembly": {"touch_offset": 0.5})", "/assembly/touch_offset", "touch_offset"},
+      {R"("assembly": {"touch_offset": -1e-3})", "/assembly/touch_offset", "touch_offset"},
+      {R"("assembly": {"building_merge_tolerance": 2})", "/assembly/building_merge_tolerance",
+       "building_merge_tolerance"},
       {R"("assembly": {"colapse": 1})", "/assembly/colapse", ""},
       {R"("assembly": "off")", "/assembly", ""},
   };
