@@ -27,11 +27,12 @@ struct AssembleArgs {
   std::string stl_axes = "z_up";
   std::string building_prefix = "building";
   std::size_t max_problems = 20;
-  double collapse_edges_relative = 1e-4;
-  int close_holes_max_edges = 64;
-  double touch_offset = 1e-3;
-  double building_merge_tolerance = 0.01;
-  double snap_tolerance = 0.1;
+  // The library's defaults (core/assemble/assemble.h), so they live in one place.
+  double collapse_edges_relative = AssembleOptions{}.collapse_edges_relative;
+  int close_holes_max_edges = AssembleOptions{}.close_holes_max_edges;
+  double touch_offset = AssembleOptions{}.touch_offset;
+  double building_merge_tolerance = AssembleOptions{}.building_merge_tolerance;
+  double snap_tolerance = AssembleOptions{}.snap_tolerance;
 };
 
 std::string fmt(double v, const char* f = "%.6g") {

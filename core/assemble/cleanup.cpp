@@ -139,32 +139,22 @@ std::vector<HoleReport> close_planar_holes(TriangleSoup& soup, int max_edges,
       any |= loose[f] != 0;
     }
     if (any) {
-      const bool have_source = soup.triangle_source.size() == soup.triangles.size();
-      std::size_t k = 0;
-      for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
-        if (loose[f]) {
-          const auto& t = soup.triangles[f];
-          HoleReport h;
-          h.where = where;
-          h.edges = 3;
-          h.location = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0 + soup.origin;
-          for (int e = 0; e < 3; ++e) {
-            h.perimeter += length(P[t[(e + 1) % 3]] - P[t[e]]);
-            h.extent = std::max(h.extent, length(P[t[e]] + soup.origin - h.location));
-          }
-          h.closed = true;
-          h.closed_as = "loose face removed";
-          holes.push_back(h);
-          continue;
+      soup.remove_triangles_if([&](std::size_t f) {
+        if (!loose[f]) return false;
+        const auto& t = soup.triangles[f];
+        HoleReport h;
+        h.where = where;
+        h.edges = 3;
+        h.location = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0 + soup.origin;
+        for (int e = 0; e < 3; ++e) {
+          h.perimeter += length(P[t[(e + 1) % 3]] - P[t[e]]);
+          h.extent = std::max(h.extent, length(P[t[e]] + soup.origin - h.location));
         }
-        soup.triangles[k] = soup.triangles[f];
-        soup.triangle_patch[k] = soup.triangle_patch[f];
-        if (have_source) soup.triangle_source[k] = soup.triangle_source[f];
-        ++k;
-      }
-      soup.triangles.resize(k);
-      soup.triangle_patch.resize(k);
-      if (have_source) soup.triangle_source.resize(k);
+        h.closed = true;
+        h.closed_as = "loose face removed";
+        holes.push_back(h);
+        return true;
+      });
       count_uses();
     }
   }

@@ -41,19 +41,10 @@ std::size_t merge_close_points(TriangleSoup& soup, double tolerance) {
   if (merged == 0) return 0;
   for (auto& t : soup.triangles)
     for (auto& v : t) v = rep[uf.find(v)];
-  const bool have_source = soup.triangle_source.size() == soup.triangles.size();
-  std::size_t k = 0;
-  for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
+  soup.remove_triangles_if([&](std::size_t f) {
     const auto& t = soup.triangles[f];
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-    soup.triangles[k] = t;
-    soup.triangle_patch[k] = soup.triangle_patch[f];
-    if (have_source) soup.triangle_source[k] = soup.triangle_source[f];
-    ++k;
-  }
-  soup.triangles.resize(k);
-  soup.triangle_patch.resize(k);
-  if (have_source) soup.triangle_source.resize(k);
+    return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+  });
   // Faces now on the same three points: one crack rim on the other.
   AssembleReport ignored;
   std::vector<char> none(soup.patch_names.size(), 0);

@@ -42,6 +42,26 @@ struct TriangleSoup {
   std::uint32_t patch_index(const std::string& name);
   /// User coordinate of point `i` (origin added back).
   Vec3 user_point(std::size_t i) const { return points[i] + origin; }
+  /// Removes the triangles for which `drop(index)` is true, keeping the
+  /// per-triangle patch and source in step (the source only when it is
+  /// complete); points are left as they are. Returns how many were removed.
+  template <class Drop>
+  std::size_t remove_triangles_if(Drop drop) {
+    const bool have_source = triangle_source.size() == triangles.size();
+    std::size_t k = 0;
+    for (std::size_t f = 0; f < triangles.size(); ++f) {
+      if (drop(f)) continue;
+      triangles[k] = triangles[f];
+      triangle_patch[k] = triangle_patch[f];
+      if (have_source) triangle_source[k] = triangle_source[f];
+      ++k;
+    }
+    const std::size_t removed = triangles.size() - k;
+    triangles.resize(k);
+    triangle_patch.resize(k);
+    if (have_source) triangle_source.resize(k);
+    return removed;
+  }
 };
 
 }  // namespace urbanvoro
