@@ -947,11 +947,12 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     char buf[320];
     std::snprintf(buf, sizeof buf,
                   "snapped to tolerance %.3g: %zu vertices merged (%zu groups), %zu inserted "
-                  "into edges, %zu faces removed, %zu vertices kept in place; max displacement "
-                  "%.3g, fluid volume %.8g -> %.8g",
+                  "into edges, %zu faces removed, %zu vertices kept in place (%zu sharp folds "
+                  "avoided); max displacement %.3g, fluid volume %.8g -> %.8g",
                   rep.snap.tolerance, rep.snap.vertices_merged, rep.snap.clusters,
                   rep.snap.vertices_onto_edges, rep.snap.faces_removed, rep.snap.vertices_kept,
-                  rep.snap.max_displacement, rep.snap.volume_before, rep.snap.volume_after);
+                  rep.snap.folds_prevented, rep.snap.max_displacement, rep.snap.volume_before,
+                  rep.snap.volume_after);
     if (rep.snap.applied) rep.notes.push_back(buf);
   }
   if (!rep.holes.empty()) {

@@ -109,6 +109,8 @@ struct SnapReport {
   std::size_t faces_removed = 0;        // faces that became degenerate or coincident pairs
   std::size_t vertices_kept = 0;        // left in place because snapping them did not validate
   std::size_t rounds = 0;               // snapping attempts (one more per round of kept vertices)
+  std::size_t folds_prevented = 0;      // sharp folds a snap made, undone by keeping vertices
+  std::size_t folds_left = 0;           // such folds that could not be undone (0 normally)
   double max_displacement = 0;          // farthest any input vertex moved
   double volume_before = 0, volume_after = 0;  // enclosed fluid volume
   std::string note;

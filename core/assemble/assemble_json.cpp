@@ -73,6 +73,8 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                {"faces_removed", sn.faces_removed},
                {"vertices_kept_in_place", sn.vertices_kept},
                {"rounds", sn.rounds},
+               {"folds_prevented", sn.folds_prevented},
+               {"folds_left", sn.folds_left},
                {"max_displacement", sn.max_displacement},
                {"volume_before", sn.volume_before},
                {"volume_after", sn.volume_after},

@@ -33,11 +33,13 @@
 //    (remove_coincident_faces: the two sides of a closed slot), and the
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
-//    them; after 8 rounds without success the input is kept.
+//    them; after 8 rounds without success the input is kept. The same is
+//    done for the faces of every fold sharper than 20 degrees that the
+//    snapped surface has and its input had not (valid, yet unmeshable).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
-// Delft LoD1.2 (tolerance 0.1 m): 1 015 vertices merged, 711 inserted into
-// edges, 29 left in place, two rounds; the whole assembly 4.6 s CPU.
+// Delft LoD1.2 (tolerance 0.1 m): 1 010 vertices merged, 704 inserted into
+// edges, 51 left in place (7 folds avoided); the whole assembly ~5 s CPU.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -246,6 +248,34 @@ double smallest_angle(const std::vector<Vec3>& P, const Triangle& t) {
 
 bool repeated(const Triangle& t) {
   return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+}
+
+/// Edges whose two faces close up to less than `min_deg` (the angle between
+/// the face planes measured through the thin side: 180° on a flat surface,
+/// 0° where the surface folds back onto itself), each as its endpoints'
+/// positions (sorted) and its two faces. Only manifold edges of a
+/// consistently oriented surface (a validated domain) are meaningful.
+struct Fold {
+  std::array<Vec3, 2> ends;
+  std::array<std::uint32_t, 2> faces;
+};
+bool pos_less(const Vec3& a, const Vec3& b) {
+  return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+}
+std::vector<Fold> sharp_folds(const TriangleSoup& s, double min_deg) {
+  const double cos_limit = std::cos((180 - min_deg) * kPi / 180);
+  std::vector<Fold> out;
+  for (const auto& [key, faces] : edge_faces(s.triangles)) {
+    if (faces.size() != 2) continue;
+    const Vec3 n0 = unit_normal(s.points, s.triangles[faces[0]]);
+    const Vec3 n1 = unit_normal(s.points, s.triangles[faces[1]]);
+    if (!(dot(n0, n1) < cos_limit)) continue;
+    Vec3 a = s.points[static_cast<std::uint32_t>(key >> 32)];
+    Vec3 b = s.points[static_cast<std::uint32_t>(key)];
+    if (pos_less(b, a)) std::swap(a, b);
+    out.push_back({{a, b}, {faces[0], faces[1]}});
+  }
+  return out;
 }
 
 /// One snapping attempt with `frozen` vertices left alone. Fills the counts
@@ -584,6 +614,23 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
 
   ValidationOptions all = validation;
   all.max_locations = std::numeric_limits<std::size_t>::max() / 2;
+  // Snapping may also leave a valid surface that folds back on itself: a
+  // sliver turned over when its vertices moved across each other (Delft
+  // LoD1.2, Vegetation at (102.5, -3.6): one triangle upside down between
+  // its neighbours, 0.5-2 degrees), or the bottom of a wall merged onto
+  // its neighbour's while its top stays 2 cm away (a 0.5 degree wedge of
+  // fluid). No point of such a fold is co-smooth with the sheet facing it a
+  // few millimetres away, so C1 (thesis §3.2.3) drives the spheres towards
+  // zero and refinement cannot converge. Where the snapped surface has a
+  // fold sharper than this that the input did not have, the vertices of its
+  // faces stay in place and snapping is redone, like a validation error.
+  constexpr double kMinFoldDeg = 20;
+  std::vector<std::array<Vec3, 2>> input_folds;
+  for (const Fold& f : sharp_folds(surface, kMinFoldDeg)) input_folds.push_back(f.ends);
+  auto ends_less = [](const std::array<Vec3, 2>& a, const std::array<Vec3, 2>& b) {
+    return pos_less(a[0], b[0]) || (!pos_less(b[0], a[0]) && pos_less(a[1], b[1]));
+  };
+  std::sort(input_folds.begin(), input_folds.end(), ends_less);
   constexpr int kRounds = 8;
   std::vector<char> frozen(surface.points.size(), 0);
   const std::vector<double> moved(surface.points.size(), 0.0);
@@ -605,7 +652,38 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
     TriangleSoup joined = remove_coincident_faces(snapped, is_building_patch, coincident);
     counts.faces_removed += before - joined.triangles.size();
     ValidationResult v = validate(joined, all);
+    // The vertices of `in` that went into each snapped position.
+    std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
+    for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
+    std::size_t newly = 0;
+    auto freeze_face = [&](const TriangleSoup& s, std::int64_t f) {
+      if (f < 0 || static_cast<std::size_t>(f) >= s.triangles.size()) return;
+      for (auto x : s.triangles[f]) {
+        auto it = at.find(s.points[x]);
+        if (it == at.end()) continue;
+        for (auto o : origin_of[it->second])
+          if (!frozen[o]) {
+            frozen[o] = 1;
+            ++newly;
+          }
+      }
+    };
+    std::size_t new_folds = 0;
     if (v.valid()) {
+      for (const Fold& f : sharp_folds(v.domain.surface, kMinFoldDeg)) {
+        if (std::binary_search(input_folds.begin(), input_folds.end(), f.ends, ends_less)) continue;
+        ++new_folds;
+        for (auto face : f.faces) freeze_face(v.domain.surface, face);
+      }
+      if (newly > 0 && round + 1 < kRounds) rep.folds_prevented += new_folds;
+    }
+    if (v.valid() && (new_folds == 0 || newly == 0 || round + 1 == kRounds)) {
+      if (new_folds > 0) {
+        rep.folds_left = new_folds;
+        rep.note = std::to_string(new_folds) + " edges sharper than " +
+                   std::to_string(static_cast<int>(kMinFoldDeg)) +
+                   " degrees that snapping made could not be avoided";
+      }
       rep.clusters = counts.clusters;
       rep.vertices_merged = counts.vertices_merged;
       rep.vertices_onto_edges = counts.vertices_onto_edges;
@@ -618,30 +696,16 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
       if (validated) *validated = std::move(v);
       return rep;
     }
+    if (v.valid()) continue;  // the folds' vertices are frozen: snap again
     // Leave the vertices of every face validation names where they were
     // (all of their cluster), and snap again.
-    std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
-    for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
-    std::size_t newly = 0;
-    auto freeze_face = [&](std::int64_t f) {
-      if (f < 0 || static_cast<std::size_t>(f) >= joined.triangles.size()) return;
-      for (auto x : joined.triangles[f]) {
-        auto it = at.find(joined.points[x]);
-        if (it == at.end()) continue;
-        for (auto o : origin_of[it->second])
-          if (!frozen[o]) {
-            frozen[o] = 1;
-            ++newly;
-          }
-      }
-    };
     std::string why;
     for (const auto& d : v.diagnostics.items) {
       if (d.severity != Severity::error) continue;
       if (why.empty()) why = d.kind + ": " + d.message;
       for (const auto& w : d.where) {
-        freeze_face(w.face);
-        freeze_face(w.other_face);
+        freeze_face(joined, w.face);
+        freeze_face(joined, w.other_face);
       }
     }
     if (newly == 0) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "core/assemble/assemble.h"
@@ -22,6 +23,29 @@ std::set<std::string> patches_with_faces(const Domain& d) {
   for (const auto& p : d.patches)
     if (p.faces > 0) s.insert(p.name);
   return s;
+}
+
+/// Edges of an oriented closed surface whose two faces close up to less than
+/// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
+/// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
+/// assembly must not make any.
+std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> faces_of;
+  for (std::size_t f = 0; f < s.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = s.triangles[f][k], b = s.triangles[f][(k + 1) % 3];
+      faces_of[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  auto normal = [&](std::size_t f) {
+    const auto& t = s.triangles[f];
+    const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
+    return n / length(n);
+  };
+  const double limit = std::cos((180 - deg) * M_PI / 180);
+  std::size_t n = 0;
+  for (const auto& [e, fs] : faces_of)
+    if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < limit) ++n;
+  return n;
 }
 
 /// Assembles `inputs`, writes the OBJ, reads it back and validates it as
@@ -46,9 +70,10 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_TRUE(rep.intersections_resolved);
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_EQ(rep.buildings_skipped, 0u);
-  // The 35 clusters of touching buildings; the geometric tolerance
-  // (10 cm by default) joins two that stand 2–10 cm apart.
-  EXPECT_EQ(rep.buildings_out, 34u);
+  // The 35 clusters of touching buildings. (The geometric tolerance
+  // used to join two that stand 2-3 cm apart by merging their walls' bottom
+  // points only, which left a 0.5 degree wedge of fluid between the walls.)
+  EXPECT_EQ(rep.buildings_out, 35u);
   // The tolerance: about a thousand vertices merge, none moves farther than
   // it, and the fluid volume changes by a few m³ of 5.3 million (measured
   // 9.2 m³: slivers and strips at most 10 cm thick filled or cut).
@@ -58,6 +83,12 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_LE(sn.max_displacement, 0.1 + 1e-12);
   EXPECT_LT(std::abs(sn.volume_after - sn.volume_before), 1e-5 * sn.volume_before);
   EXPECT_NEAR(sn.volume_after, rep.volume_after, 1e-9 * rep.volume_after);
+  // Snapping made 7 folds sharper than 20 degrees (a Vegetation triangle
+  // turned over at (102.5, -3.6), the wedge above); their vertices stay in
+  // place, and the domain has none (the Boolean result has none either).
+  EXPECT_GT(sn.folds_prevented, 0u);
+  EXPECT_EQ(sn.folds_left, 0u);
+  EXPECT_EQ(folds_sharper_than(r.validation.domain.surface, 20), 0u);
   // Needles: edges far below the feature size collapse without moving a
   // feature; the volume stays (planar faces) and nothing gets shorter.
   const CollapseReport& c = rep.collapse;
@@ -118,10 +149,16 @@ TEST(AssembleDelft, LoD22AssemblesIntoAValidDomainWithAllPatches) {
   EXPECT_EQ(rep.solids_united, 150u);
   EXPECT_TRUE(rep.problems.empty());
   EXPECT_EQ(rep.buildings_repaired, 1u);  // building 55
-  // As many groups of touching buildings as LoD1.2: 35 exactly, 34 once the
-  // geometric tolerance (0.1 m) joins the two that stand 2-10 cm apart.
-  EXPECT_EQ(rep.buildings_out, 34u);
+  // As many groups of touching buildings as LoD1.2.
+  EXPECT_EQ(rep.buildings_out, 35u);
   EXPECT_TRUE(rep.snap.applied) << rep.snap.note;
+  // Snapping makes no fold sharper than 20 degrees (it made 20 before they
+  // were prevented); 3 are in the data's roofs (at (-33.8, 39.3),
+  // (-33.6, 39.2) and (-44.6, 35.8): 13.7, 11.5 and 1.4 degrees, the same
+  // without snapping).
+  EXPECT_GT(rep.snap.folds_prevented, 0u);
+  EXPECT_EQ(rep.snap.folds_left, 0u);
+  EXPECT_LE(folds_sharper_than(r.validation.domain.surface, 20), 3u);
   EXPECT_LE(rep.snap.max_displacement, 0.1 + 1e-12);
   std::size_t ground = 0, cracks = 0;
   for (const auto& h : rep.holes) {
