@@ -50,6 +50,7 @@ class Validator {
     analyse_topology();
     if (opt_.check_self_intersections) check_intersections();
     orient_and_measure();
+    if (!has_errors()) warn_sharp_folds();
     fill_domain();
   }
 
@@ -717,6 +718,58 @@ class Validator {
   double signed_volume6(const Triangle& tr, const Vec3& ref) const {
     const Vec3 a = pts_[tr[0]] - ref, b = pts_[tr[1]] - ref, c = pts_[tr[2]] - ref;
     return dot(a, cross(b, c));
+  }
+
+  // Where two faces meet at an edge and nearly coincide (the surface folds
+  // back on itself; a knife-thin solid or a slot of fluid between them), the
+  // domain is valid but no point near the edge is co-smooth with the sheet
+  // facing it, so refinement must shrink the spheres there towards zero (C1,
+  // thesis §3.2.3) and may not converge. Worth knowing before a long run.
+  void warn_sharp_folds() {
+    constexpr double kFoldDeg = 10;
+    const double cos_limit = -std::cos(kFoldDeg * M_PI / 180);
+    const std::size_t n = tris_.size();
+    auto normal = [&](std::uint32_t t) {
+      const Triangle& tr = tris_[t];
+      Vec3 nn = cross(pts_[tr[1]] - pts_[tr[0]], pts_[tr[2]] - pts_[tr[0]]);
+      const double l = length(nn);
+      nn = l > 0 ? nn / l : Vec3{};
+      return flip_[t] ? -1.0 * nn : nn;
+    };
+    std::vector<std::pair<double, std::uint32_t>> folds;  // (dihedral, half-edge)
+    for (std::uint32_t t = 0; t < n; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::int64_t m = mate_[3 * t + k];
+        if (m < 0 || static_cast<std::uint32_t>(m / 3) <= t) continue;
+        const double c = dot(normal(t), normal(static_cast<std::uint32_t>(m / 3)));
+        if (c < cos_limit)
+          folds.emplace_back(180 - std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI, 3 * t + k);
+      }
+    if (folds.empty()) return;
+    std::sort(folds.begin(), folds.end());
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.2g", folds.front().first);
+    Diagnostic& d = add(
+        Severity::warning, "sharp_fold",
+        plural(folds.size(), "edge folds", "edges fold") + " sharper than " +
+            std::to_string(static_cast<int>(kFoldDeg)) + " degrees (the sharpest " + buf +
+            "): the two faces nearly coincide, so refinement's spheres must shrink towards zero "
+            "there and it may not converge; open the angle or close the gap (for City4CFD "
+            "output, `urbanvoro assemble`'s --snap-tolerance)",
+        folds.size());
+    for (const auto& [deg, he] : folds) {
+      if (!room(d)) break;
+      const std::uint32_t t = he / 3, k = he % 3;
+      const std::uint32_t u = static_cast<std::uint32_t>(mate_[he] / 3);
+      DiagnosticLocation l = face_location(t);
+      l.other_face = orig_[u];
+      l.point = 0.5 * (user(tris_[t][k]) + user(tris_[t][(k + 1) % 3]));
+      std::snprintf(buf, sizeof buf, "fold of %.2g degrees between %s and %s", deg,
+                    patch_name_of_original(orig_[t]).c_str(),
+                    patch_name_of_original(orig_[u]).c_str());
+      l.detail = buf;
+      d.where.push_back(std::move(l));
+    }
   }
 
   void orient_and_measure() {

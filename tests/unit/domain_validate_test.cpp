@@ -297,6 +297,35 @@ TEST(DomainValidate, FlippedFaceIsReorientedWithAWarning) {
   EXPECT_NEAR(signed_volume(r.domain.surface), 1.0, 1e-12);
 }
 
+// A flat tetrahedron (apex 0.01 above its base, over (0.2, 0.3)): a valid
+// domain, but its three base edges fold at 1.6-2.9 degrees, where refinement
+// cannot converge; `check` says so, sharpest first, with the edge's
+// midpoint. A box has no such edge.
+TEST(DomainValidate, SharpFoldIsAWarningNamingTheEdge) {
+  TriangleSoup s;
+  const auto a = add_point(s, {0, 0, 0}), b = add_point(s, {1, 0, 0}), c = add_point(s, {0, 1, 0}),
+             d = add_point(s, {0.2, 0.3, 0.01});
+  add_triangle(s, a, c, b, "Blade");
+  add_triangle(s, a, b, d, "Blade");
+  add_triangle(s, b, c, d, "Blade");
+  add_triangle(s, c, a, d, "Blade");
+  const ValidationResult r = validate(s);
+  ASSERT_TRUE(r.valid()) << dump(r);
+  const Diagnostic* f = find(r, "sharp_fold");
+  ASSERT_NE(f, nullptr) << dump(r);
+  EXPECT_EQ(f->severity, Severity::warning);
+  EXPECT_EQ(f->count, 3u);
+  ASSERT_EQ(f->where.size(), 3u);
+  // Sharpest: base edge b-c, farthest from the apex (atan(0.01 / 0.354) =
+  // 1.6 degrees; a-b 1.9, a-c 2.9).
+  EXPECT_NEAR(f->where[0].point.x, 0.5, 1e-12);
+  EXPECT_NEAR(f->where[0].point.y, 0.5, 1e-12);
+  EXPECT_NE(f->where[0].detail.find("fold of 1.6 degrees between Blade and Blade"),
+            std::string::npos)
+      << f->where[0].detail;
+  EXPECT_EQ(find(validate(unit_cube()), "sharp_fold"), nullptr);
+}
+
 TEST(DomainValidate, InwardShellIsFlippedSoNormalsPointOutOfTheFluid) {
   TriangleSoup s;
   add_box(s, {0, 0, 0}, {2, 1, 1}, "default", /*inward=*/true);
