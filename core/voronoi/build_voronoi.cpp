@@ -64,6 +64,27 @@ std::string describe_site(std::size_t i, const Vec3& p) {
   return s.str();
 }
 
+/// Wall seconds per phase of the dual (VoronoiStats::phase_seconds), for
+/// the benchmark's breakdown.
+class PhaseClock {
+ public:
+  explicit PhaseClock(VoronoiStats& st) : st_(st) {}
+  /// Ends the running phase and starts `name`.
+  void next(const char* name) {
+    const auto now = std::chrono::steady_clock::now();
+    if (name_)
+      st_.phase_seconds.emplace_back(name_, std::chrono::duration<double>(now - t_).count());
+    name_ = name;
+    t_ = now;
+  }
+  void stop() { next(nullptr); }
+
+ private:
+  VoronoiStats& st_;
+  const char* name_ = nullptr;
+  std::chrono::steady_clock::time_point t_;
+};
+
 struct RawFace {
   std::int32_t owner = -1, neighbour = -1;  // neighbour -1: boundary face
   std::uint32_t outside_site = 0;           // tie-break for boundary faces
@@ -103,8 +124,8 @@ PatchMap map_patches(const std::vector<std::string>& names, const VoronoiOptions
 /// made per block of vertices (blocks run in parallel); each block keeps its
 /// own loop buffer so no block waits for another.
 struct DualParts {
-  PolyMesh mesh;  // cells, cell sites and patches filled in
-  std::vector<RawFace> faces;
+  PolyMesh mesh;                                  // cells, cell sites and patches filled in
+  std::vector<std::vector<RawFace>> faces;        // per block, in walk order
   std::vector<std::vector<std::uint32_t>> loops;  // per block: class roots of its faces
   std::vector<Vec3> centre;                       // per tet; class roots carry the class point
 };
@@ -131,23 +152,44 @@ bool odd_permutation(int p0, int p1, int p2, int p3) {
 // run-dependent order. Nothing below depends on that order: every
 // per-tet figure is computed from the tet's vertices sorted by site index,
 // the representative of a merged class is its member with the smallest
-// TetKey, union-find partitions do not depend on the order of unions, and
-// faces are sorted by unique keys before numbering.
+// TetKey, union-find partitions do not depend on the order of unions, each
+// face loop starts at a point chosen by the points' values, and faces are
+// sorted by unique keys before numbering.
+
+/// One finite tetrahedron of the triangulation in flat form (32 bytes, two
+/// per cache line): the dual's passes read these contiguous records instead
+/// of chasing CGAL's cell and vertex handles, and the CGAL structure (the
+/// stage's largest) can be freed before the dual is built.
+struct FlatTet {
+  std::array<std::uint32_t, 4> v;  // site indices, in CGAL's (positively oriented) slot order
+  std::array<std::uint32_t, 4> n;  // the tet opposite slot i; kNone: an infinite cell
+  /// Slot of `site`, which must be a vertex of this tet.
+  int slot(std::uint32_t site) const {
+    return v[0] == site ? 0 : v[1] == site ? 1 : v[2] == site ? 2 : 3;
+  }
+  /// Slot opposite neighbour `tet`, which must be adjacent.
+  int mirror(std::uint32_t tet) const {
+    return n[0] == tet ? 0 : n[1] == tet ? 1 : n[2] == tet ? 2 : 3;
+  }
+};
+
+struct FlatTriangulation {
+  std::vector<FlatTet> tets;
+  std::vector<std::uint32_t> order;     // site indices in CGAL's vertex storage order
+  std::vector<std::uint32_t> site_tet;  // per site: an incident finite tet, kNone if none
+};
+
+/// Checks that the triangulation is a valid start for the dual (every site
+/// its own vertex, 3D, no inside site on the convex hull) and copies it
+/// into flat arrays. Cell infos are renumbered to the flat tet indices.
 template <class DT>
-DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>& patch_names,
-                  const RefinedSurface* surface, const VoronoiOptions& options, VoronoiStats& st,
-                  const ProgressCallback& progress) {
-  using Cell_handle = typename DT::Cell_handle;
+FlatTriangulation flatten(DT& dt, const DualSites& sites) {
   using Vertex_handle = typename DT::Vertex_handle;
   const std::size_t n = sites.points.size();
-  auto report = [&](double f) {
-    if (progress) progress(f);
-  };
-
+  FlatTriangulation ft;
   // Every site must be a vertex of its own: a duplicate would silently steal
   // another site's cell.
-  std::vector<Vertex_handle> vertices;  // storage order (CGAL's spatial sort: cache friendly)
-  vertices.reserve(n);
+  ft.order.reserve(n);
   {
     std::vector<std::uint8_t> seen(n, 0);
     std::size_t wrong = 0;
@@ -158,7 +200,7 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       }
       seen[v->info()] = 1;
       if (to_vec(v->point()) != sites.points[v->info()]) ++wrong;
-      vertices.push_back(v);
+      ft.order.push_back(v->info());
     }
     if (wrong)
       throw VoronoiError("build_voronoi: " + std::to_string(wrong) +
@@ -189,31 +231,83 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
                          "unbounded; the outside sites must enclose every inside site");
   }
 
-  // Tetrahedra: index, circumcentre or snapped surface vertex (rule a).
-  std::vector<Cell_handle> cells;
-  cells.reserve(dt.number_of_finite_cells());
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
-    if (dt.is_infinite(c)) {
-      c->info() = kNone;
-    } else {
-      c->info() = static_cast<std::uint32_t>(cells.size());
-      cells.push_back(c);
+  std::uint32_t count = 0;
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
+    c->info() = dt.is_infinite(c) ? kNone : count++;
+  ft.tets.resize(count);
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
+    FlatTet& t = ft.tets[c->info()];
+    for (int i = 0; i < 4; ++i) {
+      t.v[i] = c->vertex(i)->info();
+      t.n[i] = c->neighbor(i)->info();
     }
   }
-  st.delaunay_cells = cells.size();
-  const std::size_t nc = cells.size();
+  ft.site_tet.assign(n, kNone);
+  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+    ft.site_tet[v->info()] = v->cell()->info();
+  return ft;
+}
+
+/// Where a face's loop starts: at its lexicographically smallest point (two
+/// equal points in one face: the rotation whose point sequence is
+/// smallest), so the output does not depend on where the walk entered the
+/// ring of tets.
+std::uint32_t loop_start(const std::uint32_t* p, std::uint32_t size,
+                         const std::vector<Vec3>& centre) {
+  auto lex_cmp = [&](std::uint32_t a, std::uint32_t b) {
+    const Vec3 &u = centre[a], &v = centre[b];
+    if (u.x != v.x) return u.x < v.x ? -1 : 1;
+    if (u.y != v.y) return u.y < v.y ? -1 : 1;
+    if (u.z != v.z) return u.z < v.z ? -1 : 1;
+    return 0;
+  };
+  std::uint32_t start = 0;
+  bool tie = false;
+  for (std::uint32_t i = 1; i < size; ++i) {
+    const int c = lex_cmp(p[i], p[start]);
+    if (c < 0) {
+      start = i;
+      tie = false;
+    } else if (c == 0) {
+      tie = true;
+    }
+  }
+  if (tie) {
+    for (std::uint32_t s = 0; s < size; ++s) {
+      if (s == start || lex_cmp(p[s], p[start]) != 0) continue;
+      int c = 0;
+      for (std::uint32_t i = 1; i < size && c == 0; ++i)
+        c = lex_cmp(p[(s + i) % size], p[(start + i) % size]);
+      if (c < 0) start = s;
+    }
+  }
+  return start;
+}
+
+/// The dual on the flat triangulation (which it frees when done).
+DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
+                  const std::vector<std::string>& patch_names, const RefinedSurface* surface,
+                  const VoronoiOptions& options, VoronoiStats& st, PhaseClock& clock,
+                  const ProgressCallback& progress) {
+  const std::size_t n = sites.points.size();
+  auto report = [&](double f) {
+    if (progress) progress(f);
+  };
+  const std::vector<FlatTet>& tets = ft.tets;
+  const std::size_t nc = tets.size();
+  st.delaunay_cells = nc;
+  auto point = [&](std::uint32_t site) {
+    const Vec3& p = sites.points[site];
+    return Point(p.x, p.y, p.z);
+  };
   // The tet's vertex slots in increasing site order.
-  auto sorted_slots = [&](Cell_handle c) {
+  auto sorted_slots = [&](const FlatTet& t) {
     std::array<int, 4> s{0, 1, 2, 3};
-    const std::uint32_t id[4] = {c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
-                                 c->vertex(3)->info()};
-    std::sort(s.begin(), s.end(), [&](int a, int b) { return id[a] < id[b]; });
+    std::sort(s.begin(), s.end(), [&](int a, int b) { return t.v[a] < t.v[b]; });
     return s;
   };
   auto key_of = [&](std::uint32_t k) {
-    const Cell_handle c = cells[k];
-    TetKey t{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
-             c->vertex(3)->info()};
+    TetKey t = tets[k].v;
     std::sort(t.begin(), t.end());
     return t;
   };
@@ -223,21 +317,21 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   std::vector<std::uint8_t> cosph(nc, 0);      // rule (b): bit i: neighbour i is cospherical
   using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
   tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
-  const auto& gt = dt.geom_traits();
+  const K gt;
   // Rule (b): adjacent tets are one Voronoi vertex when the neighbour's
   // opposite vertex is exactly on the circumsphere (exact predicate;
   // symmetric, so each pair is tested once, from its lower index).
-  auto side = gt.side_of_oriented_sphere_3_object();
+  const auto side = gt.side_of_oriented_sphere_3_object();
   auto cospherical_bits = [&](std::size_t k) {
-    const Cell_handle c = cells[k];
+    const FlatTet& t = tets[k];
     std::uint8_t bits = 0;
     for (int i = 0; i < 4; ++i) {
-      const Cell_handle nb = c->neighbor(i);
-      if (nb->info() == kNone || nb->info() < k) continue;
-      if (snap[k] != kNone && snap[k] == snap[nb->info()]) continue;
-      const Point& q = nb->vertex(nb->index(c))->point();
-      if (side(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
-               c->vertex(3)->point(), q) == CGAL::ON_ORIENTED_BOUNDARY)
+      const std::uint32_t nb = t.n[i];
+      if (nb == kNone || nb < k) continue;
+      if (snap[k] != kNone && snap[k] == snap[nb]) continue;
+      const FlatTet& o = tets[nb];
+      if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]),
+               point(o.v[o.mirror(static_cast<std::uint32_t>(k))])) == CGAL::ON_ORIENTED_BOUNDARY)
         bits |= std::uint8_t(1u << i);
     }
     return bits;
@@ -248,13 +342,13 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   // one surface vertex: the cospherical caps, whose exact tests are the
   // slow ones).
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 2048), [&](const auto& range) {
-    auto circumcentre = gt.construct_circumcenter_3_object();
+    const auto circumcentre = gt.construct_circumcenter_3_object();
     std::vector<CircleKey>& circle_keys = circle_parts.local();
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      const Cell_handle c = cells[k];
-      const std::array<int, 4> s = sorted_slots(c);
-      centre[k] = to_vec(circumcentre(c->vertex(s[0])->point(), c->vertex(s[1])->point(),
-                                      c->vertex(s[2])->point(), c->vertex(s[3])->point()));
+      const FlatTet& t = tets[k];
+      const std::array<int, 4> s = sorted_slots(t);
+      centre[k] = to_vec(
+          circumcentre(point(t.v[s[0]]), point(t.v[s[1]]), point(t.v[s[2]]), point(t.v[s[3]])));
       if (!surface) {
         cosph[k] = cospherical_bits(k);  // no snaps: one pass
         continue;
@@ -266,7 +360,7 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       std::array<std::uint32_t, 4> site_of{};
       int seeds = 0;
       for (int i = 0; i < 4; ++i) {
-        const std::uint32_t site = c->vertex(s[i])->info();
+        const std::uint32_t site = t.v[s[i]];
         site_of[i] = site;
         if (sites.triangle[site] >= 0) {
           on[i] = surface->triangles[sites.triangle[site]];
@@ -330,6 +424,7 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       for (std::size_t k = range.begin(); k != range.end(); ++k) cosph[k] = cospherical_bits(k);
     });
   report(0.55);
+  clock.next("merge");
 
   // Merging (sequential, cheap): rule (b) pairs, rule (a) classes by their
   // surface vertex, rule (a') by circle key. The partition does not depend
@@ -339,8 +434,7 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
     if (!cosph[k]) continue;
     for (int i = 0; i < 4; ++i)
       if (cosph[k] >> i & 1)
-        if (uf.unite(static_cast<std::uint32_t>(k), cells[k]->neighbor(i)->info()))
-          ++st.cospherical_merges;
+        if (uf.unite(static_cast<std::uint32_t>(k), tets[k].n[i])) ++st.cospherical_merges;
   }
   std::vector<std::uint8_t>().swap(cosph);
   if (surface) {
@@ -395,7 +489,6 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   }
   report(0.65);
   // Only the class roots are needed from here on.
-  std::vector<Cell_handle>().swap(cells);
   std::vector<std::uint32_t>().swap(snap);
 
   // Cells: inside sites in site order.
@@ -410,16 +503,17 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
 
   const PatchMap pm = map_patches(patch_names, options);
   if (pm.patches.size() > 0xffff) throw VoronoiError("build_voronoi: more than 65535 patches");
+  clock.next("walk");
 
   // Each Delaunay edge with an inside end, once: from its inside end, or
   // from the lower site of an internal edge. Walking the inside vertices
   // skips the outside–outside edges entirely. Vertices in storage order
-  // (CGAL's spatial sort keeps neighbouring vertices' cells in cache), in
-  // fixed blocks that run in parallel and each fill their own buffers; the
-  // blocks' faces are sorted by unique keys afterwards.
+  // (CGAL's spatial sort: neighbouring vertices' tets are close in the flat
+  // array too), in fixed blocks that run in parallel and each fill their own
+  // buffers; the blocks' faces are sorted by unique keys afterwards.
   struct Scratch {
     std::vector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
-    std::vector<Cell_handle> incident, stack;
+    std::vector<std::uint32_t> incident, stack;
     std::vector<std::uint32_t> around, sorted;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
@@ -429,58 +523,62 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
     std::size_t vanished = 0, vanished_foreign = 0, foreign = 0, pinched = 0;
     std::string error;
   };
-  const std::size_t nv = vertices.size();
+  const std::vector<std::uint32_t>& order = ft.order;
+  const std::size_t nv = order.size();
   const std::size_t nblocks = std::min<std::size_t>(256, std::max<std::size_t>(1, nv / 2048));
   if (nblocks > 0xffff) throw VoronoiError("build_voronoi: too many blocks");
   std::vector<Block> blocks(nblocks);
+  // About 8 faces of 5-6 points per inside site (random sites: 8.0 and 5.2).
+  const double inside_share = double(mesh.cell_count) / double(std::max<std::size_t>(1, n));
   auto walk_block = [&](std::size_t bi) {
     Block& out = blocks[bi];
     Scratch& sc = scratch.local();
     if (sc.cell_mark.size() != nc) sc.cell_mark.assign(nc, 0);
     if (sc.site_mark.size() != n) sc.site_mark.assign(n, 0);
     const std::size_t v0 = nv * bi / nblocks, v1 = nv * (bi + 1) / nblocks;
-    out.faces.reserve((v1 - v0) * 8);
-    out.loop.reserve((v1 - v0) * 40);
+    const auto expected = static_cast<std::size_t>(double(v1 - v0) * inside_share * 8.5) + 16;
+    out.faces.reserve(expected);
+    out.loop.reserve(expected * 6);
     for (std::size_t vi = v0; vi < v1; ++vi) {
-      const Vertex_handle va = vertices[vi];
-      const std::uint32_t a = va->info();
+      const std::uint32_t a = order[vi];
       if (!sites.inside[a]) continue;
       const std::uint32_t stamp = a + 1;
       // The tets around a: a walk across the faces that contain a.
       sc.incident.clear();
       sc.stack.clear();
       {
-        const Cell_handle c0 = va->cell();
-        if (c0->info() == kNone) {
+        const std::uint32_t c0 = ft.site_tet[a];
+        if (c0 == kNone) {
           out.error = "build_voronoi: inside cell touches infinity";
           return;
         }
-        sc.cell_mark[c0->info()] = stamp;
+        sc.cell_mark[c0] = stamp;
         sc.stack.push_back(c0);
       }
       while (!sc.stack.empty()) {
-        const Cell_handle c = sc.stack.back();
+        const std::uint32_t c = sc.stack.back();
         sc.stack.pop_back();
         sc.incident.push_back(c);
+        const FlatTet& t = tets[c];
         for (int i = 0; i < 4; ++i) {
-          if (c->vertex(i) == va) continue;
-          const Cell_handle nb = c->neighbor(i);
+          if (t.v[i] == a) continue;
+          const std::uint32_t nb = t.n[i];
           // Unreachable after the hull check; kept as an invariant.
-          if (nb->info() == kNone) {
+          if (nb == kNone) {
             out.error = "build_voronoi: inside cell touches infinity";
             return;
           }
-          if (sc.cell_mark[nb->info()] == stamp) continue;
-          sc.cell_mark[nb->info()] = stamp;
+          if (sc.cell_mark[nb] == stamp) continue;
+          sc.cell_mark[nb] = stamp;
           sc.stack.push_back(nb);
         }
       }
-      for (const Cell_handle c : sc.incident) {
-        const int ia = c->index(va);
+      for (const std::uint32_t c : sc.incident) {
+        const FlatTet& t = tets[c];
+        const int ia = t.slot(a);
         for (int ib = 0; ib < 4; ++ib) {
           if (ib == ia) continue;
-          const Vertex_handle vb = c->vertex(ib);
-          const std::uint32_t b = vb->info();
+          const std::uint32_t b = t.v[ib];
           if (sc.site_mark[b] == stamp) continue;
           sc.site_mark[b] = stamp;
           if (sites.inside[b] && b < a) continue;  // done from b
@@ -495,16 +593,17 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
           // oriented, i.e. (ia, ib, ix, iw) is an even permutation.
           const bool reverse = odd_permutation(ia, ib, ix, iw);
           sc.around.clear();
-          Cell_handle cur = c;
-          Vertex_handle w = c->vertex(iw), x = c->vertex(ix);
+          std::uint32_t cur = static_cast<std::uint32_t>(c), w = t.v[iw], x = t.v[ix];
           do {
-            sc.around.push_back(root[cur->info()]);
-            const Cell_handle next = cur->neighbor(cur->index(x));
-            if (next->info() == kNone) {
+            sc.around.push_back(root[cur]);
+            const FlatTet& ct = tets[cur];
+            const std::uint32_t next = ct.n[ct.slot(x)];
+            if (next == kNone) {
               out.error = "build_voronoi: inside cell touches infinity";
               return;
             }
-            const Vertex_handle e = next->vertex(next->index(cur));
+            const FlatTet& nt = tets[next];
+            const std::uint32_t e = nt.v[nt.mirror(cur)];
             x = w;
             w = e;
             cur = next;
@@ -547,7 +646,10 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
           f.block = static_cast<std::uint16_t>(bi);
           f.first = static_cast<std::uint32_t>(out.loop.size());
           f.size = static_cast<std::uint32_t>(m);
-          out.loop.insert(out.loop.end(), around.begin(), around.end());
+          // The loop in its final rotation now, while its tets are in cache.
+          const auto start = loop_start(around.data(), f.size, centre);
+          out.loop.insert(out.loop.end(), around.begin() + start, around.end());
+          out.loop.insert(out.loop.end(), around.begin(), around.begin() + start);
           out.faces.push_back(f);
         }
       }
@@ -565,19 +667,19 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
       if (!blocks[bi].error.empty()) throw VoronoiError(blocks[bi].error);
     report(0.65 + 0.25 * double(wave + 1) / double(kWaves));
   }
+  clock.next("gather");
   scratch.clear();
+  std::vector<std::uint32_t>().swap(uf.parent);
+  ft = FlatTriangulation();  // the dual needs the tets no more
   DualParts parts;
-  std::size_t total = 0;
-  for (const Block& b : blocks) total += b.faces.size();
-  parts.faces.reserve(total);
+  parts.faces.reserve(nblocks);
   parts.loops.reserve(nblocks);
   for (Block& b : blocks) {
     st.vanished_faces += b.vanished;
     st.vanished_foreign_faces += b.vanished_foreign;
     st.foreign_boundary_faces += b.foreign;
     st.pinched_faces += b.pinched;
-    parts.faces.insert(parts.faces.end(), b.faces.begin(), b.faces.end());
-    std::vector<RawFace>().swap(b.faces);
+    parts.faces.push_back(std::move(b.faces));
     parts.loops.push_back(std::move(b.loop));
   }
   report(0.9);
@@ -587,76 +689,86 @@ DualParts dual_of(DT& dt, const DualSites& sites, const std::vector<std::string>
   return parts;
 }
 
-/// OpenFOAM ordering and numbering, after the triangulation is freed (it is
-/// the largest structure; the peak memory is set before this point).
-PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
+/// OpenFOAM ordering and numbering, after the tets are freed (the peak
+/// memory is set before this point).
+PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   PolyMesh mesh = std::move(parts.mesh);
-  std::vector<RawFace>& faces = parts.faces;
   const std::vector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
-  // OpenFOAM order: internal faces upper-triangular, then per patch. The
+  clock.next("order");
+  // OpenFOAM order: internal faces upper-triangular (by owner, then
+  // neighbour), then boundary faces by patch, owner and outside site. The
   // keys are unique (one face per Delaunay edge), so the order is too.
-  tbb::parallel_sort(faces.begin(), faces.end(), [](const RawFace& p, const RawFace& q) {
-    const bool pb = p.neighbour < 0, qb = q.neighbour < 0;
-    if (pb != qb) return !pb;
-    if (pb && p.patch != q.patch) return p.patch < q.patch;
-    if (p.owner != q.owner) return p.owner < q.owner;
-    if (!pb) return p.neighbour < q.neighbour;
-    return p.outside_site < q.outside_site;
-  });
+  // Internal faces: a counting sort by owner (linear, parallel over the
+  // blocks; which thread places a face first does not matter, each owner's
+  // faces are sorted by neighbour after). Boundary faces: a comparison sort.
+  const std::size_t ncells = mesh.cell_count, nblocks = parts.faces.size();
+  std::vector<std::uint32_t> first(ncells + 1, 0);         // internal faces: owner c's start
+  std::vector<std::size_t> boundary_base(nblocks + 1, 0);  // block bi's first boundary face
+  for (std::size_t bi = 0; bi < nblocks; ++bi) {
+    std::size_t count = 0;
+    for (const RawFace& f : parts.faces[bi]) {
+      if (f.neighbour >= 0)
+        ++first[f.owner + 1];
+      else
+        ++count;
+    }
+    boundary_base[bi + 1] = boundary_base[bi] + count;
+  }
+  for (std::size_t c = 0; c < ncells; ++c) first[c + 1] += first[c];
+  const std::size_t internal = first[ncells], nf = internal + boundary_base[nblocks];
+  for (std::size_t bi = 0; bi <= nblocks; ++bi) boundary_base[bi] += internal;
+  std::vector<RawFace> faces(nf);
+  {
+    std::unique_ptr<std::atomic<std::uint32_t>[]> next(new std::atomic<std::uint32_t>[ncells]);
+    for (std::size_t c = 0; c < ncells; ++c) next[c].store(first[c], std::memory_order_relaxed);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const auto& range) {
+      for (std::size_t bi = range.begin(); bi != range.end(); ++bi) {
+        std::size_t bnext = boundary_base[bi];
+        for (const RawFace& f : parts.faces[bi]) {
+          if (f.neighbour >= 0)
+            faces[next[f.owner].fetch_add(1, std::memory_order_relaxed)] = f;
+          else
+            faces[bnext++] = f;
+        }
+        std::vector<RawFace>().swap(parts.faces[bi]);
+      }
+    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ncells, 4096), [&](const auto& range) {
+      for (std::size_t c = range.begin(); c != range.end(); ++c)
+        std::sort(faces.begin() + first[c], faces.begin() + first[c + 1],
+                  [](const RawFace& p, const RawFace& q) { return p.neighbour < q.neighbour; });
+    });
+    tbb::parallel_sort(faces.begin() + internal, faces.end(),
+                       [](const RawFace& p, const RawFace& q) {
+                         if (p.patch != q.patch) return p.patch < q.patch;
+                         if (p.owner != q.owner) return p.owner < q.owner;
+                         return p.outside_site < q.outside_site;
+                       });
+  }
+  std::vector<std::vector<RawFace>>().swap(parts.faces);
 
-  // Points numbered by first use; each face starts at its lexicographically
-  // smallest point so the output does not depend on CGAL's cell order (two
-  // equal points in one face: the rotation whose point sequence is smallest).
-  auto lex_cmp = [&](std::uint32_t p, std::uint32_t q) {
-    const Vec3 &u = centre[p], &v = centre[q];
-    if (u.x != v.x) return u.x < v.x ? -1 : 1;
-    if (u.y != v.y) return u.y < v.y ? -1 : 1;
-    if (u.z != v.z) return u.z < v.z ? -1 : 1;
-    return 0;
-  };
-  const std::size_t nf = faces.size();
   mesh.face_offsets.assign(nf + 1, 0);
   for (std::size_t f = 0; f < nf; ++f)
     mesh.face_offsets[f + 1] = mesh.face_offsets[f] + faces[f].size;
-  std::size_t internal = 0;
-  while (internal < nf && faces[internal].neighbour >= 0) ++internal;
   mesh.owner.resize(nf);
   mesh.neighbour.resize(internal);
   std::vector<std::uint32_t>& loops = mesh.face_points;  // class ids first, point ids after
   loops.resize(mesh.face_offsets[nf]);
-  // Each face rotated to its start (parallel, independent per face).
+  clock.next("copy");
+  // Each face's loop, already in its canonical rotation (loop_start), in
+  // OpenFOAM order (parallel, independent per face).
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
       const RawFace& f = faces[fi];
       const std::uint32_t* p = parts.loops[f.block].data() + f.first;
-      std::uint32_t start = 0;
-      bool tie = false;
-      for (std::uint32_t i = 1; i < f.size; ++i) {
-        const int c = lex_cmp(p[i], p[start]);
-        if (c < 0) {
-          start = i;
-          tie = false;
-        } else if (c == 0) {
-          tie = true;
-        }
-      }
-      if (tie) {
-        for (std::uint32_t s = 0; s < f.size; ++s) {
-          if (s == start || lex_cmp(p[s], p[start]) != 0) continue;
-          int c = 0;
-          for (std::uint32_t i = 1; i < f.size && c == 0; ++i)
-            c = lex_cmp(p[(s + i) % f.size], p[(start + i) % f.size]);
-          if (c < 0) start = s;
-        }
-      }
-      std::uint32_t* out = loops.data() + mesh.face_offsets[fi];
-      for (std::uint32_t i = 0; i < f.size; ++i) out[i] = p[(start + i) % f.size];
+      std::copy(p, p + f.size, loops.data() + mesh.face_offsets[fi]);
       mesh.owner[fi] = f.owner;
       if (fi < internal) mesh.neighbour[fi] = f.neighbour;
     }
   });
   std::vector<std::vector<std::uint32_t>>().swap(parts.loops);
+  clock.next("number");
   // Points numbered by first use in that face order, as a sequential walk
   // would: the first position of each class (an atomic minimum, whatever
   // the order of the threads), then the first positions counted per block.
@@ -727,6 +839,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st) {
   }
   std::vector<RawFace>().swap(faces);
   st.voronoi_vertices = mesh.points.size();
+  clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no
   // zero-area face. Non-finite values mean a bug: never hand them on.
   BoundingBox box;
@@ -917,20 +1030,32 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
     }
   }
   st.delaunay_seconds = seconds_since(t0);
+  PhaseClock clock(st);
+  clock.next("flatten");
   if (progress) progress(0.5);
-  DualParts parts;
+  FlatTriangulation flat;
   try {
-    if (tri.seq)
-      parts = dual_of(*tri.seq, sites, patch_names, surface, options, st, progress);
-    else
-      parts = dual_of(*tri.par, sites, patch_names, surface, options, st, progress);
+    flat = tri.seq ? flatten(*tri.seq, sites) : flatten(*tri.par, sites);
   } catch (...) {
     tri.clear();  // cell infos may be half renumbered: never reuse
     throw;
   }
+  // Without a keeper the triangulation goes now: the dual reads the flat
+  // copy (32 bytes a tet against CGAL's ~80 plus its vertices), so the peak
+  // is CGAL's structure plus that copy, no longer CGAL's structure plus
+  // the circumcentres and the dual's face buffers.
   if (!keep) tri.clear();
-  PolyMesh mesh = assemble(std::move(parts), st);
+  clock.next("circumcentres");
+  DualParts parts;
+  try {
+    parts = dual_of(flat, sites, patch_names, surface, options, st, clock, progress);
+  } catch (...) {
+    tri.clear();
+    throw;
+  }
+  PolyMesh mesh = assemble(std::move(parts), st, clock);
   st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
+  clock.stop();
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
   return mesh;

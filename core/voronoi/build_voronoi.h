@@ -10,6 +10,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/seeds/sites.h"
@@ -63,6 +64,8 @@ struct VoronoiStats {
   std::size_t short_edges = 0;    // edges shorter than 1e-12 of the bbox diagonal
   std::size_t tiny_faces = 0;     // faces with area below 1e-24 of diagonal²
   double delaunay_seconds = 0, dual_seconds = 0;
+  /// dual_seconds broken down by phase (wall seconds, in order).
+  std::vector<std::pair<std::string, double>> phase_seconds;
   /// Built on a kept triangulation (VoronoiTriangulation): sites inserted
   /// and removed instead of a new Delaunay tetrahedralization.
   bool reused_triangulation = false;

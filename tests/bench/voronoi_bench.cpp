@@ -5,7 +5,10 @@
 // step alone. CPU seconds are those of the measured step (all threads): on
 // a shared, loaded machine they move less than wall seconds.
 //
-//   build/bench/voronoi_bench [million_cells=1] [threads=1]
+//   build/bench/voronoi_bench [million_cells=1] [threads=1] [keep_dir]
+//
+// With keep_dir the meshes stay in keep_dir/random and keep_dir/lattice, so
+// two builds' outputs can be compared byte for byte.
 //
 // Reference (issue 4): the VoroCrust prototype needed ~110 s and 3.7 GB per
 // million cells for its cell extraction alone.
@@ -111,6 +114,8 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+const char* g_keep_dir = nullptr;
+
 void run(const char* name, const DualSites& s, int threads) {
   std::size_t cells = 0;
   for (auto i : s.inside) cells += i;
@@ -133,18 +138,24 @@ void run(const char* name, const DualSites& s, int threads) {
     const urbanvoro::PolyMesh m = urbanvoro::build_voronoi_dual(s, {"boundary"}, nullptr, o, &st);
     const double total = now() - t0;
     g_step_cpu = cpu_now() - c0;
-    const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / ("voronoi_bench_" + std::to_string(getpid()));
+    const std::filesystem::path dir = g_keep_dir
+                                          ? std::filesystem::path(g_keep_dir) / name
+                                          : std::filesystem::temp_directory_path() /
+                                                ("voronoi_bench_" + std::to_string(getpid()));
     const double t1 = now(), c1 = cpu_now();
     urbanvoro::write_polymesh(m, dir);
     g_export_seconds = now() - t1;
     g_export_cpu = cpu_now() - c1;
-    std::filesystem::remove_all(dir);
+    if (!g_keep_dir) std::filesystem::remove_all(dir);
     std::printf(
         "  %s: %zu cells, %zu faces, %zu points; delaunay %.2f s, dual %.2f s, "
         "short edges %zu, tiny faces %zu\n",
         name, m.cell_count, m.face_count(), m.points.size(), st.delaunay_seconds, st.dual_seconds,
         st.short_edges, st.tiny_faces);
+    std::printf("  %s phases (wall s):", name);
+    for (const auto& [phase, seconds] : st.phase_seconds)
+      std::printf(" %s %.3f", phase.c_str(), seconds);
+    std::printf("; export %.3f\n", g_export_seconds);
     std::fflush(stdout);
     return std::make_pair(total, st.delaunay_seconds);
   });
@@ -172,8 +183,9 @@ void run(const char* name, const DualSites& s, int threads) {
 int main(int argc, char** argv) {
   const double millions = argc > 1 ? std::atof(argv[1]) : 1.0;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
+  if (argc > 3) g_keep_dir = argv[3];
   if (!(millions > 0) || millions > 50) {
-    std::fprintf(stderr, "usage: voronoi_bench [million_cells in (0, 50]] [threads]\n");
+    std::fprintf(stderr, "usage: voronoi_bench [million_cells in (0, 50]] [threads] [keep_dir]\n");
     return 2;
   }
   const auto cells = static_cast<std::size_t>(millions * 1e6);
