@@ -1,5 +1,10 @@
 #include "core/export/polymesh_writer.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -68,6 +73,49 @@ void append_raw(std::string& out, const void* data, std::size_t bytes) {
   out.append(static_cast<const char*>(data), bytes);
 }
 
+/// Runs `make(first, last)` on consecutive chunks of [0, count) in parallel
+/// and `use(result)` on their results in chunk order, with a few chunks in
+/// flight at a time (memory stays bounded, whatever the mesh size).
+template <class Make, class Use>
+void chunked_in_order(std::size_t count, std::size_t chunk, const Make& make, const Use& use) {
+  using Result = decltype(make(std::size_t{0}, std::size_t{0}));
+  const std::size_t chunks = (count + chunk - 1) / chunk;
+  if (chunks <= 1 || tbb::this_task_arena::max_concurrency() == 1) {
+    for (std::size_t c = 0; c < chunks; ++c) use(make(c * chunk, std::min(count, (c + 1) * chunk)));
+    return;
+  }
+  std::size_t next = 0;
+  const auto tokens = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency());
+  tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next == chunks) fc.stop();
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, Result>(
+              tbb::filter_mode::parallel,
+              [&](std::size_t c) { return make(c * chunk, std::min(count, (c + 1) * chunk)); }) &
+          tbb::make_filter<Result, void>(tbb::filter_mode::serial_in_order,
+                                         [&](const Result& r) { use(r); }));
+}
+
+/// ASCII text of items [0, count), `append(s, i)` formatting item i; the
+/// formatting (shortest round-trip numbers, the export's cost) runs in
+/// parallel, the writes in order.
+template <class Append>
+void write_ascii_items(AtomicFileWriter& out, std::size_t count, const Append& append) {
+  chunked_in_order(
+      count, 1u << 14,
+      [&](std::size_t b, std::size_t e) {
+        std::string s;
+        s.reserve((e - b) * 16);
+        for (std::size_t i = b; i < e; ++i) append(s, i);
+        return s;
+      },
+      [&](const std::string& s) { out << s; });
+}
+
 template <class T>
 void write_label_list(AtomicFileWriter& out, const std::vector<T>& v, FoamFormat format) {
   std::string s;
@@ -81,16 +129,12 @@ void write_label_list(AtomicFileWriter& out, const std::vector<T>& v, FoamFormat
     out << raw << ")\n";
   } else {
     s += "\n(\n";
-    for (const auto& x : v) {
-      append_number(s, static_cast<std::int64_t>(x));
-      s += '\n';
-      if (s.size() > (1u << 16)) {
-        out << s;
-        s.clear();
-      }
-    }
-    s += ")\n";
     out << s;
+    write_ascii_items(out, v.size(), [&](std::string& t, std::size_t i) {
+      append_number(t, static_cast<std::int64_t>(v[i]));
+      t += '\n';
+    });
+    out << ")\n";
   }
 }
 
@@ -119,26 +163,36 @@ std::vector<std::string> polymesh_problems(const PolyMesh& m, std::size_t max_pr
     if (!is_finite(m.points[p])) add("point " + std::to_string(p) + " is not finite");
   if (!is_finite(m.origin)) add("origin is not finite");
 
-  std::vector<std::uint32_t> seen;
-  for (std::size_t f = 0; f < nf && !full(); ++f) {
-    const std::uint32_t b = m.face_offsets[f], e = m.face_offsets[f + 1];
-    if (e < b || e - b < 3) {
-      add("face " + std::to_string(f) + " has fewer than three points");
-      continue;
+  // Per face (parallel): 1 fewer than three points, 2 a point out of range,
+  // 3 a repeated point; then the sentences in face order.
+  std::vector<std::uint8_t> face_problem(nf, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 8192), [&](const auto& range) {
+    std::vector<std::uint32_t> seen;
+    for (std::size_t f = range.begin(); f != range.end(); ++f) {
+      const std::uint32_t b = m.face_offsets[f], e = m.face_offsets[f + 1];
+      if (e < b || e - b < 3) {
+        face_problem[f] = 1;
+        continue;
+      }
+      seen.assign(m.face_points.begin() + b, m.face_points.begin() + e);
+      if (std::any_of(seen.begin(), seen.end(), [&](std::uint32_t p) { return p >= np; })) {
+        face_problem[f] = 2;
+        continue;
+      }
+      std::sort(seen.begin(), seen.end());
+      if (std::adjacent_find(seen.begin(), seen.end()) != seen.end()) face_problem[f] = 3;
     }
-    seen.assign(m.face_points.begin() + b, m.face_points.begin() + e);
-    bool in_range = true;
-    for (auto p : seen)
-      if (p >= np) in_range = false;
-    if (!in_range) {
+  });
+  for (std::size_t f = 0; f < nf && !full(); ++f) {
+    if (face_problem[f] == 1)
+      add("face " + std::to_string(f) + " has fewer than three points");
+    else if (face_problem[f] == 2)
       add("face " + std::to_string(f) + " refers to a point beyond the " + std::to_string(np) +
           " points");
-      continue;
-    }
-    std::sort(seen.begin(), seen.end());
-    if (std::adjacent_find(seen.begin(), seen.end()) != seen.end())
+    else if (face_problem[f] == 3)
       add("face " + std::to_string(f) + " repeats a point");
   }
+  std::vector<std::uint8_t>().swap(face_problem);
 
   for (std::size_t f = 0; f < nf && !full(); ++f) {
     if (m.owner[f] < 0 || static_cast<std::size_t>(m.owner[f]) >= nc)
@@ -180,19 +234,34 @@ std::vector<std::string> polymesh_problems(const PolyMesh& m, std::size_t max_pr
   std::vector<Vec3> sum(nc, Vec3{0, 0, 0});
   std::vector<double> mag(nc, 0.0);
   std::vector<std::uint32_t> faces_of(nc, 0);
-  for (std::size_t f = 0; f < nf; ++f) {
-    const Vec3 a = face_area_vector(m, f);
-    const double l = length(a);
-    if (!(l > 0)) add("face " + std::to_string(f) + " has zero area");
-    sum[m.owner[f]] += a;
-    mag[m.owner[f]] += l;
-    ++faces_of[m.owner[f]];
-    if (f < ni) {
-      sum[m.neighbour[f]] -= a;
-      mag[m.neighbour[f]] += l;
-      ++faces_of[m.neighbour[f]];
-    }
-  }
+  // Face areas in parallel, summed per cell in face order (the same sums,
+  // bit for bit, as one sequential loop).
+  using Areas = std::vector<std::pair<Vec3, double>>;
+  chunked_in_order(
+      nf, 1u << 14,
+      [&](std::size_t b, std::size_t e) {
+        Areas areas(e - b);
+        for (std::size_t f = b; f < e; ++f) {
+          const Vec3 a = face_area_vector(m, f);
+          areas[f - b] = {a, length(a)};
+        }
+        return std::make_pair(b, std::move(areas));
+      },
+      [&](const std::pair<std::size_t, Areas>& chunk) {
+        for (std::size_t j = 0; j < chunk.second.size(); ++j) {
+          const std::size_t f = chunk.first + j;
+          const auto& [a, l] = chunk.second[j];
+          if (!(l > 0)) add("face " + std::to_string(f) + " has zero area");
+          sum[m.owner[f]] += a;
+          mag[m.owner[f]] += l;
+          ++faces_of[m.owner[f]];
+          if (f < ni) {
+            sum[m.neighbour[f]] -= a;
+            mag[m.neighbour[f]] += l;
+            ++faces_of[m.neighbour[f]];
+          }
+        }
+      });
   for (std::size_t c = 0; c < nc && !full(); ++c) {
     if (faces_of[c] < 4)
       add("cell " + std::to_string(c) + " has " + std::to_string(faces_of[c]) +
@@ -240,22 +309,18 @@ void write_polymesh(const PolyMesh& m, const fs::path& case_dir, FoamFormat form
       out << s;
     } else {
       s += "\n(\n";
-      for (const auto& p : m.points) {
-        const Vec3 u = p + m.origin;
-        s += '(';
-        append_number(s, u.x);
-        s += ' ';
-        append_number(s, u.y);
-        s += ' ';
-        append_number(s, u.z);
-        s += ")\n";
-        if (s.size() > (1u << 16)) {
-          out << s;
-          s.clear();
-        }
-      }
-      s += ")\n";
       out << s;
+      write_ascii_items(out, m.points.size(), [&](std::string& t, std::size_t i) {
+        const Vec3 u = m.points[i] + m.origin;
+        t += '(';
+        append_number(t, u.x);
+        t += ' ';
+        append_number(t, u.y);
+        t += ' ';
+        append_number(t, u.z);
+        t += ")\n";
+      });
+      out << ")\n";
     }
     out << "\n\n// ************************************************************************* //\n";
     out.commit();
@@ -272,21 +337,17 @@ void write_polymesh(const PolyMesh& m, const fs::path& case_dir, FoamFormat form
       std::string s;
       append_number(s, std::uint64_t{nf});
       s += "\n(\n";
-      for (std::size_t f = 0; f < nf; ++f) {
-        append_number(s, std::uint64_t{m.face_size(f)});
-        s += '(';
-        for (std::uint32_t i = m.face_offsets[f]; i < m.face_offsets[f + 1]; ++i) {
-          if (i != m.face_offsets[f]) s += ' ';
-          append_number(s, m.face_points[i]);
-        }
-        s += ")\n";
-        if (s.size() > (1u << 16)) {
-          out << s;
-          s.clear();
-        }
-      }
-      s += ")\n";
       out << s;
+      write_ascii_items(out, nf, [&](std::string& t, std::size_t f) {
+        append_number(t, std::uint64_t{m.face_size(f)});
+        t += '(';
+        for (std::uint32_t i = m.face_offsets[f]; i < m.face_offsets[f + 1]; ++i) {
+          if (i != m.face_offsets[f]) t += ' ';
+          append_number(t, m.face_points[i]);
+        }
+        t += ")\n";
+      });
+      out << ")\n";
     }
     out << "\n\n// ************************************************************************* //\n";
     out.commit();

@@ -16,6 +16,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -131,6 +132,9 @@ void run(const char* name, const DualSites& s, int threads) {
     return std::make_pair(now() - t0, double(dt.number_of_finite_cells()));
   });
   const Measure ours = in_child([&] {
+    // The export's parallel formatting runs on as many threads as the dual.
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(threads));
     urbanvoro::VoronoiOptions o;
     o.threads = threads;
     urbanvoro::VoronoiStats st;
