@@ -1017,7 +1017,7 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
     for (std::size_t i = 0; i < n; ++i)
       pts.emplace_back(Point(sites.points[i].x, sites.points[i].y, sites.points[i].z),
                        static_cast<std::uint32_t>(i));
-    if (threads == 1 || n < 20000) {
+    if (threads < std::max(2, options.parallel_insertion_threads) || n < 20000) {
       tri.seq = std::make_unique<SeqDT>(pts.begin(), pts.end());
     } else {
       BoundingBox box;

@@ -41,6 +41,13 @@ struct VoronoiOptions {
   /// Threads for the Delaunay insertion and the dual: 1 = sequential, 0 =
   /// all cores. The mesh is the same whatever the count.
   int threads = 1;
+  /// CGAL's parallel insertion (Parallel_tag, a lock grid) from this many
+  /// threads on; below, the insertion is sequential and only the dual's
+  /// loops use the threads. On the project's 2-core machine two threads made
+  /// the insertion no faster than one when it was idle and 2-2.7x slower
+  /// when it was shared (README, "Tests and benchmarks"); 4 is not measured
+  /// here. The mesh is the same either way.
+  int parallel_insertion_threads = 4;
 };
 
 /// What happened while building the dual; the invariants a conforming mesh

@@ -67,19 +67,24 @@ TEST(VoronoiDual, RandomSitesGiveClosedValidCells) {
   EXPECT_NEAR(total, 0.125, 0.02);
 }
 
-// 24000 sites: above the parallel-insertion threshold, so two threads use
-// CGAL's Parallel_tag triangulation, whose tets are stored in a run-dependent
-// order; the mesh must not show it.
+// 24000 sites: above the parallel-insertion size threshold, so two threads
+// with parallel_insertion_threads = 2 use CGAL's Parallel_tag triangulation,
+// whose tets are stored in a run-dependent order; the mesh must not show it,
+// nor the sequential insertion with a parallel dual (the default on two).
 TEST(VoronoiDual, DeterministicAndThreadIndependent) {
   const DualSites s = random_box_sites(24000, 11);
-  VoronoiOptions one, two;
+  VoronoiOptions one, two, two_sequential;
   one.threads = 1;
   two.threads = 2;
+  two.parallel_insertion_threads = 2;
+  two_sequential.threads = 2;
   const PolyMesh a = build_voronoi_dual(s, kBoxPatches, nullptr, one);
   const PolyMesh b = build_voronoi_dual(s, kBoxPatches, nullptr, two);
   const PolyMesh c = build_voronoi_dual(s, kBoxPatches, nullptr, two);
+  const PolyMesh d = build_voronoi_dual(s, kBoxPatches, nullptr, two_sequential);
   EXPECT_TRUE(test::identical_polymesh(a, b));
   EXPECT_TRUE(test::identical_polymesh(b, c));
+  EXPECT_TRUE(test::identical_polymesh(a, d));
 }
 
 // The degenerate case: a lattice, where every Voronoi vertex merges 8
@@ -98,6 +103,7 @@ TEST(VoronoiDual, LatticeIsThreadIndependent) {
   VoronoiOptions one, two;
   one.threads = 1;
   two.threads = 2;
+  two.parallel_insertion_threads = 2;
   const PolyMesh a = build_voronoi_dual(s, {"walls"}, nullptr, one);
   const PolyMesh b = build_voronoi_dual(s, {"walls"}, nullptr, two);
   EXPECT_TRUE(test::identical_polymesh(a, b));
@@ -111,6 +117,7 @@ TEST(VoronoiDual, KeptTriangulationEqualsFreshBuild) {
   for (int threads : {1, 2}) {
     VoronoiOptions o;
     o.threads = threads;
+    o.parallel_insertion_threads = 2;
     VoronoiTriangulation kept;
     VoronoiStats st;
     const PolyMesh first = build_voronoi_dual(s, kBoxPatches, nullptr, kept, o, &st);
@@ -146,6 +153,7 @@ TEST(VoronoiDual, KeptTriangulationEqualsFreshBuild) {
     EXPECT_FALSE(kept.empty());
     VoronoiOptions other;
     other.threads = 3 - threads;
+    other.parallel_insertion_threads = 2;
     EXPECT_TRUE(test::identical_polymesh(again, build_voronoi_dual(t, kBoxPatches, nullptr, other)))
         << threads << " threads";
   }
