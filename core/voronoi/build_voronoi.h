@@ -10,6 +10,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/seeds/sites.h"
@@ -40,6 +41,13 @@ struct VoronoiOptions {
   /// Threads for the Delaunay insertion and the dual: 1 = sequential, 0 =
   /// all cores. The mesh is the same whatever the count.
   int threads = 1;
+  /// CGAL's parallel insertion (Parallel_tag, a lock grid) from this many
+  /// threads on; below, the insertion is sequential and only the dual's
+  /// loops use the threads. On the project's 2-core machine two threads made
+  /// the insertion no faster than one when it was idle and 2-2.7x slower
+  /// when it was shared (README, "Tests and benchmarks"); 4 is not measured
+  /// here. The mesh is the same either way.
+  int parallel_insertion_threads = 4;
 };
 
 /// What happened while building the dual; the invariants a conforming mesh
@@ -63,6 +71,8 @@ struct VoronoiStats {
   std::size_t short_edges = 0;    // edges shorter than 1e-12 of the bbox diagonal
   std::size_t tiny_faces = 0;     // faces with area below 1e-24 of diagonal²
   double delaunay_seconds = 0, dual_seconds = 0;
+  /// dual_seconds broken down by phase (wall seconds, in order).
+  std::vector<std::pair<std::string, double>> phase_seconds;
   /// Built on a kept triangulation (VoronoiTriangulation): sites inserted
   /// and removed instead of a new Delaunay tetrahedralization.
   bool reused_triangulation = false;
