@@ -56,6 +56,13 @@ constexpr double kCoverMargin = 1e-6;
 constexpr double kShrinkFactor = 1.0 - 2.0 * kCoverMargin;
 // Relative perturbation of the radii that makes co-circular configurations generic.
 constexpr double kTieBreak = 1e-4;
+// Acute features (compute_radii, C3): a protected edge whose dihedral, or a
+// corner whose protected edges meet at an angle, below kAcuteDeg. Measured:
+// the building with 45° walls needs the rule, the one with 60° converges
+// without it (unchanged with it); 55° keeps both clear of the threshold.
+constexpr double kAcuteDeg = 55.0;
+// C3 slope of the cones of lower-ranked spheres at an acute feature.
+constexpr double kAcuteLipschitz = 0.9;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -96,7 +103,12 @@ struct InputPLC {
   // that fades out inside the region, fandisk). Co-smoothness there is
   // local, see RefinerState::local_c1.
   std::vector<std::uint8_t> region_wraps;
-  std::vector<std::uint8_t> corner;                        // protected vertex
+  std::vector<std::uint8_t> corner;  // protected vertex
+  // Acute features (see RefinerState::compute_radii, C3): per input edge, a
+  // protected edge whose faces meet at a dihedral below kAcuteDeg; per input
+  // vertex, one on such an edge or a corner whose protected edges meet at
+  // less than kAcuteDeg.
+  std::vector<std::uint8_t> edge_acute, vertex_acute;
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
   TriangleTree tree;
 };
@@ -497,6 +509,14 @@ void RefinerState::analyse_input(const Domain& domain) {
         std::max(patch_cos_sharp_[in_.patch[f]], patch_cos_sharp_[in_.patch[g]]);
     in_.edge_protected[e] = patch_boundary || dot(fn[f], fn[g]) < cos_theta;
   }
+  // Dihedral θ between the two faces (the wedge's opening on its thin side):
+  // cos θ = −N(f)·N(g); acute when θ < kAcuteDeg.
+  in_.edge_acute.assign(ne, 0);
+  for (std::size_t e = 0; e < ne; ++e)
+    if (in_.edge_protected[e]) {
+      const auto [f, g] = in_.edge_faces[e];
+      in_.edge_acute[e] = -dot(fn[f], fn[g]) > std::cos(kAcuteDeg * kPi / 180.0);
+    }
   // Smooth regions: connected across unprotected edges (co-smoothness, §3.2.3 C1).
   std::vector<std::uint32_t> parent(nt);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -566,6 +586,20 @@ void RefinerState::analyse_input(const Domain& domain) {
           cos_theta = std::max(cos_theta, patch_cos_sharp_[in_.patch[f]]);
       const double cos_turn = -dot(u1, u2);
       if (cos_turn < cos_theta) in_.corner[v] = 1;
+    }
+  }
+  in_.vertex_acute.assign(nv, 0);
+  const double cos_acute = std::cos(kAcuteDeg * kPi / 180.0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const auto& pe = vprot[v];
+    auto dir = [&](std::uint32_t e) {
+      const std::uint32_t o = in_.edges[e][0] == v ? in_.edges[e][1] : in_.edges[e][0];
+      return normalized(in_.points[o] - in_.points[v]);
+    };
+    for (std::size_t a = 0; a < pe.size() && !in_.vertex_acute[v]; ++a) {
+      if (in_.edge_acute[pe[a]]) in_.vertex_acute[v] = 1;
+      for (std::size_t b = a + 1; b < pe.size() && in_.corner[v]; ++b)
+        if (dot(dir(pe[a]), dir(pe[b])) > cos_acute) in_.vertex_acute[v] = 1;
     }
   }
   in_.tree.build(in_.points, in_.triangles);
@@ -686,6 +720,11 @@ bool RefinerState::retry_without_smoothing() {
 // nothing left to split); splitting them at power-of-two distances from the
 // corner (concentric shells, Shewchuk) — default converges in 23 iterations
 // with radii ≥ 4e-5, halved stalls with 6 uncovered.
+// The cause was C3, not the splitting: the corner's sphere was held to
+// r_edge + L·d by the C1-limited edge spheres, while the triangles at the
+// corner need it ≈ d. With the ranked envelope at acute features
+// (compute_radii, C3) fandisk converges in 20 / 20 iterations (was 38 / 42)
+// with radii ≥ 1.0e-3 of the diagonal (was 4.9e-6).
 double RefinerState::local_c1(std::uint32_t v, double r, LocalPatch& lp) const {
   const Vec3& p = mesh_.pos[v];
   const double tol2 = 1e-18 * diagonal_ * diagonal_;  // on the surface (1e-9 × diagonal)
@@ -884,11 +923,54 @@ void RefinerState::compute_radii() {
   // C3 for ALL pairs (the thesis checks only the nearest sphere, §3.2.3):
   // r_i = min_j (r_j + L·d_ij), the lower envelope of L-cones, is L-Lipschitz
   // and never larger than before, so C1, C2, C4 still hold.
+  //
+  // Except at acute features (kAcuteDeg: a wedge between two walls, or two
+  // protected edges meeting at a sharp corner), where the protected sphere
+  // takes the cones of lower-ranked spheres (edge vertex < corner, face
+  // vertex < edge vertex) with the slope kAcuteLipschitz instead of L. This
+  // is VoroCrust's order (§3.2.3: corners, then edges, then facets are
+  // sampled, "the spheres of protected features influence the radii of
+  // later-inserted surface spheres, not vice versa"), which the symmetric
+  // envelope lost. Why it matters at acute features: a face vertex at
+  // distance y from an edge of dihedral θ gets r ≈ y·sin(θ/2) from C2 (its
+  // mirror image on the other wall), so the two edge spheres of a triangle
+  // (e, e', f) must reach to ≈ y·(1 − sin(θ/2)) from the edge for the triplet
+  // to meet, while the symmetric envelope caps them at ≈ y·(sin(θ/2) + L):
+  // infeasible below θ ≈ 29° for L = 0.5, and at 45° the margin was too thin
+  // for the insertion to find (measured: refine_corner_test building_45deg
+  // stalled with radii falling to 2.6e-4 and 2 410 uncovered triangles after
+  // 37 iterations; face vertices next to the vertical edges had r/y = 0.37-
+  // 0.38 = sin 22.5° (C2), the edge vertices C3 or C4 just below the reach
+  // their triangles needed). The same holds for a corner between two
+  // protected edges at angle β: its edge neighbours get r ≈ x·sin β from C4,
+  // the corner sphere needs ≈ x (water_5deg; fandisk's 19° corner at input
+  // vertex 112, whose radii fell to 4.9e-6). A slope below 1 still keeps one
+  // sphere from containing the other (Fig. 3.4c), and the lower-ranked
+  // sphere keeps the full L-envelope (r_f ≤ r_e + L·d). Measured slopes:
+  // 0.75 leaves water_5deg at the radius floor (33 uncovered), 0.9 and ∞
+  // (ignoring the lower-ranked cones) converge on the same cases.
   tree_.refit(radius_);
+  const double L_acute = std::max(L, kAcuteLipschitz);
+  std::vector<std::uint8_t> rank(n, 2), acute(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mesh_.kind[i] == Mesh::input_vertex && in_.corner[mesh_.host[i]])
+      rank[i] = 0;
+    else if (mesh_.region_count[i] > 1)
+      rank[i] = 1;
+    if (mesh_.kind[i] == Mesh::input_vertex)
+      acute[i] = in_.vertex_acute[mesh_.host[i]];
+    else if (mesh_.kind[i] == Mesh::edge_vertex)
+      acute[i] = in_.edge_acute[mesh_.host[i]];
+  }
   parallel(n, [&](std::size_t i) {
     if (!used[i]) return;
-    const double env = tree_.lipschitz_envelope(mesh_.pos[i], static_cast<std::uint32_t>(i), L,
-                                                radius_, radius_[i]);
+    const auto vi = static_cast<std::uint32_t>(i);
+    const double env = acute[i]
+                           ? tree_.lipschitz_envelope(
+                                 mesh_.pos[i], vi, L,
+                                 [&](std::uint32_t j) { return rank[j] > rank[i] ? L_acute : L; },
+                                 radius_, radius_[i])
+                           : tree_.lipschitz_envelope(mesh_.pos[i], vi, L, radius_, radius_[i]);
     r1[i] = env;
     if (env < radius_[i]) condition_[i] = LimitingCondition::C3;
   });

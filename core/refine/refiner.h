@@ -56,6 +56,14 @@
 //   there it is local, what a walk from the vertex reaches inside its sphere
 //   without crossing a protected edge (refiner.cpp, local_c1()). Without it
 //   fandisk stalled next to input vertex 112 (two protected edges at 19°).
+// - C3 is ranked at acute features (a dihedral or a corner angle below 55°):
+//   there a protected sphere takes its lower-ranked neighbours' cones with
+//   slope 0.9 instead of L, VoroCrust's corners → edges → facets order
+//   (§3.2.3). With the symmetric envelope a 45° building edge stalled (C2
+//   holds face spheres to y·sin(θ/2), and C3 held the edge spheres to what
+//   those allow), and so did a 5° Water corner; fandisk's 19° corner
+//   converged with radii down to 4.9e-6 (now 1e-3). Elsewhere nothing changes
+//   (refiner.cpp, compute_radii).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>

@@ -96,6 +96,15 @@ class PointTree {
     envelope_rec(0, q, self, L, radius, bound);
     return bound;
   }
+  /// As above with a slope per sphere: min over j != self of
+  /// (radius[j] + slope(j)·|p_j - q|), every slope(j) >= L_min (the bound).
+  template <class Slope>
+  double lipschitz_envelope(const Vec3& q, std::uint32_t self, double L_min, Slope&& slope,
+                            const std::vector<double>& radius, double bound) const {
+    if (nodes_.empty()) return bound;
+    envelope_slope_rec(0, q, self, L_min, slope, radius, bound);
+    return bound;
+  }
 
  private:
   template <class Enter, class Leaf>
@@ -152,6 +161,23 @@ class PointTree {
     }
     envelope_rec(n.left, q, self, L, radius, best);
     envelope_rec(n.right, q, self, L, radius, best);
+  }
+  template <class Slope>
+  void envelope_slope_rec(std::int32_t ni, const Vec3& q, std::uint32_t self, double L_min,
+                          Slope& slope, const std::vector<double>& radius, double& best) const {
+    const Node& n = nodes_[ni];
+    if (n.rmin + L_min * std::sqrt(box_sqdist(n.box, q)) >= best) return;
+    if (n.left < 0) {
+      for (std::uint32_t k = n.begin; k < n.end; ++k) {
+        const std::uint32_t j = order_[k];
+        if (j == self) continue;
+        const double v = radius[j] + slope(j) * distance((*points_)[j], q);
+        if (v < best) best = v;
+      }
+      return;
+    }
+    envelope_slope_rec(n.left, q, self, L_min, slope, radius, best);
+    envelope_slope_rec(n.right, q, self, L_min, slope, radius, best);
   }
   std::int32_t build_rec(std::uint32_t begin, std::uint32_t end, int depth);
   double refit_rec(std::int32_t ni, const std::vector<double>& radius, double& rmin);

@@ -117,32 +117,42 @@ std::string corner_name(const ::testing::TestParamInfo<Corner>& info) {
 
 const Vec3 kQ{7, 4, 0};
 
-// Corners between protected edges whose faces meet at 90° or flat: a
-// Water outline with a 19° corner (patch boundaries, dihedral 180°) and a
-// building with 60° corners (wall-to-wall dihedral 60°).
+// Corners between protected edges whose faces meet at 90° or flat: Water
+// outlines with 19° and 5° corners (patch boundaries, dihedral 180°), and
+// buildings whose walls meet at 60° and at 45° (wall-to-wall dihedral). The
+// 45° walls and the 5° corner are acute features (below kAcuteDeg = 55°,
+// refiner.cpp): they converge only with the ranked C3 envelope there
+// (compute_radii); before it, building_45deg stalled (2 410 uncovered after
+// 37 iterations, radii down to 2.6e-4) and water_5deg stopped at the radius
+// floor (31 uncovered).
 INSTANTIATE_TEST_SUITE_P(
     Acute, RefineCorner,
     ::testing::Values(
         Corner{"water_19deg", Feature::water, kQ, apex_r(19), 1},
         Corner{"water_19deg_halved", Feature::water, kQ, apex_r(19), 0.5},
-        Corner{"building_60deg", Feature::building, kQ, {5, 4 + 2 * std::sqrt(3.0), 0}, 1}),
+        Corner{"water_5deg", Feature::water, kQ, apex_r(5), 1},
+        Corner{"water_5deg_halved", Feature::water, kQ, apex_r(5), 0.5},
+        Corner{"building_60deg", Feature::building, kQ, {5, 4 + 2 * std::sqrt(3.0), 0}, 1},
+        Corner{"building_45deg", Feature::building, kQ, apex_r(45), 1},
+        Corner{"building_45deg_halved", Feature::building, kQ, apex_r(45), 0.5}),
     corner_name);
 
-// Not converging yet (measured, see the branch report): a building whose
-// walls meet at 45° or less (at 45° it stalls after ~40 iterations with
-// ~200 uncovered triangles along the vertical edges at the two 45° corners;
-// at 19° the triangle count explodes, 200 000 after 37 iterations), and a
-// 5° Water corner (31 uncovered at the radius floor). The acute DIHEDRAL
-// (wall against wall) is what fails: face vertices next to the edge get C1/C2
-// radii ∝ sin(dihedral) × their distance to it and the edge spheres cannot
-// cover the band in between. Run with
+// Not converging yet (measured with the ranked C3 envelope): the building
+// whose walls meet at 19° at Q (71° at R). Fewest uncovered triangles 301 at
+// iteration 15, then a descent (not a cycle): stagnation after 38 iterations
+// with 33 956 triangles, 4 597 uncovered, radii down to 3.7e-5, all within
+// 0.01 of the 19° vertical edge. Face vertices there get r ≈ y·sin 9.5°
+// (C2), so the first row of face vertices must sit within ≈ 0.17·y of the
+// edge spheres' scalloped boundary; the edge keeps being split (Ruppert
+// encroachment by power centres of failing triangles, open edges), each
+// split lowers the edge spheres (C4, 1.11 × spacing) and uncovers the row
+// that had fitted the old ones.
+// Run with
 //   REFINE_VERBOSE=1 refine_corner_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_*'
-INSTANTIATE_TEST_SUITE_P(
-    DISABLED_Acute, RefineCorner,
-    ::testing::Values(Corner{"building_45deg", Feature::building, kQ, apex_r(45), 1},
-                      Corner{"building_19deg", Feature::building, kQ, apex_r(19), 1},
-                      Corner{"water_5deg", Feature::water, kQ, apex_r(5), 1}),
-    corner_name);
+INSTANTIATE_TEST_SUITE_P(DISABLED_Acute, RefineCorner,
+                         ::testing::Values(Corner{"building_19deg", Feature::building, kQ,
+                                                  apex_r(19), 1}),
+                         corner_name);
 
 }  // namespace
