@@ -724,7 +724,7 @@ bool RefinerState::retry_without_smoothing() {
 // r_edge + L·d by the C1-limited edge spheres, while the triangles at the
 // corner need it ≈ d. With the ranked envelope at acute features
 // (compute_radii, C3) fandisk converges in 20 / 20 iterations (was 38 / 42)
-// with radii ≥ 1.0e-3 of the diagonal (was 4.9e-6).
+// with radii ≥ 6.9e-4 of the diagonal (was 3.4e-6).
 double RefinerState::local_c1(std::uint32_t v, double r, LocalPatch& lp) const {
   const Vec3& p = mesh_.pos[v];
   const double tol2 = 1e-18 * diagonal_ * diagonal_;  // on the surface (1e-9 × diagonal)
@@ -944,9 +944,9 @@ void RefinerState::compute_radii() {
   // their triangles needed). The same holds for a corner between two
   // protected edges at angle β: its edge neighbours get r ≈ x·sin β from C4,
   // the corner sphere needs ≈ x (water_5deg; fandisk's 19° corner at input
-  // vertex 112, whose radii fell to 4.9e-6). A slope below 1 still keeps one
-  // sphere from containing the other (Fig. 3.4c), and the lower-ranked
-  // sphere keeps the full L-envelope (r_f ≤ r_e + L·d). Measured slopes:
+  // vertex 112, whose radii fell to 3.4e-6 of the diagonal). A slope below 1
+  // still keeps one sphere from containing the other (Fig. 3.4c), and the
+  // lower-ranked sphere keeps the full L-envelope (r_f ≤ r_e + L·d). Slopes:
   // 0.75 leaves water_5deg at the radius floor (33 uncovered), 0.9 and ∞
   // (ignoring the lower-ranked cones) converge on the same cases.
   tree_.refit(radius_);

@@ -62,8 +62,8 @@
 //   (§3.2.3). With the symmetric envelope a 45° building edge stalled (C2
 //   holds face spheres to y·sin(θ/2), and C3 held the edge spheres to what
 //   those allow), and so did a 5° Water corner; fandisk's 19° corner
-//   converged with radii down to 4.9e-6 (now 1e-3). Elsewhere nothing changes
-//   (refiner.cpp, compute_radii).
+//   converged with radii down to 3.4e-6 of the diagonal (now 6.9e-4).
+//   Elsewhere nothing changes (refiner.cpp, compute_radii).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
