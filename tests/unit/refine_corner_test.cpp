@@ -111,6 +111,28 @@ TEST_P(RefineCorner, ConvergesWithoutCoveredSeeds) {
   EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
 }
 
+// The ranked C3 envelope at acute features (refiner.cpp, compute_radii) is
+// a per-vertex function of the previous radii, so the result must not
+// depend on the thread count there either (the other determinism tests have
+// no acute feature).
+TEST(RefineCornerDeterminism, AcuteBuildingConvergesIdenticallyWithOneAndTwoThreads) {
+  const Domain d = triangle_domain(Corner{"", Feature::building, {7, 4, 0}, apex_r(45), 1});
+  CaseConfig c1, c2;
+  c1.threads = 1;
+  c2.threads = 2;
+  Refiner a(d, c1), b(d, c2);
+  a.run();
+  b.run();
+  ASSERT_TRUE(a.converged());
+  ASSERT_TRUE(b.converged());
+  EXPECT_EQ(a.history().size(), b.history().size());
+  const auto sa = a.snapshot(), sb = b.snapshot();
+  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
+  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
+  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
+  EXPECT_EQ(sa->condition, sb->condition);
+}
+
 std::string corner_name(const ::testing::TestParamInfo<Corner>& info) {
   return info.param.name;
 }
