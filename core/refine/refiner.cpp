@@ -948,7 +948,12 @@ void RefinerState::compute_radii() {
   // still keeps one sphere from containing the other (Fig. 3.4c), and the
   // lower-ranked sphere keeps the full L-envelope (r_f ≤ r_e + L·d). Slopes:
   // 0.75 leaves water_5deg at the radius floor (33 uncovered), 0.9 and ∞
-  // (ignoring the lower-ranked cones) converge on the same cases.
+  // (ignoring the lower-ranked cones) converge on the same cases. Measured
+  // with it and not kept: C4 ranked the same way (lower-ranked vertices do
+  // not limit an acute sphere): building_45deg in 19 iterations instead of
+  // 26, building_19deg still stalls (3 430 uncovered); no Ruppert
+  // encroachment at acute edges: building_45deg stalls again (2 144
+  // uncovered), building_19deg explodes (128 k triangles, 38 iterations).
   tree_.refit(radius_);
   const double L_acute = std::max(L, kAcuteLipschitz);
   std::vector<std::uint8_t> rank(n, 2), acute(n, 0);
