@@ -168,7 +168,15 @@ INSTANTIATE_TEST_SUITE_P(
 // edge spheres' scalloped boundary; the edge keeps being split (Ruppert
 // encroachment by power centres of failing triangles, open edges), each
 // split lowers the edge spheres (C4, 1.11 × spacing) and uncovers the row
-// that had fitted the old ones.
+// that had fitted the old ones. Much of that comes from the bisection of
+// unprotected edges: a midpoint of an edge from an edge vertex lands inside
+// its sphere's (1 − α) core and C4 then halves that sphere. Measured, not
+// kept (neither converges): skipping such midpoints — 12 762 triangles,
+// 443 uncovered at stagnation, but water_5deg_halved then stops with nothing
+// left to split; moving them along their edge out of the core — 19 420
+// triangles, 1 518 uncovered (the other corner cases still converge). With
+// the skipping, what is left lies at the two acute corners where the 19°
+// edge meets roof and terrain.
 // Run with
 //   REFINE_VERBOSE=1 refine_corner_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_*'
