@@ -109,6 +109,7 @@ struct InputPLC {
   // vertex, one on such an edge or a corner whose protected edges meet at
   // less than kAcuteDeg.
   std::vector<std::uint8_t> edge_acute, vertex_acute;
+  bool any_acute = false;
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
   TriangleTree tree;
 };
@@ -602,6 +603,7 @@ void RefinerState::analyse_input(const Domain& domain) {
         if (dot(dir(pe[a]), dir(pe[b])) > cos_acute) in_.vertex_acute[v] = 1;
     }
   }
+  for (std::size_t v = 0; v < nv; ++v) in_.any_acute = in_.any_acute || in_.vertex_acute[v];
   in_.tree.build(in_.points, in_.triangles);
 }
 
@@ -1344,72 +1346,108 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     }
     add(best);
   }
-  for (std::size_t k = 0; k < todo.size(); ++k) {
-    const auto [u, v] = todo[k];
-    const std::uint32_t h = mesh_.find_halfedge(u, v);
-    if (h == kNone) continue;
-    const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
-    Vec3 face_point;
-    if (!mesh_.prot[h]) {
-      // On a planar region the midpoint already lies on the PLC; on a curved
-      // one this is the projection onto the same smooth region (§4.2.4). The
-      // projection can land next to the region's boundary, so the encroachment
-      // test looks at both.
-      const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
-      face_point = project_to_region(mid, mesh_.tri_region[h / 3]);
-      std::uint32_t pe = encroached(mid, a, b);
-      if (pe == kNone) pe = encroached(face_point, a, b);
-      if (pe != kNone) {
-        add(pe);
-        continue;
-      }
-      // On a faceted curved region the projected midpoint can land on (or
-      // next to) a vertex the edge does not connect to (measured on
-      // joint.off's faceted cylinder: exact duplicates, zero C4 radii, a
-      // cascade to the radius floor). Such an edge is left for the power
-      // flips and the neighbours' splits.
-      if (nearest_old(face_point) < 0.25 * distance(mid, mesh_.pos[a])) continue;
+  const double core = 1.0 - config_.deep_coverage_alpha;
+  auto on_acute = [&](std::uint32_t v) {
+    if (mesh_.kind[v] == Mesh::input_vertex) return in_.vertex_acute[mesh_.host[v]] != 0;
+    if (mesh_.kind[v] == Mesh::edge_vertex) return in_.edge_acute[mesh_.host[v]] != 0;
+    return false;
+  };
+  auto in_acute_core = [&](const Vec3& x) {
+    bool deep = false;
+    tree_.for_each_sphere_near(x, 0.0, radius_, [&](std::uint32_t j, double d2) {
+      if (on_acute(j) && d2 < core * core * radius_[j] * radius_[j]) deep = true;
+    });
+    return deep;
+  };
+  // Acute features (see compute_radii): a midpoint inside the (1 − α) core of
+  // a corner or edge sphere there would cut that sphere by C4 to 1.11× its
+  // distance, which uncovers the triangles along the edge; such a split is
+  // deferred and done only when nothing else is split in this pass (so the
+  // refinement never stops for it). Measured on building_19deg: this was the
+  // cascade along its 19° edge (4 597 → 443 uncovered at stagnation, 33 956 →
+  // 12 762 triangles); building_45deg converges in 19 iterations instead of
+  // 26 with twice the smallest radius; fandisk and every surface without an
+  // acute feature are unchanged. Skipping such splits instead stalled
+  // water_5deg_halved (nothing left to split); moving the point along its
+  // edge out of the core helped less (19 420 triangles, 1 518 uncovered).
+  const bool defer_on = in_.any_acute;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> deferred;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      if (splits > 0 || deferred.empty()) break;
+      todo = deferred;
     }
-    std::uint32_t m;
-    if (mesh_.prot[h]) {
-      // A vertex on a protected edge stays on its input edge: parameterise it.
-      std::uint32_t e = kNone;
-      if (mesh_.kind[a] == Mesh::edge_vertex)
-        e = mesh_.host[a];
-      else if (mesh_.kind[b] == Mesh::edge_vertex)
-        e = mesh_.host[b];
-      else
-        e = in_.edge_index.at(edge_key(a, b));
-      const auto [ea, eb] = in_.edges[e];
-      auto param_of = [&](std::uint32_t x) {
-        if (mesh_.kind[x] == Mesh::edge_vertex) return mesh_.param[x];
-        return x == ea ? 0.0 : 1.0;
-      };
-      const double ta = param_of(a), tb = param_of(b);
-      double t = 0.5 * (ta + tb);
-      const double len = distance(mesh_.pos[a], mesh_.pos[b]);
-      // Vertices made earlier in this pass (encroachment splits) have no sphere yet.
-      const bool sized = a < radius_.size() && b < radius_.size();
-      const double ra = sized ? radius_[a] : 0.0, rb = sized ? radius_[b] : 0.0;
-      if (sized && ra + rb < len && len > 0) {
-        // Midpoint of the part of the edge the two spheres leave open (Fig. 4.2b).
-        double f = 0.5 * (ra + (len - rb)) / len;
-        f = std::clamp(f, 0.25, 0.75);
-        t = ta + (tb - ta) * f;
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      const auto [u, v] = todo[k];
+      const std::uint32_t h = mesh_.find_halfedge(u, v);
+      if (h == kNone) continue;
+      const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
+      Vec3 face_point;
+      if (!mesh_.prot[h]) {
+        // On a planar region the midpoint already lies on the PLC; on a curved
+        // one this is the projection onto the same smooth region (§4.2.4). The
+        // projection can land next to the region's boundary, so the encroachment
+        // test looks at both.
+        const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
+        face_point = project_to_region(mid, mesh_.tri_region[h / 3]);
+        std::uint32_t pe = encroached(mid, a, b);
+        if (pe == kNone) pe = encroached(face_point, a, b);
+        if (pe != kNone) {
+          add(pe);
+          continue;
+        }
+        // On a faceted curved region the projected midpoint can land on (or
+        // next to) a vertex the edge does not connect to (measured on
+        // joint.off's faceted cylinder: exact duplicates, zero C4 radii, a
+        // cascade to the radius floor). Such an edge is left for the power
+        // flips and the neighbours' splits.
+        if (nearest_old(face_point) < 0.25 * distance(mid, mesh_.pos[a])) continue;
+        if (pass == 0 && defer_on && in_acute_core(face_point)) {
+          deferred.push_back({u, v});
+          continue;
+        }
       }
-      const Vec3 p = in_.points[ea] + (in_.points[eb] - in_.points[ea]) * t;
-      std::vector<std::uint32_t> regs = {in_.region[in_.edge_faces[e][0]],
-                                         in_.region[in_.edge_faces[e][1]]};
-      std::sort(regs.begin(), regs.end());
-      regs.erase(std::unique(regs.begin(), regs.end()), regs.end());
-      m = mesh_.add_vertex(p, Mesh::edge_vertex, e, t, regs);
-      ++split_protected;
-    } else {
-      const std::uint32_t region = mesh_.tri_region[h / 3];
-      m = mesh_.add_vertex(face_point, Mesh::face_vertex, region, 0.0, {region});
+      std::uint32_t m;
+      if (mesh_.prot[h]) {
+        // A vertex on a protected edge stays on its input edge: parameterise it.
+        std::uint32_t e = kNone;
+        if (mesh_.kind[a] == Mesh::edge_vertex)
+          e = mesh_.host[a];
+        else if (mesh_.kind[b] == Mesh::edge_vertex)
+          e = mesh_.host[b];
+        else
+          e = in_.edge_index.at(edge_key(a, b));
+        const auto [ea, eb] = in_.edges[e];
+        auto param_of = [&](std::uint32_t x) {
+          if (mesh_.kind[x] == Mesh::edge_vertex) return mesh_.param[x];
+          return x == ea ? 0.0 : 1.0;
+        };
+        const double ta = param_of(a), tb = param_of(b);
+        double t = 0.5 * (ta + tb);
+        const double len = distance(mesh_.pos[a], mesh_.pos[b]);
+        // Vertices made earlier in this pass (encroachment splits) have no sphere yet.
+        const bool sized = a < radius_.size() && b < radius_.size();
+        const double ra = sized ? radius_[a] : 0.0, rb = sized ? radius_[b] : 0.0;
+        if (sized && ra + rb < len && len > 0) {
+          // Midpoint of the part of the edge the two spheres leave open (Fig. 4.2b).
+          double f = 0.5 * (ra + (len - rb)) / len;
+          f = std::clamp(f, 0.25, 0.75);
+          t = ta + (tb - ta) * f;
+        }
+        const Vec3 p = in_.points[ea] + (in_.points[eb] - in_.points[ea]) * t;
+        std::vector<std::uint32_t> regs = {in_.region[in_.edge_faces[e][0]],
+                                           in_.region[in_.edge_faces[e][1]]};
+        std::sort(regs.begin(), regs.end());
+        regs.erase(std::unique(regs.begin(), regs.end()), regs.end());
+        m = mesh_.add_vertex(p, Mesh::edge_vertex, e, t, regs);
+        ++split_protected;
+      } else {
+        const std::uint32_t region = mesh_.tri_region[h / 3];
+        m = mesh_.add_vertex(face_point, Mesh::face_vertex, region, 0.0, {region});
+      }
+      mesh_.split_edge(h, m);
+      ++splits;
     }
-    mesh_.split_edge(h, m);
-    ++splits;
   }
   return splits;
 }

@@ -63,7 +63,11 @@
 //   holds face spheres to y·sin(θ/2), and C3 held the edge spheres to what
 //   those allow), and so did a 5° Water corner; fandisk's 19° corner
 //   converged with radii down to 3.4e-6 of the diagonal (now 6.9e-4).
-//   Elsewhere nothing changes (refiner.cpp, compute_radii).
+//   There, too, the bisection of an unprotected edge whose midpoint lies in
+//   the (1 − α) core of an acute corner or edge sphere is deferred to a pass
+//   with nothing else to split (C4 would halve that sphere; building_19deg
+//   cascaded along its edge that way). Elsewhere nothing changes
+//   (refiner.cpp, compute_radii and split).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>

@@ -146,7 +146,8 @@ const Vec3 kQ{7, 4, 0};
 // refiner.cpp): they converge only with the ranked C3 envelope there
 // (compute_radii); before it, building_45deg stalled (2 410 uncovered after
 // 37 iterations, radii down to 2.6e-4) and water_5deg stopped at the radius
-// floor (31 uncovered).
+// floor (31 uncovered). Now: building_45deg 19 iterations (6 108 triangles),
+// halved 18 (11 096); water_5deg 17 (5 460), halved 23 (10 604).
 INSTANTIATE_TEST_SUITE_P(
     Acute, RefineCorner,
     ::testing::Values(
@@ -159,24 +160,18 @@ INSTANTIATE_TEST_SUITE_P(
         Corner{"building_45deg_halved", Feature::building, kQ, apex_r(45), 0.5}),
     corner_name);
 
-// Not converging yet (measured with the ranked C3 envelope): the building
-// whose walls meet at 19° at Q (71° at R). Fewest uncovered triangles 301 at
-// iteration 15, then a descent (not a cycle): stagnation after 38 iterations
-// with 33 956 triangles, 4 597 uncovered, radii down to 3.7e-5, all within
-// 0.01 of the 19° vertical edge. Face vertices there get r ≈ y·sin 9.5°
-// (C2), so the first row of face vertices must sit within ≈ 0.17·y of the
-// edge spheres' scalloped boundary; the edge keeps being split (Ruppert
-// encroachment by power centres of failing triangles, open edges), each
-// split lowers the edge spheres (C4, 1.11 × spacing) and uncovers the row
-// that had fitted the old ones. Much of that comes from the bisection of
-// unprotected edges: a midpoint of an edge from an edge vertex lands inside
-// its sphere's (1 − α) core and C4 then halves that sphere. Measured, not
-// kept (neither converges): skipping such midpoints — 12 762 triangles,
-// 443 uncovered at stagnation, but water_5deg_halved then stops with nothing
-// left to split; moving them along their edge out of the core — 19 420
-// triangles, 1 518 uncovered (the other corner cases still converge). With
-// the skipping, what is left lies at the two acute corners where the 19°
-// edge meets roof and terrain.
+// Not converging yet (measured with the ranked C3 envelope and the deferred
+// midpoints at acute features, refiner.cpp): the building whose walls meet
+// at 19° at Q (71° at R). Stagnation after 38 iterations with 12 762
+// triangles, 443 uncovered (halved sizing: 41, 14 218, 119), radii down to
+// 5e-5; 308 of the 443 uncovered triangles lie within 0.01 of the two acute
+// 3-edge corners where the 19° edge meets roof and terrain, the rest near
+// the top one (427 on walls and roof; 294 have three face vertices, mostly
+// C2-limited to r ≈ y·sin 9.5°). Along the
+// edge itself it used to cascade (4 597 uncovered, 33 956 triangles, all
+// along the edge): midpoints of unprotected edges landed in the (1 − α)
+// core of an edge sphere and C4 halved it, uncovering the row of face
+// vertices that had fitted it; those splits are now deferred.
 // Run with
 //   REFINE_VERBOSE=1 refine_corner_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_*'
