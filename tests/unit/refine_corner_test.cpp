@@ -111,38 +111,73 @@ TEST_P(RefineCorner, ConvergesWithoutCoveredSeeds) {
   EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
 }
 
+// The ranked C3 envelope at acute features (refiner.cpp, compute_radii) is
+// a per-vertex function of the previous radii, so the result must not
+// depend on the thread count there either (the other determinism tests have
+// no acute feature).
+TEST(RefineCornerDeterminism, AcuteBuildingConvergesIdenticallyWithOneAndTwoThreads) {
+  const Domain d = triangle_domain(Corner{"", Feature::building, {7, 4, 0}, apex_r(45), 1});
+  CaseConfig c1, c2;
+  c1.threads = 1;
+  c2.threads = 2;
+  Refiner a(d, c1), b(d, c2);
+  a.run();
+  b.run();
+  ASSERT_TRUE(a.converged());
+  ASSERT_TRUE(b.converged());
+  EXPECT_EQ(a.history().size(), b.history().size());
+  const auto sa = a.snapshot(), sb = b.snapshot();
+  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
+  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
+  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
+  EXPECT_EQ(sa->condition, sb->condition);
+}
+
 std::string corner_name(const ::testing::TestParamInfo<Corner>& info) {
   return info.param.name;
 }
 
 const Vec3 kQ{7, 4, 0};
 
-// Corners between protected edges whose faces meet at 90° or flat: a
-// Water outline with a 19° corner (patch boundaries, dihedral 180°) and a
-// building with 60° corners (wall-to-wall dihedral 60°).
+// Corners between protected edges whose faces meet at 90° or flat: Water
+// outlines with 19° and 5° corners (patch boundaries, dihedral 180°), and
+// buildings whose walls meet at 60° and at 45° (wall-to-wall dihedral). The
+// 45° walls and the 5° corner are acute features (below kAcuteDeg = 55°,
+// refiner.cpp): they converge only with the ranked C3 envelope there
+// (compute_radii); before it, building_45deg stalled (2 410 uncovered after
+// 37 iterations, radii down to 2.6e-4) and water_5deg stopped at the radius
+// floor (31 uncovered). Now: building_45deg 19 iterations (6 108 triangles),
+// halved 18 (11 096); water_5deg 17 (5 460), halved 23 (10 604).
 INSTANTIATE_TEST_SUITE_P(
     Acute, RefineCorner,
     ::testing::Values(
         Corner{"water_19deg", Feature::water, kQ, apex_r(19), 1},
         Corner{"water_19deg_halved", Feature::water, kQ, apex_r(19), 0.5},
-        Corner{"building_60deg", Feature::building, kQ, {5, 4 + 2 * std::sqrt(3.0), 0}, 1}),
+        Corner{"water_5deg", Feature::water, kQ, apex_r(5), 1},
+        Corner{"water_5deg_halved", Feature::water, kQ, apex_r(5), 0.5},
+        Corner{"building_60deg", Feature::building, kQ, {5, 4 + 2 * std::sqrt(3.0), 0}, 1},
+        Corner{"building_45deg", Feature::building, kQ, apex_r(45), 1},
+        Corner{"building_45deg_halved", Feature::building, kQ, apex_r(45), 0.5}),
     corner_name);
 
-// Not converging yet (measured, see the branch report): a building whose
-// walls meet at 45° or less (at 45° it stalls after ~40 iterations with
-// ~200 uncovered triangles along the vertical edges at the two 45° corners;
-// at 19° the triangle count explodes, 200 000 after 37 iterations), and a
-// 5° Water corner (31 uncovered at the radius floor). The acute DIHEDRAL
-// (wall against wall) is what fails: face vertices next to the edge get C1/C2
-// radii ∝ sin(dihedral) × their distance to it and the edge spheres cannot
-// cover the band in between. Run with
+// Not converging yet (measured with the ranked C3 envelope and the deferred
+// midpoints at acute features, refiner.cpp): the building whose walls meet
+// at 19° at Q (71° at R). Stagnation after 38 iterations with 12 762
+// triangles, 443 uncovered (halved sizing: 41, 14 218, 119), radii down to
+// 5e-5; 308 of the 443 uncovered triangles lie within 0.01 of the two acute
+// 3-edge corners where the 19° edge meets roof and terrain, the rest near
+// the top one (427 on walls and roof; 294 have three face vertices, mostly
+// C2-limited to r ≈ y·sin 9.5°). Along the
+// edge itself it used to cascade (4 597 uncovered, 33 956 triangles, all
+// along the edge): midpoints of unprotected edges landed in the (1 − α)
+// core of an edge sphere and C4 halved it, uncovering the row of face
+// vertices that had fitted it; those splits are now deferred.
+// Run with
 //   REFINE_VERBOSE=1 refine_corner_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_*'
-INSTANTIATE_TEST_SUITE_P(
-    DISABLED_Acute, RefineCorner,
-    ::testing::Values(Corner{"building_45deg", Feature::building, kQ, apex_r(45), 1},
-                      Corner{"building_19deg", Feature::building, kQ, apex_r(19), 1},
-                      Corner{"water_5deg", Feature::water, kQ, apex_r(5), 1}),
-    corner_name);
+INSTANTIATE_TEST_SUITE_P(DISABLED_Acute, RefineCorner,
+                         ::testing::Values(Corner{"building_19deg", Feature::building, kQ,
+                                                  apex_r(19), 1}),
+                         corner_name);
 
 }  // namespace
