@@ -37,6 +37,7 @@
 #endif
 #if __has_include("core/voronoi/build_voronoi.h")
 #include "core/voronoi/build_voronoi.h"
+#include "core/voronoi/interior_grading.h"
 #include "core/voronoi/skewness_repair.h"
 #define URBANVORO_HAVE_VORONOI 1
 #endif
@@ -409,16 +410,26 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   };
   VoronoiStats voronoi_stats;
   SkewnessRepairStats repair_stats;
+  InteriorGradingStats grading_stats;
   PolyMesh mesh;
   {
     StageScope stage(job, timings, "voronoi");
     // With the skewness repair (core/voronoi/skewness_repair.h): it may add
     // and remove interior sites, never seeds.
     try {
+      // Interior sites matched to the surface cells, then Lloyd-smoothed
+      // (core/voronoi/interior_grading.h): 3 more builds, for cell volumes
+      // that change gradually (issue 4).
+      grade_interior_sites(surface, sites, job.config.interior, job.config.random_seed,
+                           voronoi_options, InteriorGradingOptions{}, &grading_stats,
+                           [&](double f) {
+                             check_cancel(job);
+                             stage.progress(0.5 * f, "grading interior sites");
+                           });
       mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
                                     &voronoi_stats, &repair_stats, [&](double f) {
                                       check_cancel(job);
-                                      stage.progress(f, "");
+                                      stage.progress(0.5 + 0.5 * f, "");
                                     });
     } catch (const VoronoiError& e) {
       if (outcome.converged) throw;
@@ -438,6 +449,9 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   data.voronoi_stats["skewness_before_repair"] = repair_stats.initial_max_skewness;
   data.voronoi_stats["faces_above_repair_target_before"] = double(repair_stats.initial_faces_above);
   data.voronoi_stats["faces_above_repair_target_after"] = double(repair_stats.final_faces_above);
+  data.voronoi_stats["interior_grading_builds"] = double(grading_stats.voronoi_builds);
+  data.voronoi_stats["interior_sites_before_grading"] = double(grading_stats.sites_before);
+  data.voronoi_stats["interior_grading_lloyd_moves"] = double(grading_stats.lloyd_moves);
   data.seeds_interior = sites.interior.size();
 
   // --- quality and conformity

@@ -33,6 +33,40 @@ std::vector<Vec3> vertex_normals(const RefinedSurface& surface) {
 
 namespace {
 
+std::vector<double> vertex_spacing(const RefinedSurface& surface) {
+  const std::size_t nv = surface.vertices.size();
+  std::vector<double> hv(nv, 0.0);
+  std::vector<int> deg(nv, 0);
+  for (const auto& t : surface.triangles)
+    for (int i = 0; i < 3; ++i) {
+      const double l = distance(surface.vertices[t[i]], surface.vertices[t[(i + 1) % 3]]);
+      hv[t[i]] += l, hv[t[(i + 1) % 3]] += l;
+      ++deg[t[i]], ++deg[t[(i + 1) % 3]];
+    }
+  for (std::size_t v = 0; v < nv; ++v) hv[v] = deg[v] ? hv[v] / deg[v] : 0.0;
+  return hv;
+}
+
+}  // namespace
+
+std::vector<double> seed_surface_spacing(const RefinedSurface& surface,
+                                         const std::vector<SeedPair>& seeds) {
+  const std::vector<double> hv = vertex_spacing(surface);
+  std::vector<double> hs;
+  hs.reserve(seeds.size());
+  for (const SeedPair& sp : seeds) {
+    if (sp.triangle >= surface.triangles.size()) {
+      hs.push_back(0.0);
+      continue;
+    }
+    const auto& t = surface.triangles[sp.triangle];
+    hs.push_back((hv[t[0]] + hv[t[1]] + hv[t[2]]) / 3.0);
+  }
+  return hs;
+}
+
+namespace {
+
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
@@ -201,15 +235,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
 
   // Surface spacing h_v: mean incident edge length.
   const std::size_t nv = surface.vertices.size();
-  std::vector<double> hv(nv, 0.0);
-  std::vector<int> deg(nv, 0);
-  for (const auto& t : surface.triangles)
-    for (int i = 0; i < 3; ++i) {
-      const double l = distance(surface.vertices[t[i]], surface.vertices[t[(i + 1) % 3]]);
-      hv[t[i]] += l, hv[t[(i + 1) % 3]] += l;
-      ++deg[t[i]], ++deg[t[(i + 1) % 3]];
-    }
-  for (std::size_t v = 0; v < nv; ++v) hv[v] = deg[v] ? hv[v] / deg[v] : 0.0;
+  const std::vector<double> hv = vertex_spacing(surface);
   BoundingBox box;
   for (const Vec3& p : surface.vertices) box.add(p);
   const Vec3 ext = box.extent();
@@ -255,7 +281,9 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
                                       " beyond the refined surface");
     const auto& t = surface.triangles[sp.triangle];
     sources.push_back(sp.inside);
-    hs.push_back((hv[t[0]] + hv[t[1]] + hv[t[2]]) / 3.0);
+    hs.push_back(tuning.seed_spacing.size() == seeds.size()
+                     ? tuning.seed_spacing[hs.size()]
+                     : (hv[t[0]] + hv[t[1]] + hv[t[2]]) / 3.0);
   }
   if (sources.empty()) sources = surface.vertices, hs = hv;
   const SizingField h_at(sources, hs, far, gradient);

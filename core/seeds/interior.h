@@ -46,6 +46,11 @@ struct InteriorTuning {
   /// adds them only at the vertices whose cap faces are skewed
   /// (core/voronoi/skewness_repair.h).
   bool vertex_sites = false;
+  /// Empty, or one per seed pair: the spacing h_t of the sizing field at
+  /// that seed, instead of the surface spacing of its triangle (see
+  /// matched_seed_spacing in core/voronoi/interior_grading.h); ignored
+  /// unless it has one value per seed pair.
+  std::vector<double> seed_spacing;
 };
 
 /// Interior sites for `surface` (closed, outward normals; `radius` per
@@ -91,6 +96,12 @@ struct VertexSite {
 std::vector<VertexSite> vertex_sites(const RefinedSurface& surface,
                                      const std::vector<std::uint32_t>& vertices,
                                      double sphere_margin = InteriorTuning{}.sphere_margin);
+
+/// The surface spacing the sizing field starts from at each seed pair's
+/// inside seed: the mean over its triangle's vertices of h_v (the mean
+/// incident edge length).
+std::vector<double> seed_surface_spacing(const RefinedSurface& surface,
+                                         const std::vector<SeedPair>& seeds);
 
 /// Outward vertex normals of `surface`: the sum of the incident triangles'
 /// area vectors (not normalised).
