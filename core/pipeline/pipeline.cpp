@@ -471,7 +471,11 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
                                        quality.min_cell_volume,
                                        quality.max_cell_volume,
                                        quality.max_neighbour_volume_ratio,
-                                       quality.total_volume};
+                                       quality.total_volume,
+                                       quality.max_neighbour_volume_ratio_surface_surface,
+                                       quality.max_neighbour_volume_ratio_surface_interior,
+                                       quality.max_neighbour_volume_ratio_interior_interior,
+                                       quality.faces_above_neighbour_volume_ratio_4};
     data.conformity = ReportData::Conformity{
         conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
         conformity.surface_volume, conformity.patch_area_relative_error};

@@ -111,7 +111,12 @@ json make_report(const ReportData& d) {
                     {"min_cell_volume", q.min_cell_volume},
                     {"max_cell_volume", q.max_cell_volume},
                     {"max_neighbour_volume_ratio", q.max_neighbour_volume_ratio},
-                    {"total_volume", q.total_volume}};
+                    {"total_volume", q.total_volume},
+                    {"neighbour_volume_ratio",
+                     {{"surface_surface", q.max_neighbour_volume_ratio_surface_surface},
+                      {"surface_interior", q.max_neighbour_volume_ratio_surface_interior},
+                      {"interior_interior", q.max_neighbour_volume_ratio_interior_interior},
+                      {"faces_above_4", q.faces_above_neighbour_volume_ratio_4}}}};
   } else {
     r["quality"] = nullptr;
   }

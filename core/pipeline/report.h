@@ -56,6 +56,11 @@ struct ReportData {
     double max_non_orthogonality_deg = 0, mean_non_orthogonality_deg = 0, max_skewness = 0;
     double min_cell_volume = 0, max_cell_volume = 0, max_neighbour_volume_ratio = 0;
     double total_volume = 0;
+    /// By kind of face-neighbour pair, and the internal faces above 4.
+    double max_neighbour_volume_ratio_surface_surface = 0;
+    double max_neighbour_volume_ratio_surface_interior = 0;
+    double max_neighbour_volume_ratio_interior_interior = 0;
+    std::size_t faces_above_neighbour_volume_ratio_4 = 0;
   };
   std::optional<Quality> quality;
   struct Conformity {

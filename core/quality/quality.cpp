@@ -161,10 +161,19 @@ QualityReport measure_quality(const PolyMesh& mesh, const MeshGeometry& g) {
     q.max_cell_volume = std::max(q.max_cell_volume, v);
     q.total_volume += v;
   }
+  std::vector<std::uint8_t> surface_cell(mesh.cell_count, 0);
+  for (std::size_t f = ni; f < nf; ++f) surface_cell[mesh.owner[f]] = 1;
   for (std::size_t f = 0; f < ni; ++f) {
     const double a = g.cell_volume[mesh.owner[f]], b = g.cell_volume[mesh.neighbour[f]];
-    if (a > 0 && b > 0)
-      q.max_neighbour_volume_ratio = std::max(q.max_neighbour_volume_ratio, std::max(a / b, b / a));
+    if (!(a > 0 && b > 0)) continue;
+    const double r = std::max(a / b, b / a);
+    q.max_neighbour_volume_ratio = std::max(q.max_neighbour_volume_ratio, r);
+    const int surface = surface_cell[mesh.owner[f]] + surface_cell[mesh.neighbour[f]];
+    double& kind = surface == 2   ? q.max_neighbour_volume_ratio_surface_surface
+                   : surface == 1 ? q.max_neighbour_volume_ratio_surface_interior
+                                  : q.max_neighbour_volume_ratio_interior_interior;
+    kind = std::max(kind, r);
+    if (r > 4) ++q.faces_above_neighbour_volume_ratio_4;
   }
   return q;
 }

@@ -29,7 +29,13 @@ struct QualityReport {
   double max_skewness = 0;                        // all faces, as checkMesh
   double min_cell_volume = 0, max_cell_volume = 0;
   double total_volume = 0;
-  double max_neighbour_volume_ratio = 1;      // largest V_a/V_b over internal faces
+  double max_neighbour_volume_ratio = 1;  // largest V_a/V_b over internal faces
+  /// The same by kind of face-neighbour pair (a surface cell has a boundary
+  /// face; issue 4 aims at 4 for all), and the internal faces above 4.
+  double max_neighbour_volume_ratio_surface_surface = 1;
+  double max_neighbour_volume_ratio_surface_interior = 1;
+  double max_neighbour_volume_ratio_interior_interior = 1;
+  std::size_t faces_above_neighbour_volume_ratio_4 = 0;
   std::vector<double> non_orthogonality_deg;  // per internal face
   std::vector<double> skewness;               // per face
 };

@@ -66,8 +66,19 @@ void grade_interior_sites(const RefinedSurface& surface, Sites& sites, const Int
         centre[i - movable_begin] = g.cell_centre[ns + i];
       const std::vector<std::uint8_t> free =
           outside_spheres(surface, centre, options.sphere_margin);
+      // Sites whose cells touch a surface cell stay: they close the surface
+      // cells' deep ends, and moving them doubled the skewed faces the
+      // skewness repair has to fix (plc/oblong: 93 → 196, one left at 4.6).
+      std::vector<std::uint8_t> touches(mesh.cell_count, 0);
+      for (std::size_t f = 0; f < mesh.internal_face_count(); ++f) {
+        const auto a = static_cast<std::size_t>(mesh.owner[f]),
+                   b = static_cast<std::size_t>(mesh.neighbour[f]);
+        if (a < ns) touches[b] = 1;
+        if (b < ns) touches[a] = 1;
+      }
       for (std::size_t i = movable_begin; i < movable_end; ++i) {
         if (!sites.interior_vertex.empty() && sites.interior_vertex[i] >= 0) continue;
+        if (touches[ns + i]) continue;
         if (!free[i - movable_begin]) {
           ++st.lloyd_blocked;
           continue;
