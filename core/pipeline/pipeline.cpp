@@ -419,13 +419,16 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     try {
       // Interior sites matched to the surface cells, then Lloyd-smoothed
       // (core/voronoi/interior_grading.h): 3 more builds, for cell volumes
-      // that change gradually (issue 4).
-      grade_interior_sites(surface, sites, job.config.interior, job.config.random_seed,
-                           voronoi_options, InteriorGradingOptions{}, &grading_stats,
-                           [&](double f) {
-                             check_cancel(job);
-                             stage.progress(0.5 * f, "grading interior sites");
-                           });
+      // that change gradually (issue 4). Not on an unconverged surface: its
+      // mesh is usually refused, and there the builds tripled the stage's
+      // time for nothing (fandisk at a radius floor of 3e-5: 9 → 27 s).
+      if (outcome.converged)
+        grade_interior_sites(surface, sites, job.config.interior, job.config.random_seed,
+                             voronoi_options, InteriorGradingOptions{}, &grading_stats,
+                             [&](double f) {
+                               check_cancel(job);
+                               stage.progress(0.5 * f, "grading interior sites");
+                             });
       mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
                                     &voronoi_stats, &repair_stats, [&](double f) {
                                       check_cancel(job);

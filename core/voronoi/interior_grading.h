@@ -11,15 +11,24 @@
 //   length), but a surface cell's volume is not ~h_t³: it varied as
 //   0.10–0.59·h_t³ (5 %–95 %; median 0.29), while a dart-thrown interior cell
 //   has ~0.57·h³ (median; 0.39–0.90). So the interior cells next to the
-//   surface were twice the surface cells on average and up to 20× next to
+//   surface were twice the surface cells on average and up to 28× next to
 //   clusters of small triangles. Fix: build the Voronoi cells once, then
 //   sample the interior again with h_t = (V_t / 0.565)^(1/3) from each surface
 //   cell's volume V_t (never above the surface spacing, never below half of
-//   it): the first interior cells match the surface cells they touch.
+//   it), so the first interior cells are sized like the surface cells they
+//   touch.
 // - Dart throwing leaves cells that differ by ~3 in volume at constant h.
 //   Fix: Lloyd iterations on the sampled sites (each moves to its cell's
-//   centroid), which even out neighbouring cells (interior–interior faces
-//   above 4: 378 → 141 with two iterations on single_building).
+//   centroid), which even out neighbouring cells. Only sites whose cells do
+//   not touch a surface cell move: moving those too halved the
+//   interior–interior faces above 4 once more (single_building 480 → 276)
+//   but doubled the skewed faces the skewness repair must fix and left one at
+//   4.6 on plc/oblong (checkMesh's limit is 4). With the matched sampling
+//   alone there were 647.
+//
+// Together (single_building): faces above 4 3 487 → 2 384, max 30.0 → 19.9,
+// cells 8 626 → 11 065; what is left is mostly between two surface cells,
+// set by refinement's triangle sizes (README "Status").
 //
 // Conformity is kept: sites stay outside every sphere (a move that would enter
 // one is not made) and inside the domain (a convex cell contains its
