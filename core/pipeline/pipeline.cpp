@@ -418,7 +418,7 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     // and remove interior sites, never seeds.
     try {
       // Interior sites matched to the surface cells, then Lloyd-smoothed
-      // (core/voronoi/interior_grading.h): 3 more builds, for cell volumes
+      // (core/voronoi/interior_grading.h): 2 more builds, for cell volumes
       // that change gradually (issue 4). Not on an unconverged surface: its
       // mesh is usually refused, and there the builds tripled the stage's
       // time for nothing (fandisk at a radius floor of 3e-5: 9 → 27 s).

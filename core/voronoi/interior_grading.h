@@ -19,16 +19,17 @@
 //   touch.
 // - Dart throwing leaves cells that differ by ~3 in volume at constant h.
 //   Fix: Lloyd iterations on the sampled sites (each moves to its cell's
-//   centroid), which even out neighbouring cells. Only sites whose cells do
-//   not touch a surface cell move: moving those too halved the
-//   interior–interior faces above 4 once more (single_building 480 → 276)
-//   but doubled the skewed faces the skewness repair must fix and left one at
-//   4.6 on plc/oblong (checkMesh's limit is 4). With the matched sampling
-//   alone there were 647.
+//   centroid), which even out neighbouring cells: interior–interior faces
+//   above 4 647 → 520 with one iteration (single_building). Only sites whose
+//   cells do not touch a surface cell move: moving those too gave fewer still
+//   (276 after two iterations) but doubled the skewed faces the skewness
+//   repair must fix and left one at 4.6 on plc/oblong (checkMesh's limit is
+//   4).
 //
-// Together (single_building): faces above 4 3 487 → 2 384, max 30.0 → 19.9,
+// Together (single_building): faces above 4 3 487 → 2 425, max 30.0 → 19.9,
 // cells 8 626 → 11 065; what is left is mostly between two surface cells,
-// set by refinement's triangle sizes (README "Status").
+// set by refinement's triangle sizes (README "Status"). Cost: two more
+// Voronoi builds.
 //
 // Conformity is kept: sites stay outside every sphere (a move that would enter
 // one is not made) and inside the domain (a convex cell contains its
@@ -55,7 +56,9 @@ struct InteriorGradingOptions {
   double min_fraction = 0.5;
   /// Sample again with the spacing matched to the surface cells.
   bool match_surface_cells = true;
-  int lloyd_iterations = 2;  // 0: none
+  /// Lloyd iterations (0: none). A second one gained little for its build
+  /// (single_building: faces above 4 2 425 → 2 384).
+  int lloyd_iterations = 1;
   double sphere_margin = InteriorTuning{}.sphere_margin;
 };
 

@@ -60,24 +60,25 @@ TEST_P(VoronoiGradationSample, NeighbourVolumeRatiosStayBelowWhatTheUngradedInte
   const MeshOutcome out = run_mesh_job(job);
   ASSERT_TRUE(out.input_valid);
   ASSERT_TRUE(out.converged);
-  const nlohmann::json& q = out.report["quality"];
+  const nlohmann::json& q = out.report.at("quality");
   ASSERT_TRUE(q.is_object()) << out.report.dump(1);
-  const double ratio = q["max_neighbour_volume_ratio"].get<double>();
-  const auto above = q["neighbour_volume_ratio"]["faces_above_4"].get<std::size_t>();
-  const auto cells = out.report["mesh"]["cells"].get<std::size_t>();
+  const double ratio = q.at("max_neighbour_volume_ratio").get<double>();
+  const auto above = q.at("neighbour_volume_ratio").at("faces_above_4").get<std::size_t>();
+  const auto cells = out.report.at("mesh").at("cells").get<std::size_t>();
   std::printf(
       "[ figures  ] %s: max neighbour volume ratio %.2f (surface-surface %.2f, "
       "surface-interior %.2f, interior-interior %.2f), %zu internal faces above 4, "
       "%zu cells (%zu before the grading)\n",
-      c.name.c_str(), ratio, q["neighbour_volume_ratio"]["surface_surface"].get<double>(),
-      q["neighbour_volume_ratio"]["surface_interior"].get<double>(),
-      q["neighbour_volume_ratio"]["interior_interior"].get<double>(), above, cells, c.cells_before);
+      c.name.c_str(), ratio, q.at("neighbour_volume_ratio").at("surface_surface").get<double>(),
+      q.at("neighbour_volume_ratio").at("surface_interior").get<double>(),
+      q.at("neighbour_volume_ratio").at("interior_interior").get<double>(), above, cells,
+      c.cells_before);
   if (c.max_ratio > 0) EXPECT_LE(ratio, c.max_ratio);
   EXPECT_LE(above, c.max_faces_above_4);
   // The grading costs cells (issue 4's brief: at most ~30 % more).
   EXPECT_LE(double(cells), 1.4 * double(c.cells_before));
   // Still conforming: the cells fill what the refined surface encloses.
-  EXPECT_LT(out.report["conformity"]["volume_relative_error"].get<double>(), 1e-9);
+  EXPECT_LT(out.report.at("conformity").at("volume_relative_error").get<double>(), 1e-9);
   fs::remove_all(job.output_dir);
 }
 
@@ -86,10 +87,10 @@ std::string gradation_name(const ::testing::TestParamInfo<GradationCase>& info) 
 }
 
 // Measured with the grading (main before it in brackets): single_block max
-// 13.14 (18.13), 138 faces above 4 (304), 1 137 cells (913);
-// box_building_water 17.94 (22.92), 1 188 (1 998), 7 716 cells (5 973);
-// two_buildings 1 133 faces above 4 (1 426), 3 329 cells (2 506) — its max
-// rose to 29.8 (26.3): an interior cell next to a 75 m² Top triangle, whose
+// 13.14 (18.13), 139 faces above 4 (304), 1 137 cells (913);
+// box_building_water 18.19 (22.92), 1 200 (1 998), 7 716 cells (5 973);
+// two_buildings 1 141 faces above 4 (1 426), 3 330 cells (2 506) — its max
+// rose to 29.6 (26.3): an interior cell next to a 75 m² Top triangle, whose
 // neighbours' small surface cells pull the sizing field down (not asserted).
 INSTANTIATE_TEST_SUITE_P(
     Samples, VoronoiGradationSample,
