@@ -38,7 +38,9 @@ struct SkewnessRepairOptions {
   /// Internal faces above this skewness (OpenFOAM's definition) are
   /// repaired. Below checkMesh's limit of 4 so the result keeps a margin.
   double target = 3.6;
-  int max_rounds = 8;           // Voronoi rebuilds at most (0: no repair)
+  /// Voronoi rebuilds at most (0: no repair); plc/oblong needs 5 since the
+  /// interior grading (core/voronoi/interior_grading.h).
+  int max_rounds = 8;
   double sphere_margin = 0.05;  // as InteriorTuning::sphere_margin
   /// Rebuilds insert and remove the changed sites in the first build's
   /// Delaunay triangulation instead of tetrahedralizing again (same mesh,
