@@ -41,6 +41,13 @@ struct InteriorParams {
   int graded_iterations = 6;
   /// graded/lattice transition: ratio between successive band sizes.
   double growth = 1.5;
+  /// graded/lattice: re-sample the interior with sizes matched to the
+  /// surface cells' volumes after a first Voronoi build, then one Lloyd
+  /// step (core/voronoi/interior_grading.h). Off by default, by measurement:
+  /// it lowers the neighbour volume ratio (faces above 4 -20 to -55 %) but
+  /// costs ~2x the mesh time and +23 to +33 % cells, and raised the max
+  /// non-orthogonality on single_building from 56 to 79 degrees.
+  bool grade_to_surface_cells = false;
 };
 
 struct RefineLimits {

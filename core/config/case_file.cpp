@@ -45,8 +45,8 @@ const std::vector<std::string> kWindPatchKeys = {"role", "roughness_length"};
 const std::vector<std::string> kAssemblyKeys = {
     "mode",           "skip_bad_buildings", "collapse_edges_relative", "close_holes_max_edges",
     "snap_tolerance", "touch_offset",       "building_merge_tolerance"};
-const std::vector<std::string> kInteriorKeys = {"method", "spacing", "density", "graded_iterations",
-                                                "growth"};
+const std::vector<std::string> kInteriorKeys = {
+    "method", "spacing", "density", "graded_iterations", "growth", "grade_to_surface_cells"};
 
 struct Section {
   const char* name;  // as written in the case file; "" for the top level
@@ -863,6 +863,14 @@ CaseConfig parse_case_text(std::string_view json_text, const std::filesystem::pa
                                    kGradedIterations, kMeanGradedIterations));
     if (auto* v = member(*x, "growth"))
       in.growth = get_real(*v, p + "/growth", "growth", kGrowth, kMeanGrowth);
+    if (auto* v = member(*x, "grade_to_surface_cells")) {
+      if (!v->is_boolean())
+        throw CaseError(p + "/grade_to_surface_cells",
+                        "grade_to_surface_cells must be true or false (re-sample the interior to "
+                        "match the surface cells' sizes)" +
+                            got(*v));
+      in.grade_to_surface_cells = v->get<bool>();
+    }
   }
 
   if (auto* x = member(root, "random_seed")) {
@@ -1017,7 +1025,8 @@ json to_json(const CaseConfig& c) {
                        {"spacing", c.interior.spacing},
                        {"density", c.interior.density},
                        {"graded_iterations", c.interior.graded_iterations},
-                       {"growth", c.interior.growth}};
+                       {"growth", c.interior.growth},
+                       {"grade_to_surface_cells", c.interior.grade_to_surface_cells}};
   j["random_seed"] = c.random_seed;
   j["threads"] = c.threads;
   const WindParams& w = c.wind;
