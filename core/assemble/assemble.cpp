@@ -470,6 +470,39 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     ++rep.buildings_skipped;
     rep.notes.push_back("left out " + where(info[b]) + ": " + info[b].what);
   }
+  if (options.close_gaps && options.snap_tolerance > 0) {
+    // Gaps below the tolerance between buildings (gaps.cpp), before the
+    // union, so the Boolean step never makes a slot of them.
+    GapReport& g = rep.gaps;
+    g = GapReport{};
+    g.tolerance = options.snap_tolerance;
+    g.margin = options.touch_offset > 0 ? options.touch_offset : 0.01 * options.snap_tolerance;
+    const detail::GapOutcome o = detail::close_gaps_between_solids(solids, g.tolerance, g.margin);
+    g.buildings_changed = o.changed.size();
+    g.vertices_moved = o.vertices_moved;
+    g.vertices_lowered = o.vertices_lowered;
+    g.vertices_unplaced = o.vertices_unplaced;
+    g.vertices_kept = o.vertices_kept;
+    g.vertices_in_contact = o.vertices_in_contact;
+    g.max_displacement = o.max_displacement;
+    for (std::size_t i : o.changed) g.building_ids.push_back(solid_building[i]);
+    for (const auto& [i, why] : o.reverted) {
+      g.reverted.emplace_back(solid_building[i], why);
+      rep.notes.push_back("kept " + where(info[solid_building[i]]) +
+                          " as it was: closing its gaps to other buildings made " + why);
+    }
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "closed gaps narrower than %g between buildings: moved %zu vertices of %zu "
+                  "buildings onto their neighbours, %g inside (%zu bottom vertices also down), "
+                  "max displacement %.3g; %zu buildings kept as they were; not moved: %zu "
+                  "vertices with no fluid between (roof steps: left to snapping), %zu with no "
+                  "point inside the neighbour found, %zu whose move would turn a face over",
+                  g.tolerance, g.vertices_moved, g.buildings_changed, g.margin, g.vertices_lowered,
+                  g.max_displacement, g.reverted.size(), g.vertices_in_contact, g.vertices_unplaced,
+                  g.vertices_kept);
+    rep.notes.push_back(buf);
+  }
   detail::SubtractOptions sopt;
   sopt.touch_offset = options.touch_offset;
   detail::SubtractResult sr = detail::subtract_solids(patched(dv.domain.surface), solids, sopt);

@@ -59,12 +59,36 @@ struct AssembleOptions {
   /// (millimetre wall strips, near-coincident points) only pin the
   /// refinement's spheres (thesis §3.2.3 C1, C4).
   double snap_tolerance = 0.1;
+  /// Before the Boolean step, with the same tolerance: a vertex of a
+  /// building solid outside every other one and closer than snap_tolerance
+  /// to one moves onto its surface and touch_offset inside it (gaps.cpp),
+  /// so facing walls a few centimetres apart overlap instead of leaving a
+  /// slot that snapping would turn into a wedge of a fraction of a degree
+  /// (refinement cannot converge in one: thesis §3.2.3 C1/C2).
+  bool close_gaps = true;
   /// After the Boolean step: edges shorter than this fraction of the
   /// bounding-box diagonal are collapsed even between corners or across
   /// feature lines (collapse_short_edges' corner_length), where the result
   /// stays valid; 0 = none.
   double collapse_corner_edges_relative = 1e-6;
   ValidationOptions validation;
+};
+
+/// Gaps between building solids closed before the Boolean step (see
+/// AssembleOptions::close_gaps).
+struct GapReport {
+  double tolerance = 0;  // the snap tolerance; 0 = not run
+  double margin = 0;     // how far inside the other building a moved vertex goes
+  std::size_t buildings_changed = 0;
+  std::size_t vertices_moved = 0;
+  std::size_t vertices_lowered = 0;     // of those: on a bottom, also moved down
+  std::size_t vertices_in_contact = 0;  // within the tolerance, no fluid between: not moved
+  std::size_t vertices_unplaced = 0;    // within the tolerance, no point inside found: not moved
+  std::size_t vertices_kept = 0;        // the move would turn a face next to it over: not moved
+  double max_displacement = 0;
+  std::vector<std::size_t> building_ids;  // changed buildings (ids as in problems)
+  /// Buildings whose moves would have broken them (kept as they were): id, why.
+  std::vector<std::pair<std::size_t, std::string>> reverted;
 };
 
 /// An open loop (gap) of the input: closed, or why not.
@@ -180,6 +204,7 @@ struct AssembleReport {
   std::vector<HoleReport> holes;  // open loops found, closed or not
   std::size_t holes_closed = 0;
   std::size_t hole_faces_added = 0;
+  GapReport gaps;
   CollapseReport collapse;
   SnapReport snap;
   std::vector<std::string> patch_names_in;  // patches with faces, as read

@@ -51,6 +51,20 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                      {"closed_as", h.closed_as},
                      {"what", h.what}});
   j["holes"] = holes;
+  const GapReport& g = rep.gaps;
+  nlohmann::json reverted = nlohmann::json::array();
+  for (const auto& [b, why] : g.reverted) reverted.push_back({{"building", b}, {"why", why}});
+  j["gaps_closed"] = {{"tolerance", g.tolerance},
+                      {"margin", g.margin},
+                      {"buildings_changed", g.buildings_changed},
+                      {"vertices_moved", g.vertices_moved},
+                      {"vertices_lowered", g.vertices_lowered},
+                      {"vertices_in_contact", g.vertices_in_contact},
+                      {"vertices_not_placed", g.vertices_unplaced},
+                      {"vertices_kept_face_would_turn", g.vertices_kept},
+                      {"max_displacement", g.max_displacement},
+                      {"building_ids", g.building_ids},
+                      {"buildings_kept_as_read", reverted}};
   const CollapseReport& c = rep.collapse;
   j["short_edges"] = {{"max_length", c.max_length},
                       {"candidates", c.candidates},

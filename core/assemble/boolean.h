@@ -34,6 +34,32 @@ struct OffsetOutcome {
 /// surface without self-intersections.
 OffsetOutcome offset_outward(PatchedMesh& solid, double distance);
 
+/// Outcome of close_gaps_between_solids.
+struct GapOutcome {
+  double tolerance = 0, margin = 0;
+  std::vector<std::size_t> changed;  // solids with moved vertices, ascending
+  /// Solids whose moves would have broken them (a self-intersection, a
+  /// face turned over): kept as they were, with the reason.
+  std::vector<std::pair<std::size_t, std::string>> reverted;
+  std::size_t vertices_moved = 0;       // in the changed solids
+  std::size_t vertices_lowered = 0;     // of those, bottom vertices also moved down
+  std::size_t vertices_in_contact = 0;  // within the tolerance, no fluid between (a roof step)
+  std::size_t vertices_unplaced = 0;    // no point inside the other solid found
+  std::size_t vertices_kept = 0;        // placed, but the move would turn a face next to it over
+  double max_displacement = 0;
+};
+
+/// Gap closing between building solids (gaps.cpp): every vertex of a solid
+/// that lies outside all the others and closer than `tolerance` to one of
+/// them moves onto that one's surface and `margin` inside it, so that
+/// facing walls a few centimetres apart overlap and their union has no
+/// slot (or, once snapped, no wedge of a fraction of a degree). Moves are
+/// computed against the solids as given; a solid whose moves would make it
+/// intersect itself keeps its points. Vertices on a solid's bottom also move
+/// down (see the .cpp). Closed, outward-oriented, valid solids expected.
+GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double tolerance,
+                                     double margin);
+
 struct SubtractOptions {
   /// Groups of touching solids whose union or difference CGAL refuses
   /// (non-manifold results) are retried with every solid of the group
