@@ -65,7 +65,30 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_GT(c.collapsed, 100u);
   EXPECT_EQ(c.collapsed + c.kept_feature + c.kept_geometry <= c.candidates, true);
   EXPECT_LT(std::abs(c.volume_change), 1e-8 * rep.volume_after);
-  EXPECT_GT(c.shortest_edge_after, c.shortest_edge_before);
+  // Nothing gets shorter. (The gap closing before the Boolean step leaves
+  // one edge of 2e-8 m between two corners, which the collapse may not move
+  // and snapping then removes: the result's shortest edge is 3.2 cm.)
+  EXPECT_GE(c.shortest_edge_after, c.shortest_edge_before);
+  {
+    const TriangleSoup& out = r.validation.domain.surface;
+    double shortest = INFINITY;
+    for (const auto& t : out.triangles)
+      for (int k = 0; k < 3; ++k)
+        shortest = std::min(shortest, distance(out.points[t[k]], out.points[t[(k + 1) % 3]]));
+    EXPECT_GT(shortest, 0.01);
+  }
+  // Gaps between buildings narrower than the tolerance are closed before
+  // the Boolean step (the 2-3 cm slot at (-13.9, 53.3) of issue 3): the
+  // lower buildings' facing walls move onto building 34, a few centimetres.
+  const GapReport& g = rep.gaps;
+  EXPECT_DOUBLE_EQ(g.tolerance, 0.1);
+  EXPECT_GE(g.buildings_changed, 4u);
+  EXPECT_GT(g.vertices_moved, 10u);
+  EXPECT_TRUE(g.reverted.empty());
+  // At most 4 margins past the tolerance sideways, and as much plus a
+  // margin down (bottoms).
+  EXPECT_LE(g.max_displacement, std::sqrt(2.0) * (0.1 + 4e-3) + 1e-3);
+  EXPECT_GT(g.max_displacement, 0.02);
   const std::set<std::string> expected{"Terrain", "Buildings", "Side_0",     "Side_1", "Side_2",
                                        "Side_3",  "Top",       "Vegetation", "Water"};
   EXPECT_EQ(std::set<std::string>(rep.patch_names_in.begin(), rep.patch_names_in.end()), expected);
