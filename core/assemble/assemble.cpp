@@ -896,7 +896,25 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     for (std::size_t b : bad) rep.problems.push_back(info[b]);
     if (options.resolve_intersections && !bad.empty() && !boolean_tried) {
       boolean_tried = true;
+      const std::vector<BuildingProblem> info_before = info;
+      const std::vector<char> skipped_before = skipped;
+      const AssembleReport report_before = rep;
       if (boolean_pass(input, building_of, info, skipped, options, result)) break;
+      if (options.close_gaps && rep.gaps.buildings_changed > 0) {
+        // Moved walls can meet their neighbours in ways the Boolean result
+        // does not survive rounding in: then it is done again as read,
+        // gaps open (and said so).
+        const std::string why = rep.notes.empty() ? "" : rep.notes.back();
+        info = info_before;
+        skipped = skipped_before;
+        rep = report_before;
+        AssembleOptions open = options;
+        open.close_gaps = false;
+        const bool ok = boolean_pass(input, building_of, info, skipped, open, result);
+        rep.notes.push_back("with the gaps between buildings closed the Boolean step failed (" +
+                            why.substr(0, 160) + "); done again with the gaps as read");
+        if (ok) break;
+      }
       // Fall back to what exact coincidences achieve (the report above).
       for (auto& p : rep.problems) p.skipped = skipped[p.building];
     }
