@@ -605,6 +605,53 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
     TriangleSoup joined = remove_coincident_faces(snapped, is_building_patch, coincident);
     counts.faces_removed += before - joined.triangles.size();
     ValidationResult v = validate(joined, all);
+    // A vertex snapped across an edge can turn a face over onto its
+    // neighbour without crossing it: valid, but a fin of a fraction of a
+    // degree (Delft LoD1.2's Vegetation at (102.4, -3.6) had one, 0.45°),
+    // where refinement's spheres must go to zero (thesis §3.2.3 C1). Such
+    // folds (adjacent faces whose normals are more than 170° apart) count
+    // as invalid while leaving their vertices in place is still possible.
+    std::vector<std::int64_t> folds;
+    if (v.valid() && round + 1 < kRounds) {
+      const TriangleSoup& js = v.domain.surface;
+      std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
+      for (std::uint32_t f = 0; f < js.triangles.size(); ++f)
+        for (int k = 0; k < 3; ++k) {
+          const auto a = js.triangles[f][k], b = js.triangles[f][(k + 1) % 3];
+          faces_of_edge[(std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)].push_back(f);
+        }
+      auto normal = [&](std::uint32_t f) {
+        const auto& t = js.triangles[f];
+        const Vec3 n = cross(js.points[t[1]] - js.points[t[0]], js.points[t[2]] - js.points[t[0]]);
+        const double l = length(n);
+        return l > 0 ? n / l : Vec3{0, 0, 0};
+      };
+      const double fold = -std::cos(10.0 * kPi / 180);
+      for (const auto& [e, fs] : faces_of_edge)
+        if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < fold) {
+          folds.push_back(fs[0]);
+          folds.push_back(fs[1]);
+        }
+    }
+    bool refold = false;
+    if (!folds.empty()) {
+      // validate() keeps the faces in order when the surface is valid
+      // (orientation may flip them, not reorder them).
+      std::unordered_map<Vec3, std::uint32_t, PosHash, PosEq> at;
+      for (std::uint32_t i = 0; i < snapped.points.size(); ++i) at.emplace(snapped.points[i], i);
+      const TriangleSoup& js = v.domain.surface;
+      for (auto f : folds)
+        for (auto x : js.triangles[f]) {
+          auto it = at.find(js.points[x]);
+          if (it == at.end() || !(moved_out[it->second] > 0)) continue;
+          for (auto o : origin_of[it->second])
+            if (!frozen[o]) {
+              frozen[o] = 1;
+              refold = true;
+            }
+        }
+      if (refold) continue;
+    }
     if (v.valid()) {
       rep.clusters = counts.clusters;
       rep.vertices_merged = counts.vertices_merged;
