@@ -483,6 +483,7 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
     g.vertices_lowered = o.vertices_lowered;
     g.vertices_unplaced = o.vertices_unplaced;
     g.vertices_kept = o.vertices_kept;
+    g.vertices_kept_tilting = o.vertices_kept_tilting;
     g.vertices_in_contact = o.vertices_in_contact;
     g.max_displacement = o.max_displacement;
     for (std::size_t i : o.changed) g.building_ids.push_back(solid_building[i]);
@@ -497,10 +498,11 @@ bool boolean_pass(const TriangleSoup& input, const std::vector<std::uint32_t>& b
                   "buildings onto their neighbours, %g inside (%zu bottom vertices also down), "
                   "max displacement %.3g; %zu buildings kept as they were; not moved: %zu "
                   "vertices with no fluid between (roof steps: left to snapping), %zu with no "
-                  "point inside the neighbour found, %zu whose move would turn a face over",
+                  "point inside the neighbour found, %zu whose move would turn a face over, %zu "
+                  "whose wall facing the neighbour would move only in part (tilt into a wedge)",
                   g.tolerance, g.vertices_moved, g.buildings_changed, g.margin, g.vertices_lowered,
                   g.max_displacement, g.reverted.size(), g.vertices_in_contact, g.vertices_unplaced,
-                  g.vertices_kept);
+                  g.vertices_kept, g.vertices_kept_tilting);
     rep.notes.push_back(buf);
   }
   detail::SubtractOptions sopt;

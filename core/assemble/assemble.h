@@ -81,10 +81,11 @@ struct GapReport {
   double margin = 0;     // how far inside the other building a moved vertex goes
   std::size_t buildings_changed = 0;
   std::size_t vertices_moved = 0;
-  std::size_t vertices_lowered = 0;     // of those: on a bottom, also moved down
-  std::size_t vertices_in_contact = 0;  // within the tolerance, no fluid between: not moved
-  std::size_t vertices_unplaced = 0;    // within the tolerance, no point inside found: not moved
-  std::size_t vertices_kept = 0;        // the move would turn a face next to it over: not moved
+  std::size_t vertices_lowered = 0;       // of those: on a bottom, also moved down
+  std::size_t vertices_in_contact = 0;    // within the tolerance, no fluid between: not moved
+  std::size_t vertices_unplaced = 0;      // within the tolerance, no point inside found: not moved
+  std::size_t vertices_kept = 0;          // the move would turn a face next to it over: not moved
+  std::size_t vertices_kept_tilting = 0;  // a facing wall would move only in part (tilt): not moved
   double max_displacement = 0;
   std::vector<std::size_t> building_ids;  // changed buildings (ids as in problems)
   /// Buildings whose moves would have broken them (kept as they were): id, why.

@@ -62,6 +62,7 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                       {"vertices_in_contact", g.vertices_in_contact},
                       {"vertices_not_placed", g.vertices_unplaced},
                       {"vertices_kept_face_would_turn", g.vertices_kept},
+                      {"vertices_kept_wall_would_tilt", g.vertices_kept_tilting},
                       {"max_displacement", g.max_displacement},
                       {"building_ids", g.building_ids},
                       {"buildings_kept_as_read", reverted}};

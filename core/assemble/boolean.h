@@ -41,11 +41,12 @@ struct GapOutcome {
   /// Solids whose moves would have broken them (a self-intersection, a
   /// face turned over): kept as they were, with the reason.
   std::vector<std::pair<std::size_t, std::string>> reverted;
-  std::size_t vertices_moved = 0;       // in the changed solids
-  std::size_t vertices_lowered = 0;     // of those, bottom vertices also moved down
-  std::size_t vertices_in_contact = 0;  // within the tolerance, no fluid between (a roof step)
-  std::size_t vertices_unplaced = 0;    // no point inside the other solid found
-  std::size_t vertices_kept = 0;        // placed, but the move would turn a face next to it over
+  std::size_t vertices_moved = 0;         // in the changed solids
+  std::size_t vertices_lowered = 0;       // of those, bottom vertices also moved down
+  std::size_t vertices_in_contact = 0;    // within the tolerance, no fluid between (a roof step)
+  std::size_t vertices_unplaced = 0;      // no point inside the other solid found
+  std::size_t vertices_kept = 0;          // placed, but the move would turn a face next to it over
+  std::size_t vertices_kept_tilting = 0;  // placed, but a facing wall would move only in part
   double max_displacement = 0;
 };
 

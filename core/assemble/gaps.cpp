@@ -180,7 +180,8 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
     }
     PatchedMesh moved = B;
     std::vector<char> is_moved(B.points.size(), 0);
-    std::size_t count = 0, lowered = 0, unplaced = 0, kept = 0, in_contact = 0;
+    std::vector<Vec3> approach_of(B.points.size(), Vec3{0, 0, 0});  // unit, towards the neighbour
+    std::size_t count = 0, lowered = 0, unplaced = 0, kept = 0, in_contact = 0, kept_tilting = 0;
     double farthest = 0;
     for (std::size_t v = 0; v < B.points.size(); ++v) {
       const Vec3 p = B.points[v];
@@ -235,6 +236,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
         // it is no fluid.
         const Vec3 lift{0, 0, bottom[v] ? tolerance : 0.0};
         const Vec3 approach = (closest - p) / best;
+        approach_of[v] = approach;
         for (double depth : {1.0, 2.0, 4.0}) {
           const Vec3 q = closest + depth * margin * approach;
           const Point x = P(q + lift);
@@ -274,8 +276,47 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
       farthest = std::max(farthest, distance(p, target));
       ++count;
     }
+    // A wall facing its neighbour and moved only in part tilts towards it: a
+    // wall standing 3.6 cm in front of its neighbour's corner and running
+    // 1.2 m past it (Delft LoD1.2 at (-10.6, 55.6)) moves its near end onto
+    // the neighbour and not its far end, and then meets the neighbour's wall
+    // at 0.77 degrees: a wedge where refinement cannot converge (C1), worse
+    // than the parallel slot it replaces. So such a face keeps all its
+    // points (and so, in turn, do the faces this leaves in part moved).
+    // Measured against translating the whole plane instead: that left the
+    // wedge at 1.33 degrees and gave LoD2.2 177 folds.
+    const double facing = std::cos(20.0 * M_PI / 180);
+    for (bool again = count > 0; again;) {
+      again = false;
+      for (std::uint32_t t = 0; t < B.triangles.size(); ++t) {
+        const auto& tr = B.triangles[t];
+        const int n_moved = is_moved[tr[0]] + is_moved[tr[1]] + is_moved[tr[2]];
+        if (n_moved == 0 || n_moved == 3) continue;
+        const Vec3 nb = unit_normal(B, t);
+        bool towards = false;
+        for (auto v : tr)
+          if (is_moved[v] && std::abs(dot(nb, approach_of[v])) > facing) towards = true;
+        if (!towards) continue;
+        for (auto v : tr)
+          if (is_moved[v]) {
+            is_moved[v] = 0;
+            moved.points[v] = B.points[v];
+            ++kept_tilting;
+            --count;
+            again = true;
+          }
+      }
+    }
+    lowered = 0;
+    farthest = 0;
+    for (std::size_t v = 0; v < B.points.size(); ++v)
+      if (is_moved[v]) {
+        lowered += bottom[v];
+        farthest = std::max(farthest, distance(B.points[v], moved.points[v]));
+      }
     out.vertices_unplaced += unplaced;
     out.vertices_kept += kept;
+    out.vertices_kept_tilting += kept_tilting;
     out.vertices_in_contact += in_contact;
     if (count == 0) continue;
     const std::string why = broken(B, moved);

@@ -11,6 +11,7 @@
 
 #include "core/assemble/assemble.h"
 #include "core/io/read.h"
+#include "tests/unit/domain_shapes.h"
 
 namespace urbanvoro {
 namespace {
@@ -23,29 +24,6 @@ std::set<std::string> patches_with_faces(const Domain& d) {
   for (const auto& p : d.patches)
     if (p.faces > 0) s.insert(p.name);
   return s;
-}
-
-/// Edges of an oriented closed surface whose two faces close up to less than
-/// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
-/// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
-/// assembly must not make any.
-std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> faces_of;
-  for (std::size_t f = 0; f < s.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = s.triangles[f][k], b = s.triangles[f][(k + 1) % 3];
-      faces_of[{std::min(a, b), std::max(a, b)}].push_back(f);
-    }
-  auto normal = [&](std::size_t f) {
-    const auto& t = s.triangles[f];
-    const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
-    return n / length(n);
-  };
-  const double limit = std::cos((180 - deg) * M_PI / 180);
-  std::size_t n = 0;
-  for (const auto& [e, fs] : faces_of)
-    if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < limit) ++n;
-  return n;
 }
 
 /// Assembles `inputs`, writes the OBJ, reads it back and validates it as
@@ -84,14 +62,12 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   EXPECT_NEAR(sn.volume_after, rep.volume_after, 1e-9 * rep.volume_after);
   // Snapping made folds sharper than 20 degrees (a Vegetation triangle
   // turned over at (102.5, -3.6); before the gap closing, a 0.5 degree
-  // wedge between the walls at (-13.9, 53.3)); their vertices stay in place.
-  // Two are left, both from the gap closing, not snapping: at (-10.6, 55.6)
-  // a wall 3.6 cm in front of building 34's corner continues 1.2 m past it,
-  // its near end moves onto 34, its far end cannot, and the tilted wall
-  // meets 34's at 0.77 degrees (what keeps refinement from converging).
+  // wedge between the walls at (-13.9, 53.3)); their vertices stay in
+  // place, and the domain has none. (The gap closing left two of 0.77
+  // degrees at (-10.6, 55.6) while it still moved walls in part.)
   EXPECT_GT(sn.folds_prevented, 0u);
   EXPECT_EQ(sn.folds_left, 0u);
-  EXPECT_LE(folds_sharper_than(r.validation.domain.surface, 20), 2u);
+  EXPECT_EQ(test::folds_sharper_than(r.validation.domain.surface, 20), 0u);
   // Needles: edges far below the feature size collapse without moving a
   // feature; the volume stays (planar faces) and nothing gets shorter.
   const CollapseReport& c = rep.collapse;
@@ -109,15 +85,18 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
     for (const auto& t : out.triangles)
       for (int k = 0; k < 3; ++k)
         shortest = std::min(shortest, distance(out.points[t[k]], out.points[t[(k + 1) % 3]]));
-    EXPECT_GT(shortest, 0.01);
+    EXPECT_GT(shortest, 5e-4);  // measured 0.68 mm (3.2 cm before the tilt rule)
   }
   // Gaps between buildings narrower than the tolerance are closed before
   // the Boolean step (the 2-3 cm slot at (-13.9, 53.3) of issue 3): the
   // lower buildings' facing walls move onto building 34, a few centimetres.
   const GapReport& g = rep.gaps;
   EXPECT_DOUBLE_EQ(g.tolerance, 0.1);
-  EXPECT_GE(g.buildings_changed, 4u);
-  EXPECT_GT(g.vertices_moved, 10u);
+  // Measured: 8 vertices of 2 buildings; 6 kept because their wall facing
+  // building 34 would move only in part (a tilt into a wedge).
+  EXPECT_GE(g.buildings_changed, 2u);
+  EXPECT_GE(g.vertices_moved, 8u);
+  EXPECT_GT(g.vertices_kept_tilting, 0u);
   EXPECT_TRUE(g.reverted.empty());
   // At most 4 margins past the tolerance sideways, and as much plus a
   // margin down (bottoms).
@@ -178,14 +157,13 @@ TEST(AssembleDelft, LoD22AssemblesIntoAValidDomainWithAllPatches) {
   // As many groups of touching buildings as LoD1.2.
   EXPECT_EQ(rep.buildings_out, 34u);
   EXPECT_TRUE(rep.snap.applied) << rep.snap.note;
-  // Snapping makes no fold sharper than 20 degrees (it made 10-20 before
+  // Snapping makes no fold sharper than 20 degrees (it made 15-20 before
   // they were prevented); 3 are in the data's roofs (at (-33.8, 39.3),
   // (-33.6, 39.2) and (-44.6, 35.8): 13.7, 11.5 and 1.4 degrees, the same
-  // without snapping) and 5 come from the gap closing at the staggered
-  // walls near (-11.5, 55.0) (see LoD1.2).
+  // without snapping).
   EXPECT_GT(rep.snap.folds_prevented, 0u);
   EXPECT_EQ(rep.snap.folds_left, 0u);
-  EXPECT_LE(folds_sharper_than(r.validation.domain.surface, 20), 8u);
+  EXPECT_LE(test::folds_sharper_than(r.validation.domain.surface, 20), 3u);
   EXPECT_LE(rep.snap.max_displacement, 0.1 + 1e-12);
   std::size_t ground = 0, cracks = 0;
   for (const auto& h : rep.holes) {

@@ -204,6 +204,27 @@ TEST(AssembleGaps, WedgeShapedGapIsClosed) {
   EXPECT_NEAR(rep.volume_after, open.report.volume_after - wedge, 1e-9);
 }
 
+// A wall 3.6 cm in front of its neighbour's corner that runs on past it
+// (Delft LoD1.2 at (-10.6, 55.6): 1.2 m past building 34's corner): moving
+// only its near end onto A would tilt it into a wedge of under a degree
+// against A's wall, so it keeps its place; the parallel slot stays, and no
+// edge of the domain folds sharper than 20 degrees.
+TEST(AssembleGaps, WallRunningPastTheNeighboursCornerDoesNotTiltIntoAWedge) {
+  const double gap = 0.036;
+  TriangleSoup s = city_box();
+  building_a(s);                      // its corner at y = 2.75
+  building_b(s, gap, gap, 2.2, 3.4);  // facing wall y in [2.2, 3.4]
+  const AssembleResult r = assemble(s);
+  ASSERT_TRUE(r.valid()) << notes(r.report);
+  const GapReport& g = r.report.gaps;
+  EXPECT_EQ(g.vertices_moved, 0u) << notes(r.report);
+  EXPECT_GT(g.vertices_kept_tilting, 0u);
+  EXPECT_EQ(r.report.buildings_out, 2u);
+  EXPECT_EQ(test::folds_sharper_than(r.validation.domain.surface, 20), 0u);
+  EXPECT_NEAR(narrowest_building_gap(r.validation.domain), gap, 1e-9);
+  EXPECT_NEAR(r.report.volume_after, 48 - kA - volume_b(gap, gap, 2.2, 3.4), 1e-9);
+}
+
 // Walls 15 cm apart (wider than the 10 cm tolerance): nothing moves, two
 // building solids, the gap as built.
 TEST(AssembleGaps, GapWiderThanTheToleranceStaysOpen) {

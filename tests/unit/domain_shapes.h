@@ -1,9 +1,12 @@
 #pragma once
 // Small surfaces built in code for the validation tests and benchmark
 // (tests/unit/domain_*_test.cpp, tests/bench/domain_bench.cpp).
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "core/io/triangle_soup.h"
 
@@ -74,6 +77,29 @@ inline TriangleSoup unit_cube(const std::string& patch = "default") {
   TriangleSoup s;
   add_box(s, {0, 0, 0}, {1, 1, 1}, patch);
   return s;
+}
+
+/// Edges of an oriented closed surface whose two faces close up to less than
+/// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
+/// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
+/// assembly must not make any.
+inline std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> faces_of;
+  for (std::size_t f = 0; f < s.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = s.triangles[f][k], b = s.triangles[f][(k + 1) % 3];
+      faces_of[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  auto normal = [&](std::size_t f) {
+    const auto& t = s.triangles[f];
+    const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
+    return n / length(n);
+  };
+  const double limit = std::cos((180 - deg) * M_PI / 180);
+  std::size_t n = 0;
+  for (const auto& [e, fs] : faces_of)
+    if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < limit) ++n;
+  return n;
 }
 
 }  // namespace urbanvoro::test
