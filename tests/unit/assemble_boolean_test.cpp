@@ -20,27 +20,6 @@ using test::add_box;
 using test::add_point;
 using test::add_triangle;
 
-/// City4CFD-like domain [0,4]² × [0,3], 4 × 4 cells per side, normals into
-/// the fluid as City4CFD writes them, patches by side.
-TriangleSoup city_box() {
-  TriangleSoup s;
-  add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
-  TriangleSoup out = s;
-  out.patch_names.clear();
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    Vec3 c{};
-    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
-    const std::string name = c.z == 0   ? "Terrain"
-                             : c.z == 3 ? "Top"
-                             : c.x == 0 ? "Side_1"
-                             : c.x == 4 ? "Side_2"
-                             : c.y == 0 ? "Front"
-                                        : "Back";
-    out.triangle_patch[t] = out.patch_index(name);
-  }
-  return out;
-}
-
 std::size_t faces_of(const Domain& d, const std::string& patch) {
   for (const auto& p : d.patches)
     if (p.name == patch) return p.faces;
@@ -67,7 +46,7 @@ void quad(TriangleSoup& s, Vec3 a, Vec3 b, Vec3 c, Vec3 d, Vec3 out,
 // Offset outward by 1 mm they overlap in a thin prism along that edge: the
 // union is one solid, the domain valid and one shell.
 TEST(AssembleBoolean, BuildingsTouchingAlongAnEdgeAreOffsetAndUnited) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_box(s, {1, 1, 0}, {2, 2, 1}, "Buildings");
   add_box(s, {2, 2, 0}, {3, 3, 1}, "Buildings");
 
@@ -109,7 +88,7 @@ TEST(AssembleBoolean, BuildingsTouchingAlongAnEdgeAreOffsetAndUnited) {
 // the building must then be validated again (it used to be refused on its
 // first validation).
 TEST(AssembleBoolean, CrackInABuildingBottomIsStitched) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   // Not on the terrain's cells: its bottom duplicates no terrain triangle.
   const Vec3 lo{1.2, 1.2, 0}, hi{1.8, 1.8, 0.7};
   const Vec3 t{lo.x + 0.06, lo.y + 1e-8, 0};  // on the front wall's bottom edge, almost
@@ -181,7 +160,7 @@ TEST(AssembleBoolean, MergeClosePointsJoinsTheRimsOfACrack) {
 }
 
 TEST(AssembleBoolean, BuildingWithASplitRidgeIsRepairedAndKept) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_box_with_split_corner(s, {1.2, 1.2, 0}, {1.8, 1.8, 0.7}, 3e-3);
   AssembleOptions no_repair;
   no_repair.building_merge_tolerance = 0;
@@ -201,7 +180,7 @@ TEST(AssembleBoolean, BuildingWithASplitRidgeIsRepairedAndKept) {
 // flow reaches, a shell of its own after the Boolean step. It is filled and
 // reported; the domain stays one shell.
 TEST(AssembleBoolean, SealedPocketUnderABuildingIsFilled) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   const double a = 1.2, b = 2.8, i0 = 1.6, i1 = 2.4, h = 1, c = 0.5;
   // Outside: roof and four walls.
   quad(s, {a, a, h}, {b, a, h}, {b, b, h}, {a, b, h}, {0, 0, 1});

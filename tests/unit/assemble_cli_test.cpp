@@ -39,13 +39,7 @@ int run(const std::string& args, std::string* out = nullptr) {
 /// whose bottom duplicates terrain triangles; optionally one roof triangle
 /// missing.
 fs::path write_input(const std::string& name, bool open_roof) {
-  TriangleSoup s;
-  test::add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", true, 4);
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    Vec3 c{};
-    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
-    s.triangle_patch[t] = s.patch_index(c.z == 0 ? "Terrain" : c.z == 3 ? "Top" : "Sides");
-  }
+  TriangleSoup s = test::city_box(false);
   test::add_box(s, {1, 1, 0}, {2, 2, 1}, "Buildings");
   if (open_roof) {
     s.triangles.pop_back();  // the last face of add_box is on the z = 1 side

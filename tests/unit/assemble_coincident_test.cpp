@@ -16,27 +16,6 @@ namespace {
 
 using test::add_box;
 
-/// City4CFD-like domain [0,4]² × [0,3], 4 × 4 cells per side, normals as
-/// City4CFD writes them (into the fluid for the box), patches by side.
-TriangleSoup city_box() {
-  TriangleSoup s;
-  add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
-  TriangleSoup out = s;
-  out.patch_names.clear();
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    Vec3 c{};
-    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
-    std::string name = c.z == 0   ? "Terrain"
-                       : c.z == 3 ? "Top"
-                       : c.x == 0 ? "Side_1"
-                       : c.x == 4 ? "Side_2"
-                       : c.y == 0 ? "Front"
-                                  : "Back";
-    out.triangle_patch[t] = out.patch_index(name);
-  }
-  return out;
-}
-
 /// A building box: City4CFD writes its bottom too (duplicating the terrain).
 void add_building(TriangleSoup& s, Vec3 lo, Vec3 hi, int n = 1) {
   add_box(s, lo, hi, "Buildings", false, n);
@@ -49,7 +28,7 @@ std::size_t faces_of(const Domain& d, const std::string& patch) {
 }
 
 TEST(AssembleCoincident, BuildingBottomOnTerrainJoinsTheTerrain) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   // As read, validation rejects the duplicated bottom.
   const auto before = validate(s);
@@ -79,7 +58,7 @@ TEST(AssembleCoincident, BuildingBottomOnTerrainJoinsTheTerrain) {
 }
 
 TEST(AssembleCoincident, TouchingBuildingsBecomeOneSolid) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   add_building(s, {2, 1, 0}, {3, 2, 2});  // taller: the shared wall is only part of its side
   // The taller building's side x = 2 is one quad from z 0 to 2, the lower
@@ -103,7 +82,7 @@ TEST(AssembleCoincident, TouchingBuildingsBecomeOneSolid) {
   EXPECT_GT(faces_of(r1.validation.domain, "Terrain"), 0u);
   EXPECT_EQ(faces_of(r1.validation.domain, "Top"), 32u);
 
-  TriangleSoup t = city_box();
+  TriangleSoup t = test::city_box();
   add_building(t, {1, 1, 0}, {2, 2, 1});
   add_building(t, {2, 1, 0}, {3, 2, 1});
   const AssembleResult r = assemble(t);
@@ -117,7 +96,7 @@ TEST(AssembleCoincident, TouchingBuildingsBecomeOneSolid) {
 }
 
 TEST(AssembleCoincident, OrientationPointsOutOfTheFluid) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   const AssembleResult r = assemble(s);
   ASSERT_TRUE(r.valid());
@@ -141,7 +120,7 @@ TEST(AssembleCoincident, OrientationPointsOutOfTheFluid) {
 }
 
 TEST(AssembleCoincident, BuildingBelowTerrainIsCutByTheBoolean) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});             // joins
   add_building(s, {2.5, 2.5, -0.5}, {3.5, 3.5, 1});  // reaches below the terrain: crosses it
   // Exact coincidences alone: the crossing building is reported by name.
@@ -183,7 +162,7 @@ TEST(AssembleCoincident, BuildingBelowTerrainIsCutByTheBoolean) {
 }
 
 TEST(AssembleCoincident, OpenBuildingIsReported) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   // Drop one roof triangle: the building is not a closed solid.
   for (std::size_t t = s.triangles.size() - 12; t < s.triangles.size(); ++t) {
@@ -229,7 +208,7 @@ TEST(AssembleCoincident, OpenBuildingIsReported) {
 }
 
 TEST(AssembleCoincident, NonPlanarGapIsReportedWithItsLocation) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   // Lift one roof corner and drop both roof triangles: the gap's four points
   // are no longer in one plane (0.5 off a 1 x 1 roof).
@@ -263,7 +242,7 @@ TEST(AssembleCoincident, NonPlanarGapIsReportedWithItsLocation) {
 }
 
 TEST(AssembleCoincident, WrittenObjReadsBackAsTheValidDomain) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box();
   add_building(s, {1, 1, 0}, {2, 2, 1});
   for (auto& p : s.points) p += Vec3{85000, 446000, 0};  // RD-like coordinates
   translate_to_local_origin(s);

@@ -19,22 +19,6 @@ using test::add_box;
 using test::add_point;
 using test::add_triangle;
 
-/// City4CFD-like raw domain [0,4]² × [0,3] (4 × 4 cells per side, normals
-/// into the fluid), as in assemble_boolean_test.cpp.
-TriangleSoup city_box() {
-  TriangleSoup s;
-  add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
-  TriangleSoup out = s;
-  out.patch_names.clear();
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    Vec3 c{};
-    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
-    const std::string name = c.z == 0 ? "Terrain" : c.z == 3 ? "Top" : "Sides";
-    out.triangle_patch[t] = out.patch_index(name);
-  }
-  return out;
-}
-
 std::string notes(const AssembleReport& r) {
   std::string s;
   for (const auto& n : r.notes) s += n + "\n";
@@ -137,7 +121,7 @@ AssembleOptions exact() {
 // solid, no slot, and the fluid lost is the slot's volume.
 TEST(AssembleGaps, ParallelWallsTwoCentimetresApartAreClosed) {
   const double gap = 0.02;
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   // Not on the terrain cells (bottoms on no terrain triangle) and of
   // different depths, so no face of one lies in a plane of the other.
   building_a(s);
@@ -183,7 +167,7 @@ TEST(AssembleGaps, ParallelWallsTwoCentimetresApartAreClosed) {
 // the facing wall moves by its own gap, so the wedge closes.
 TEST(AssembleGaps, WedgeShapedGapIsClosed) {
   const double near_gap = 0.01, far_gap = 0.05;
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   building_a(s);
   building_b(s, near_gap, far_gap);
 
@@ -211,7 +195,7 @@ TEST(AssembleGaps, WedgeShapedGapIsClosed) {
 // edge of the domain folds sharper than 20 degrees.
 TEST(AssembleGaps, WallRunningPastTheNeighboursCornerDoesNotTiltIntoAWedge) {
   const double gap = 0.036;
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   building_a(s);                      // its corner at y = 2.75
   building_b(s, gap, gap, 2.2, 3.4);  // facing wall y in [2.2, 3.4]
   const AssembleResult r = assemble(s);
@@ -229,7 +213,7 @@ TEST(AssembleGaps, WallRunningPastTheNeighboursCornerDoesNotTiltIntoAWedge) {
 // building solids, the gap as built.
 TEST(AssembleGaps, GapWiderThanTheToleranceStaysOpen) {
   const double gap = 0.15;
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   building_a(s);
   building_b(s, gap, gap);
   const AssembleResult r = assemble(s);
@@ -250,7 +234,7 @@ TEST(AssembleGaps, GapWiderThanTheToleranceStaysOpen) {
 // other without a step.
 TEST(AssembleGaps, AlignedBuildingsBecomeOneWithFlushFronts) {
   const double gap = 0.03;
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   building_a(s);
   building_b(s, gap, gap, 1.25, 2.75);
   const AssembleResult r = assemble(s);

@@ -17,22 +17,6 @@ namespace {
 
 using test::add_box;
 
-/// City4CFD-like raw domain [0,4]² × [0,3] (4 × 4 cells per side, normals
-/// into the fluid), as in assemble_coincident_test.cpp.
-TriangleSoup city_box() {
-  TriangleSoup s;
-  add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
-  TriangleSoup out = s;
-  out.patch_names.clear();
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    Vec3 c{};
-    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
-    const std::string name = c.z == 0 ? "Terrain" : c.z == 3 ? "Top" : "Sides";
-    out.triangle_patch[t] = out.patch_index(name);
-  }
-  return out;
-}
-
 std::map<std::string, std::size_t> faces_per_patch(const TriangleSoup& s) {
   std::map<std::string, std::size_t> n;
   for (auto p : s.triangle_patch) ++n[s.patch_names[p]];
@@ -100,7 +84,7 @@ TEST(AssembleSnap, GapWiderThanTheToleranceStays) {
 /// high along the shared wall line, the Delft LoD1.2 case that pins the
 /// refinement's spheres at 1 cm.
 TriangleSoup wall_jog(double step) {
-  TriangleSoup s = city_box();
+  TriangleSoup s = test::city_box(false);
   add_box(s, {1, 1, 0}, {2, 2, 1}, "Buildings");
   add_box(s, {2, 1, 0}, {3, 2, 1 + step}, "Buildings");
   return s;

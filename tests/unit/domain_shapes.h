@@ -79,6 +79,27 @@ inline TriangleSoup unit_cube(const std::string& patch = "default") {
   return s;
 }
 
+/// City4CFD-like raw domain [0,4]² × [0,3]: 4 × 4 cells per side, normals
+/// into the fluid as City4CFD writes them, patches Terrain and Top and
+/// either one per side (Side_1, Side_2, Front, Back) or all sides in "Sides".
+inline TriangleSoup city_box(bool patch_per_side = true) {
+  TriangleSoup s;
+  add_box(s, {0, 0, 0}, {4, 4, 3}, "Box", /*inward=*/true, 4);
+  TriangleSoup out = s;
+  out.patch_names.clear();
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    Vec3 c{};
+    for (auto v : s.triangles[t]) c += s.points[v] / 3.0;
+    const std::string side = !patch_per_side ? "Sides"
+                             : c.x == 0      ? "Side_1"
+                             : c.x == 4      ? "Side_2"
+                             : c.y == 0      ? "Front"
+                                             : "Back";
+    out.triangle_patch[t] = out.patch_index(c.z == 0 ? "Terrain" : c.z == 3 ? "Top" : side);
+  }
+  return out;
+}
+
 /// Edges of an oriented closed surface whose two faces close up to less than
 /// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
 /// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
