@@ -210,12 +210,7 @@ TEST(RefineApi, DeterministicWhateverTheThreadCount) {
     a.step();
     b.step();
   }
-  const auto sa = a.snapshot(), sb = b.snapshot();
-  ASSERT_EQ(sa->surface.vertices.size(), sb->surface.vertices.size());
-  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
-  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
-  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
-  EXPECT_EQ(sa->condition, sb->condition);
+  expect_identical_states(a, b);
 }
 
 TEST(RefineApi, TerminatesWithIterationLimitAndListsRegions) {

@@ -126,11 +126,7 @@ TEST(RefineCornerDeterminism, AcuteBuildingConvergesIdenticallyWithOneAndTwoThre
   ASSERT_TRUE(a.converged());
   ASSERT_TRUE(b.converged());
   EXPECT_EQ(a.history().size(), b.history().size());
-  const auto sa = a.snapshot(), sb = b.snapshot();
-  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
-  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
-  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
-  EXPECT_EQ(sa->condition, sb->condition);
+  expect_identical_states(a, b);
 }
 
 std::string corner_name(const ::testing::TestParamInfo<Corner>& info) {

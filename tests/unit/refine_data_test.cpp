@@ -131,15 +131,7 @@ TEST(RefineDataDeterminism, PartConvergesIdenticallyWithOneAndTwoThreads) {
   ASSERT_TRUE(a.converged());
   ASSERT_TRUE(b.converged());
   EXPECT_EQ(a.history().size(), b.history().size());
-  const auto sa = a.snapshot(), sb = b.snapshot();
-  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
-  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
-  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
-  ASSERT_EQ(sa->seed_pairs.size(), sb->seed_pairs.size());
-  for (std::size_t k = 0; k < sa->seed_pairs.size(); ++k) {
-    EXPECT_EQ(sa->seed_pairs[k].inside, sb->seed_pairs[k].inside);
-    EXPECT_EQ(sa->seed_pairs[k].outside, sb->seed_pairs[k].outside);
-  }
+  expect_identical_states(a, b);
 }
 
 }  // namespace

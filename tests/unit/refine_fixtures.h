@@ -328,3 +328,27 @@ inline Domain load_domain(const std::filesystem::path& path) {
 }
 
 }  // namespace urbanvoro::testing
+
+// ------------------------------------------------------------ determinism
+#include <gtest/gtest.h>
+
+namespace urbanvoro::testing {
+
+/// Issue 3: the same input and parameters give the same result bit for bit
+/// whatever the thread count. Compares two refiners' states: points,
+/// triangles, radii, the condition that set each radius, and seed pairs.
+inline void expect_identical_states(const Refiner& a, const Refiner& b) {
+  const auto sa = a.snapshot(), sb = b.snapshot();
+  ASSERT_EQ(sa->surface.vertices.size(), sb->surface.vertices.size());
+  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
+  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
+  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
+  EXPECT_EQ(sa->condition, sb->condition);
+  ASSERT_EQ(sa->seed_pairs.size(), sb->seed_pairs.size());
+  for (std::size_t k = 0; k < sa->seed_pairs.size(); ++k) {
+    EXPECT_EQ(sa->seed_pairs[k].inside, sb->seed_pairs[k].inside);
+    EXPECT_EQ(sa->seed_pairs[k].outside, sb->seed_pairs[k].outside);
+  }
+}
+
+}  // namespace urbanvoro::testing

@@ -399,10 +399,7 @@ TEST(RefineSmoothing, DeterministicWhateverTheThreadCount) {
     b.step();
   }
   EXPECT_GT(moved, 0u);
-  const auto sa = a.snapshot(), sb = b.snapshot();
-  EXPECT_EQ(sa->surface.vertices, sb->surface.vertices);
-  EXPECT_EQ(sa->surface.triangles, sb->surface.triangles);
-  EXPECT_EQ(sa->surface.radius, sb->surface.radius);
+  expect_identical_states(a, b);
 }
 
 // Figures for the default decision (not a test; prints a table):
