@@ -99,6 +99,14 @@ std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
           {"pinched_faces", double(s.pinched_faces)},
           {"short_edges", double(s.short_edges)},
           {"tiny_faces", double(s.tiny_faces)},
+          // The short-edge pass (core/voronoi/short_edges.h).
+          {"short_edge_threshold_relative", kShortEdgeRelative},
+          {"short_edges_below_threshold", double(s.short_edge_cleanup.edges_below_threshold)},
+          {"short_edges_collapsed", double(s.short_edge_cleanup.edges_collapsed)},
+          {"short_edges_kept", double(s.short_edge_cleanup.edges_kept)},
+          {"short_edge_points_merged", double(s.short_edge_cleanup.points_merged)},
+          {"short_edge_faces_removed", double(s.short_edge_cleanup.faces_removed)},
+          {"min_edge_relative_to_site_spacing", s.short_edge_cleanup.min_edge_relative},
           {"delaunay_seconds", s.delaunay_seconds},
           {"dual_seconds", s.dual_seconds},
           // The last build (after the skewness repair's rounds): on the kept

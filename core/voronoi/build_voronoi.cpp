@@ -28,6 +28,7 @@
 #include <utility>
 
 #include "core/util/topology.h"
+#include "core/voronoi/short_edges.h"
 
 namespace urbanvoro {
 
@@ -838,6 +839,8 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
     }
   }
   std::vector<RawFace>().swap(faces);
+  clock.next("short edges");
+  st.short_edge_cleanup = collapse_short_dual_edges(mesh);  // core/voronoi/short_edges.h
   st.voronoi_vertices = mesh.points.size();
   clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no

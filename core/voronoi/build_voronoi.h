@@ -15,6 +15,7 @@
 
 #include "core/seeds/sites.h"
 #include "core/voronoi/polymesh.h"
+#include "core/voronoi/short_edges.h"
 
 namespace urbanvoro {
 
@@ -70,6 +71,9 @@ struct VoronoiStats {
   std::size_t pinched_faces = 0;  // a point repeats non-consecutively in a face
   std::size_t short_edges = 0;    // edges shorter than 1e-12 of the bbox diagonal
   std::size_t tiny_faces = 0;     // faces with area below 1e-24 of diagonal²
+  /// Edges shorter than kShortEdgeRelative of the local site spacing,
+  /// collapsed before the checks above (core/voronoi/short_edges.h).
+  ShortEdgeCleanup short_edge_cleanup;
   double delaunay_seconds = 0, dual_seconds = 0;
   /// dual_seconds broken down by phase (wall seconds, in order).
   std::vector<std::pair<std::string, double>> phase_seconds;
