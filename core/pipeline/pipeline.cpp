@@ -488,7 +488,10 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
                                        quality.max_neighbour_volume_ratio_surface_surface,
                                        quality.max_neighbour_volume_ratio_surface_interior,
                                        quality.max_neighbour_volume_ratio_interior_interior,
-                                       quality.faces_above_neighbour_volume_ratio_4};
+                                       quality.faces_above_neighbour_volume_ratio_4,
+                                       quality.min_face_area_relative,
+                                       quality.min_edge_length_relative,
+                                       quality.tiny_faces};
     data.conformity = ReportData::Conformity{
         conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
         conformity.surface_volume, conformity.patch_area_relative_error};

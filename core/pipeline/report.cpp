@@ -98,6 +98,12 @@ json make_report(const ReportData& d) {
       mesh["patch_types"][p.name] = p.type;
     }
     if (!d.voronoi_stats.empty()) mesh["voronoi"] = d.voronoi_stats;
+    // The short-edge pass (core/voronoi/short_edges.h) at the top level too.
+    for (const auto& [key, from] :
+         {std::pair<const char*, const char*>{"short_edges_collapsed", "short_edges_collapsed"},
+          {"faces_removed", "short_edge_faces_removed"}})
+      if (auto it = d.voronoi_stats.find(from); it != d.voronoi_stats.end())
+        mesh[key] = static_cast<std::size_t>(it->second);
     r["mesh"] = mesh;
   } else {
     r["mesh"] = nullptr;
@@ -116,7 +122,10 @@ json make_report(const ReportData& d) {
                      {{"surface_surface", q.max_neighbour_volume_ratio_surface_surface},
                       {"surface_interior", q.max_neighbour_volume_ratio_surface_interior},
                       {"interior_interior", q.max_neighbour_volume_ratio_interior_interior},
-                      {"faces_above_4", q.faces_above_neighbour_volume_ratio_4}}}};
+                      {"faces_above_4", q.faces_above_neighbour_volume_ratio_4}}},
+                    {"min_face_area_relative", q.min_face_area_relative},
+                    {"min_edge_length_relative", q.min_edge_length_relative},
+                    {"tiny_faces", q.tiny_faces}};
   } else {
     r["quality"] = nullptr;
   }

@@ -61,6 +61,9 @@ struct ReportData {
     double max_neighbour_volume_ratio_surface_interior = 0;
     double max_neighbour_volume_ratio_interior_interior = 0;
     std::size_t faces_above_neighbour_volume_ratio_4 = 0;
+    /// Near-zero faces and edges (issue 4), relative to the cell size.
+    double min_face_area_relative = 0, min_edge_length_relative = 0;
+    std::size_t tiny_faces = 0;
   };
   std::optional<Quality> quality;
   struct Conformity {

@@ -175,6 +175,24 @@ QualityReport measure_quality(const PolyMesh& mesh, const MeshGeometry& g) {
     kind = std::max(kind, r);
     if (r > 4) ++q.faces_above_neighbour_volume_ratio_4;
   }
+  q.min_face_area_relative = q.min_edge_length_relative = std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < nf; ++f) {
+    double v = g.cell_volume[mesh.owner[f]];
+    if (f < ni) v = std::min(v, g.cell_volume[mesh.neighbour[f]]);
+    if (!(v > 0)) continue;
+    const double h = std::cbrt(v);
+    const double a = length(g.face_area[f]) / (h * h);
+    q.min_face_area_relative = std::min(q.min_face_area_relative, a);
+    if (a < kTinyFaceAreaRelative) ++q.tiny_faces;
+    const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
+    for (std::uint32_t i = b; i < e; ++i) {
+      const double l = length(mesh.points[mesh.face_points[i + 1 < e ? i + 1 : b]] -
+                              mesh.points[mesh.face_points[i]]);
+      q.min_edge_length_relative = std::min(q.min_edge_length_relative, l / h);
+    }
+  }
+  if (!std::isfinite(q.min_face_area_relative)) q.min_face_area_relative = 0;
+  if (!std::isfinite(q.min_edge_length_relative)) q.min_edge_length_relative = 0;
   return q;
 }
 

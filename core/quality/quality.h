@@ -22,6 +22,11 @@ struct MeshGeometry {
 };
 MeshGeometry compute_geometry(const PolyMesh& mesh);
 
+/// A face smaller than the square of the edge the Voronoi stage collapses
+/// (kShortEdgeRelative = 1e-6 of the cell size, core/voronoi/short_edges.h)
+/// counts as near-zero-area.
+constexpr double kTinyFaceAreaRelative = 1e-12;
+
 struct QualityReport {
   double max_non_orthogonality_deg = 0;           // internal faces, as checkMesh
   double mean_non_orthogonality_deg = 0;          // internal faces
@@ -36,6 +41,11 @@ struct QualityReport {
   double max_neighbour_volume_ratio_surface_interior = 1;
   double max_neighbour_volume_ratio_interior_interior = 1;
   std::size_t faces_above_neighbour_volume_ratio_4 = 0;
+  /// Face area over the local cell size squared, h = cbrt(min(V_owner,
+  /// V_neighbour)), and edge length over h; the smallest of each, and the
+  /// faces below kTinyFaceAreaRelative (issue 4: no near-zero-area face).
+  double min_face_area_relative = 0, min_edge_length_relative = 0;
+  std::size_t tiny_faces = 0;
   std::vector<double> non_orthogonality_deg;  // per internal face
   std::vector<double> skewness;               // per face
 };

@@ -692,7 +692,8 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
 
 /// OpenFOAM ordering and numbering, after the tets are freed (the peak
 /// memory is set before this point).
-PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
+PolyMesh assemble(DualParts&& parts, const VoronoiOptions& options, VoronoiStats& st,
+                  PhaseClock& clock) {
   PolyMesh mesh = std::move(parts.mesh);
   const std::vector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
@@ -840,7 +841,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   }
   std::vector<RawFace>().swap(faces);
   clock.next("short edges");
-  st.short_edge_cleanup = collapse_short_dual_edges(mesh);  // core/voronoi/short_edges.h
+  st.short_edge_cleanup = collapse_short_dual_edges(mesh, options.short_edge_relative);
   st.voronoi_vertices = mesh.points.size();
   clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no
@@ -1056,7 +1057,7 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
     tri.clear();
     throw;
   }
-  PolyMesh mesh = assemble(std::move(parts), st, clock);
+  PolyMesh mesh = assemble(std::move(parts), options, st, clock);
   st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   clock.stop();
   if (progress) progress(1.0);

@@ -49,6 +49,10 @@ struct VoronoiOptions {
   /// when it was shared (README, "Tests and benchmarks"); 4 is not measured
   /// here. The mesh is the same either way.
   int parallel_insertion_threads = 4;
+  /// Dual edges shorter than this times the local cell size are collapsed
+  /// (core/voronoi/short_edges.h); 0 turns the pass off (tests that show
+  /// what it removes).
+  double short_edge_relative = kShortEdgeRelative;
 };
 
 /// What happened while building the dual; the invariants a conforming mesh
