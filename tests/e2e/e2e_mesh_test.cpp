@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
@@ -73,6 +74,10 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   EXPECT_NEAR(report["quality"]["max_skewness"].get<double>(), foam_skewness, 1e-4 * foam_skewness);
   EXPECT_NEAR(report["quality"]["max_non_orthogonality_deg"].get<double>(), foam_non_orthogonality,
               1e-4 * foam_non_orthogonality);
+  // No near-zero-area face (issue 4; core/voronoi/short_edges.h): none below
+  // 1e-12 of the local cell size squared.
+  EXPECT_EQ(report["quality"]["tiny_faces"].get<std::size_t>(), 0u);
+  EXPECT_GE(report["quality"]["min_face_area_relative"].get<double>(), 1e-12);
 
   // Patch names: the input's groups (renamed where the case file says so).
   CaseConfig config;
@@ -138,5 +143,60 @@ INSTANTIATE_TEST_SUITE_P(
         MeshCase{"sample_single_block", "assets/samples/single_block/case.json", true},
         MeshCase{"sample_two_buildings", "assets/samples/two_buildings/case.json", true}),
     case_name);
+
+// Interior sites graded to the surface cells (interior.grade_to_surface_cells)
+// on single_building: before the short-edge pass one face of 1.4e-15 m²
+// between two surface cells, left by nearly cospherical seeds, had a
+// non-orthogonality of 78.9 degrees (checkMesh: 1 face above 70). The pass
+// collapses the 1e-10-of-the-cell-size edges such faces are made of.
+TEST(E2eMeshShortEdges, GradedSingleBuildingHasNoNearZeroFaces) {
+  const fs::path input = resolve("city4cfd/single_building.obj");
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path scratch = e2e::fresh_dir("graded_single_building");
+  const fs::path out = scratch / "case";
+  const nlohmann::json config = {{"input", input.string()},
+                                 {"interior", {{"grade_to_surface_cells", true}}}};
+  std::ofstream(scratch / "case.json") << config.dump(1);
+  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
+                              e2e::quote(out) + " --quiet",
+                          scratch);
+  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_GT(report["mesh"]["voronoi"]["interior_grading_builds"].get<double>(), 0);
+  EXPECT_GT(report["mesh"]["short_edges_collapsed"].get<std::size_t>(), 0u);
+  EXPECT_EQ(report["mesh"]["voronoi"]["short_edges_kept"].get<double>(), 0);
+  EXPECT_EQ(report["quality"]["tiny_faces"].get<std::size_t>(), 0u);
+  EXPECT_GE(report["quality"]["min_face_area_relative"].get<double>(), 1e-12);
+  EXPECT_GE(report["quality"]["min_edge_length_relative"].get<double>(), 1e-6);
+
+  const auto check =
+      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
+  const auto at = check.out.find("Mesh non-orthogonality Max: ");
+  ASSERT_NE(at, std::string::npos) << check.out;
+  const double non_orthogonality =
+      std::atof(check.out.c_str() + at + std::string("Mesh non-orthogonality Max: ").size());
+  EXPECT_GT(non_orthogonality, 0);
+  EXPECT_LT(non_orthogonality, 70.0) << check.out;
+
+  // The cells fill exactly what the refined surface encloses.
+  const PolyMesh mesh = read_polymesh(out);
+  const auto volumes = polymesh_cell_volumes(mesh);
+  const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
+  ReadOptions raw;
+  raw.local_origin = false;
+  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
+  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
+                                                 refined.triangles.end());
+  EXPECT_NEAR(mesh_volume / enclosed_volume(refined.points, tris), 1.0, 1e-9);
+  std::printf(
+      "[ graded single_building ] short edges collapsed %zu, faces removed %zu, max "
+      "non-orthogonality %.2f deg (checkMesh)\n",
+      report["mesh"]["short_edges_collapsed"].get<std::size_t>(),
+      report["mesh"]["faces_removed"].get<std::size_t>(), non_orthogonality);
+  fs::remove_all(scratch);
+}
 
 }  // namespace
