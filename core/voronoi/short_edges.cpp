@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -30,34 +31,36 @@ constexpr std::uint32_t kNone = 0xffffffffu;
 /// a cell is collapsed.
 std::vector<double> cell_size(const PolyMesh& mesh) {
   const std::size_t nf = mesh.face_count(), ni = mesh.internal_face_count();
-  std::vector<std::array<double, 2>> part(nf);
-  const bool sites = mesh.cell_site.size() == mesh.cell_count;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
-      const Vec3 o = sites ? mesh.cell_site[mesh.owner[f]] : mesh.points[mesh.face_points[b]];
-      Vec3 c{}, a{};
-      for (std::uint32_t i = b; i < e; ++i) {
-        const Vec3 u = mesh.points[mesh.face_points[i]] - o;
-        const Vec3 v = mesh.points[mesh.face_points[i + 1 < e ? i + 1 : b]] - o;
-        c += u;
-        a += cross(u, v);
-      }
-      c = c / double(e - b);  // relative to the owner's site
-      a = 0.5 * a;
-      part[f][0] = dot(c, a) / 3.0;
-      if (f < ni) {
-        const Vec3 d = sites ? mesh.cell_site[mesh.neighbour[f]] - o : Vec3{0, 0, 0};
-        part[f][1] = -dot(c - d, a) / 3.0;
-      }
-    }
-  });
+  if (mesh.cell_site.size() != mesh.cell_count) return std::vector<double>(mesh.cell_count, 0.0);
   std::vector<double> v(mesh.cell_count, 0.0);
-  for (std::size_t f = 0; f < nf; ++f) {
-    v[mesh.owner[f]] += part[f][0];
-    if (f < ni) v[mesh.neighbour[f]] += part[f][1];
+  // Per face in parallel, summed per cell in face order, a chunk at a time
+  // (a bounded buffer, not two doubles for every face of the mesh).
+  constexpr std::size_t kChunk = 1 << 16;
+  std::vector<std::array<double, 2>> part(std::min(nf, kChunk));
+  for (std::size_t c0 = 0; c0 < nf; c0 += kChunk) {
+    const std::size_t c1 = std::min(nf, c0 + kChunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(c0, c1, 4096), [&](const auto& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+        const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
+        const Vec3 o = mesh.cell_site[mesh.owner[f]];
+        Vec3 c{}, a{};
+        for (std::uint32_t i = b; i < e; ++i) {
+          const Vec3 u = mesh.points[mesh.face_points[i]] - o;
+          const Vec3 w = mesh.points[mesh.face_points[i + 1 < e ? i + 1 : b]] - o;
+          c += u;
+          a += cross(u, w);
+        }
+        c = c / double(e - b);  // relative to the owner's site
+        a = 0.5 * a;
+        part[f - c0][0] = dot(c, a) / 3.0;
+        if (f < ni) part[f - c0][1] = -dot(c - (mesh.cell_site[mesh.neighbour[f]] - o), a) / 3.0;
+      }
+    });
+    for (std::size_t f = c0; f < c1; ++f) {
+      v[mesh.owner[f]] += part[f - c0][0];
+      if (f < ni) v[mesh.neighbour[f]] += part[f - c0][1];
+    }
   }
-  if (!sites) return std::vector<double>(mesh.cell_count, 0.0);
   for (double& x : v) x = x > 0 ? std::cbrt(x) : 0.0;
   return v;
 }
@@ -114,6 +117,7 @@ bool mapped_loop(const PolyMesh& mesh, std::size_t f, const std::vector<std::uin
 }  // namespace
 
 ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
+  const auto t0 = std::chrono::steady_clock::now();
   ShortEdgeCleanup out;
   const std::size_t nf = mesh.face_count(), ni = mesh.internal_face_count();
   const std::size_t np = mesh.points.size();
@@ -122,28 +126,45 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
 
   // 1. The short edges (parallel scan; sorted afterwards, so their order
   // does not depend on the threads).
-  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> parts;
+  // The shortest edge over its face's cell size comes with it: the result
+  // when nothing is collapsed (an exact minimum, the same for any threads).
+  struct Part {
+    std::vector<std::uint64_t> edges;
+    double min_relative = std::numeric_limits<double>::infinity();
+  };
+  tbb::enumerable_thread_specific<Part> parts;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
-    std::vector<std::uint64_t>& local = parts.local();
+    Part& local = parts.local();
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const double t = relative * face_size(mesh, h, f);
+      const double hf = face_size(mesh, h, f);
+      const double t = relative * hf;
       const double t2 = t * t;
       const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
+      double d2min = std::numeric_limits<double>::infinity();
       for (std::uint32_t i = b; i < e; ++i) {
         const std::uint32_t u = mesh.face_points[i], v = mesh.face_points[i + 1 < e ? i + 1 : b];
-        if (squared_distance(mesh.points[u], mesh.points[v]) < t2) local.push_back(edge_key(u, v));
+        const double d2 = squared_distance(mesh.points[u], mesh.points[v]);
+        d2min = std::min(d2min, d2);
+        if (d2 < t2) local.edges.push_back(edge_key(u, v));
       }
+      if (hf > 0) local.min_relative = std::min(local.min_relative, std::sqrt(d2min) / hf);
     }
   });
   std::vector<std::uint64_t> edges;
-  for (auto& p : parts) edges.insert(edges.end(), p.begin(), p.end());
+  double min_before = std::numeric_limits<double>::infinity();
+  for (auto& p : parts) {
+    edges.insert(edges.end(), p.edges.begin(), p.edges.end());
+    min_before = std::min(min_before, p.min_relative);
+  }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   out.edges_below_threshold = edges.size();
-  if (edges.empty()) {
-    out.min_edge_relative = min_edge_relative(mesh, h);
+  auto done = [&](double min_relative) {
+    out.min_edge_relative = std::isfinite(min_relative) ? min_relative : 0.0;
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
-  }
+  };
+  if (edges.empty()) return done(min_before);
 
   // 2. Classes of their end points (union-find on the involved points only;
   // the root is the lowest point index, whatever the order of unions).
@@ -360,9 +381,7 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
     out.points_merged = np - m.points.size();
     mesh = std::move(m);
   }
-  out.min_edge_relative = min_edge_relative(mesh, h);
-  if (!std::isfinite(out.min_edge_relative)) out.min_edge_relative = 0;
-  return out;
+  return done(out.edges_collapsed > 0 ? min_edge_relative(mesh, h) : min_before);
 }
 
 }  // namespace urbanvoro

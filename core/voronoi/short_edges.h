@@ -36,6 +36,7 @@ struct ShortEdgeCleanup {
   std::size_t edges_kept = 0;  // of those, kept: collapsing would move the boundary or break a cell
   std::size_t points_merged = 0;  // points removed
   std::size_t faces_removed = 0;  // faces left with fewer than 3 distinct points
+  double seconds = 0;             // wall time of the pass
   double min_edge_relative = 0;   // shortest remaining edge over its local cell size (0: none)
 };
 
