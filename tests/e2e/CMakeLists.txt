@@ -33,6 +33,12 @@ foreach(case ${URBANVORO_E2E_MESH_CASES})
   set_tests_properties(e2e_mesh.${case} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
 
+# Issue 4: no near-zero faces, also with the interior graded to the surface
+# cells (core/voronoi/short_edges.h).
+add_test(NAME e2e_mesh.graded_single_building_short_edges COMMAND e2e_mesh_test
+  --gtest_filter=E2eMeshShortEdges.GradedSingleBuildingHasNoNearZeroFaces)
+set_tests_properties(e2e_mesh.graded_single_building_short_edges PROPERTIES LABELS e2e TIMEOUT 300)
+
 # Issue 5: assembly inside `mesh` (e2e_assemble_test.cpp); checkMesh must
 # print "Mesh OK" as for e2e_mesh above.
 foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyOff
