@@ -106,7 +106,6 @@ std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
           {"short_edges_kept", double(s.short_edge_cleanup.edges_kept)},
           {"short_edge_points_merged", double(s.short_edge_cleanup.points_merged)},
           {"short_edge_faces_removed", double(s.short_edge_cleanup.faces_removed)},
-          {"short_edge_min_relative", s.short_edge_cleanup.min_edge_relative},
           {"short_edge_seconds", s.short_edge_cleanup.seconds},
           {"delaunay_seconds", s.delaunay_seconds},
           {"dual_seconds", s.dual_seconds},

@@ -5,15 +5,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -25,81 +24,77 @@ namespace {
 
 constexpr std::uint32_t kNone = 0xffffffffu;
 
-/// Local cell size per cell, cbrt of its volume (divergence theorem about
-/// its site, so large coordinates do not cancel; faces summed in face order,
-/// whatever the thread count). Non-positive volumes give 0: nothing of such
-/// a cell is collapsed.
-std::vector<double> cell_size(const PolyMesh& mesh) {
+/// Every face of the given cells (sorted cell ids), as (cell slot, face,
+/// flip): flip for the cell that is the face's neighbour (the face points
+/// into it). Parallel scan, sorted: the same list for any thread count.
+struct CellFaces {
+  std::vector<std::uint32_t> first;                   // per slot, into faces
+  std::vector<std::pair<std::uint32_t, bool>> faces;  // (face, flip)
+};
+CellFaces faces_of_cells(const PolyMesh& mesh, const std::vector<std::uint32_t>& cells) {
   const std::size_t nf = mesh.face_count(), ni = mesh.internal_face_count();
-  if (mesh.cell_site.size() != mesh.cell_count) return std::vector<double>(mesh.cell_count, 0.0);
-  std::vector<double> v(mesh.cell_count, 0.0);
-  // Per face in parallel, summed per cell in face order, a chunk at a time
-  // (a bounded buffer, not two doubles for every face of the mesh).
-  constexpr std::size_t kChunk = 1 << 16;
-  std::vector<std::array<double, 2>> part(std::min(nf, kChunk));
-  for (std::size_t c0 = 0; c0 < nf; c0 += kChunk) {
-    const std::size_t c1 = std::min(nf, c0 + kChunk);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(c0, c1, 4096), [&](const auto& r) {
-      for (std::size_t f = r.begin(); f != r.end(); ++f) {
-        const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
-        const Vec3 o = mesh.cell_site[mesh.owner[f]];
-        Vec3 c{}, a{};
-        for (std::uint32_t i = b; i < e; ++i) {
-          const Vec3 u = mesh.points[mesh.face_points[i]] - o;
-          const Vec3 w = mesh.points[mesh.face_points[i + 1 < e ? i + 1 : b]] - o;
-          c += u;
-          a += cross(u, w);
-        }
-        c = c / double(e - b);  // relative to the owner's site
-        a = 0.5 * a;
-        part[f - c0][0] = dot(c, a) / 3.0;
-        if (f < ni) part[f - c0][1] = -dot(c - (mesh.cell_site[mesh.neighbour[f]] - o), a) / 3.0;
-      }
-    });
-    for (std::size_t f = c0; f < c1; ++f) {
-      v[mesh.owner[f]] += part[f - c0][0];
-      if (f < ni) v[mesh.neighbour[f]] += part[f - c0][1];
+  std::vector<std::uint8_t> wanted(mesh.cell_count, 0);
+  for (std::uint32_t c : cells) wanted[c] = 1;
+  auto slot = [&](std::int32_t c) {
+    return static_cast<std::uint32_t>(
+        std::lower_bound(cells.begin(), cells.end(), static_cast<std::uint32_t>(c)) -
+        cells.begin());
+  };
+  using Entry = std::tuple<std::uint32_t, std::uint32_t, bool>;
+  tbb::enumerable_thread_specific<std::vector<Entry>> parts;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 8192), [&](const auto& r) {
+    std::vector<Entry>& local = parts.local();
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      if (wanted[mesh.owner[f]])
+        local.emplace_back(slot(mesh.owner[f]), static_cast<std::uint32_t>(f), false);
+      if (f < ni && wanted[mesh.neighbour[f]])
+        local.emplace_back(slot(mesh.neighbour[f]), static_cast<std::uint32_t>(f), true);
     }
+  });
+  std::vector<Entry> all;
+  for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
+  std::sort(all.begin(), all.end());
+  CellFaces out;
+  out.first.assign(cells.size() + 1, 0);
+  out.faces.reserve(all.size());
+  for (const auto& [s, f, flip] : all) {
+    ++out.first[s + 1];
+    out.faces.emplace_back(f, flip);
   }
-  for (double& x : v) x = x > 0 ? std::cbrt(x) : 0.0;
-  return v;
+  for (std::size_t i = 0; i < cells.size(); ++i) out.first[i + 1] += out.first[i];
+  return out;
 }
 
-double face_size(const PolyMesh& mesh, const std::vector<double>& h, std::size_t f) {
-  double x = h[mesh.owner[f]];
-  if (f < mesh.internal_face_count()) x = std::min(x, h[mesh.neighbour[f]]);
-  return x;
-}
-
-/// Shortest edge over its face's cell size, all faces (parallel, exact
-/// minimum: the result does not depend on the thread count).
-double min_edge_relative(const PolyMesh& mesh, const std::vector<double>& h) {
-  return tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, mesh.face_count(), 4096),
-      std::numeric_limits<double>::infinity(),
-      [&](const auto& r, double m) {
-        for (std::size_t f = r.begin(); f != r.end(); ++f) {
-          const double hf = face_size(mesh, h, f);
-          if (hf <= 0) continue;
-          const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
-          double d2 = std::numeric_limits<double>::infinity();
-          for (std::uint32_t i = b; i < e; ++i)
-            d2 = std::min(d2,
-                          squared_distance(mesh.points[mesh.face_points[i]],
-                                           mesh.points[mesh.face_points[i + 1 < e ? i + 1 : b]]));
-          m = std::min(m, std::sqrt(d2) / hf);
-        }
-        return m;
-      },
-      [](double a, double b) { return std::min(a, b); });
+/// Local cell size of cell slot `i`: cbrt of its volume (divergence theorem
+/// about its site, so large coordinates do not cancel; faces in index
+/// order). 0 for a non-positive volume or without sites: nothing of such a
+/// cell is collapsed.
+double cell_size(const PolyMesh& mesh, const CellFaces& cf, std::uint32_t cell, std::size_t i) {
+  if (mesh.cell_site.size() != mesh.cell_count) return 0.0;
+  const Vec3 s = mesh.cell_site[cell];
+  double v = 0;
+  for (std::uint32_t k = cf.first[i]; k < cf.first[i + 1]; ++k) {
+    const auto [f, flip] = cf.faces[k];
+    const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
+    Vec3 c{}, a{};
+    for (std::uint32_t j = b; j < e; ++j) {
+      const Vec3 u = mesh.points[mesh.face_points[j]] - s;
+      const Vec3 w = mesh.points[mesh.face_points[j + 1 < e ? j + 1 : b]] - s;
+      c += u;
+      a += cross(u, w);
+    }
+    const double x = dot(c / double(e - b), 0.5 * a) / 3.0;
+    v += flip ? -x : x;
+  }
+  return v > 0 ? std::cbrt(v) : 0.0;
 }
 
 /// `loop` with its points mapped through `to` and cyclically repeated
 /// consecutive points removed. True when a point still repeats (pinched).
-bool mapped_loop(const PolyMesh& mesh, std::size_t f, const std::vector<std::uint32_t>& to,
-                 std::vector<std::uint32_t>& out) {
+bool mapped_loop(const PolyMesh& mesh, std::uint32_t begin, std::uint32_t end,
+                 const std::vector<std::uint32_t>& to, std::vector<std::uint32_t>& out) {
   out.clear();
-  for (std::uint32_t i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1]; ++i) {
+  for (std::uint32_t i = begin; i < end; ++i) {
     const std::uint32_t p = to[mesh.face_points[i]];
     if (out.empty() || out.back() != p) out.push_back(p);
   }
@@ -119,52 +114,75 @@ bool mapped_loop(const PolyMesh& mesh, std::size_t f, const std::vector<std::uin
 ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   const auto t0 = std::chrono::steady_clock::now();
   ShortEdgeCleanup out;
-  const std::size_t nf = mesh.face_count(), ni = mesh.internal_face_count();
-  const std::size_t np = mesh.points.size();
-  if (nf == 0 || relative <= 0) return out;
-  const std::vector<double> h = cell_size(mesh);
-
-  // 1. The short edges (parallel scan; sorted afterwards, so their order
-  // does not depend on the threads).
-  // The shortest edge over its face's cell size comes with it: the result
-  // when nothing is collapsed (an exact minimum, the same for any threads).
-  struct Part {
-    std::vector<std::uint64_t> edges;
-    double min_relative = std::numeric_limits<double>::infinity();
-  };
-  tbb::enumerable_thread_specific<Part> parts;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
-    Part& local = parts.local();
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const double hf = face_size(mesh, h, f);
-      const double t = relative * hf;
-      const double t2 = t * t;
-      const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
-      double d2min = std::numeric_limits<double>::infinity();
-      for (std::uint32_t i = b; i < e; ++i) {
-        const std::uint32_t u = mesh.face_points[i], v = mesh.face_points[i + 1 < e ? i + 1 : b];
-        const double d2 = squared_distance(mesh.points[u], mesh.points[v]);
-        d2min = std::min(d2min, d2);
-        if (d2 < t2) local.edges.push_back(edge_key(u, v));
-      }
-      if (hf > 0) local.min_relative = std::min(local.min_relative, std::sqrt(d2min) / hf);
-    }
-  });
-  std::vector<std::uint64_t> edges;
-  double min_before = std::numeric_limits<double>::infinity();
-  for (auto& p : parts) {
-    edges.insert(edges.end(), p.edges.begin(), p.edges.end());
-    min_before = std::min(min_before, p.min_relative);
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  out.edges_below_threshold = edges.size();
-  auto done = [&](double min_relative) {
-    out.min_edge_relative = std::isfinite(min_relative) ? min_relative : 0.0;
+  auto done = [&] {
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
   };
-  if (edges.empty()) return done(min_before);
+  const std::size_t nf = mesh.face_count(), ni = mesh.internal_face_count();
+  const std::size_t np = mesh.points.size();
+  if (nf == 0 || np == 0 || !(relative > 0)) return done();
+
+  // 1. Candidates: edges shorter than `relative` times the bounding box's
+  // diagonal, which bounds every cell's size (one parallel scan; usually
+  // none, and then nothing else runs). Sorted, so nothing below depends on
+  // the threads.
+  BoundingBox box;
+  for (const Vec3& p : mesh.points) box.add(p);
+  const double bound = relative * box.diagonal(), bound2 = bound * bound;
+  struct Candidate {
+    std::uint64_t edge;
+    std::uint32_t face;
+    double d2;
+    bool operator<(const Candidate& o) const {
+      return edge != o.edge ? edge < o.edge : face < o.face;
+    }
+  };
+  tbb::enumerable_thread_specific<std::vector<Candidate>> parts;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& r) {
+    std::vector<Candidate>& local = parts.local();
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const std::uint32_t b = mesh.face_offsets[f], e = mesh.face_offsets[f + 1];
+      for (std::uint32_t i = b; i < e; ++i) {
+        const std::uint32_t u = mesh.face_points[i], v = mesh.face_points[i + 1 < e ? i + 1 : b];
+        const double d2 = squared_distance(mesh.points[u], mesh.points[v]);
+        if (d2 < bound2) local.push_back({edge_key(u, v), static_cast<std::uint32_t>(f), d2});
+      }
+    }
+  });
+  std::vector<Candidate> candidates;
+  for (auto& p : parts) candidates.insert(candidates.end(), p.begin(), p.end());
+  if (candidates.empty()) return done();
+  std::sort(candidates.begin(), candidates.end());
+
+  // The short edges among them: shorter than `relative` times the size h of
+  // a cell of one of their faces (h = cbrt of the cell's volume).
+  std::vector<std::uint64_t> edges;
+  {
+    std::vector<std::uint32_t> cells;
+    for (const Candidate& c : candidates) {
+      cells.push_back(static_cast<std::uint32_t>(mesh.owner[c.face]));
+      if (c.face < ni) cells.push_back(static_cast<std::uint32_t>(mesh.neighbour[c.face]));
+    }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    const CellFaces cf = faces_of_cells(mesh, cells);
+    std::vector<double> h(cells.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 16), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) h[i] = cell_size(mesh, cf, cells[i], i);
+    });
+    auto size_of = [&](std::int32_t c) {
+      return h[std::lower_bound(cells.begin(), cells.end(), static_cast<std::uint32_t>(c)) -
+               cells.begin()];
+    };
+    for (const Candidate& c : candidates) {
+      double hf = size_of(mesh.owner[c.face]);
+      if (c.face < ni) hf = std::min(hf, size_of(mesh.neighbour[c.face]));
+      const double t = relative * hf;
+      if (c.d2 < t * t && (edges.empty() || edges.back() != c.edge)) edges.push_back(c.edge);
+    }
+  }
+  out.edges_below_threshold = edges.size();
+  if (edges.empty()) return done();
 
   // 2. Classes of their end points (union-find on the involved points only;
   // the root is the lowest point index, whatever the order of unions).
@@ -246,14 +264,23 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
     return true;
   };
 
-  // 5. Faces with a moved point, and their cells.
+  // 5. Faces with a moved point (parallel scan, sorted), and all faces of
+  // their cells.
   std::vector<std::uint32_t> affected;
-  for (std::size_t f = 0; f < nf; ++f)
-    for (std::uint32_t i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1]; ++i)
-      if (to[mesh.face_points[i]] != mesh.face_points[i]) {
-        affected.push_back(static_cast<std::uint32_t>(f));
-        break;
-      }
+  {
+    tbb::enumerable_thread_specific<std::vector<std::uint32_t>> found;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 8192), [&](const auto& r) {
+      std::vector<std::uint32_t>& local = found.local();
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        for (std::uint32_t i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1]; ++i)
+          if (to[mesh.face_points[i]] != mesh.face_points[i]) {
+            local.push_back(static_cast<std::uint32_t>(f));
+            break;
+          }
+    });
+    for (auto& p : found) affected.insert(affected.end(), p.begin(), p.end());
+    std::sort(affected.begin(), affected.end());
+  }
   std::vector<std::uint32_t> cells;
   for (std::uint32_t f : affected) {
     cells.push_back(static_cast<std::uint32_t>(mesh.owner[f]));
@@ -261,28 +288,9 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   }
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  // Every face of those cells (CSR by position in `cells`), as (face, flip).
-  std::vector<std::uint32_t> cell_first(cells.size() + 1, 0);
-  std::vector<std::pair<std::uint32_t, bool>> cell_faces;
-  {
-    std::vector<std::uint32_t> slot(mesh.cell_count, kNone);
-    for (std::size_t i = 0; i < cells.size(); ++i) slot[cells[i]] = static_cast<std::uint32_t>(i);
-    std::vector<std::pair<std::uint32_t, std::pair<std::uint32_t, bool>>> tmp;
-    for (std::size_t f = 0; f < nf; ++f) {
-      const std::uint32_t so = slot[mesh.owner[f]];
-      if (so != kNone) tmp.push_back({so, {static_cast<std::uint32_t>(f), false}});
-      if (f < ni) {
-        const std::uint32_t sn = slot[mesh.neighbour[f]];
-        if (sn != kNone) tmp.push_back({sn, {static_cast<std::uint32_t>(f), true}});
-      }
-    }
-    std::sort(tmp.begin(), tmp.end());
-    for (const auto& [s, fe] : tmp) {
-      ++cell_first[s + 1];
-      cell_faces.push_back(fe);
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i) cell_first[i + 1] += cell_first[i];
-  }
+  const CellFaces cf = faces_of_cells(mesh, cells);
+  const std::vector<std::uint32_t>& cell_first = cf.first;
+  const std::vector<std::pair<std::uint32_t, bool>>& cell_faces = cf.faces;
 
   // 6. Keep the classes that would pinch a face or open a cell, until none
   // does (keeping a class restores its points, so it never breaks a face or
@@ -292,7 +300,7 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   for (bool changed = true; changed;) {
     changed = false;
     for (std::uint32_t f : affected)
-      if (mapped_loop(mesh, f, to, loop)) {
+      if (mapped_loop(mesh, mesh.face_offsets[f], mesh.face_offsets[f + 1], to, loop)) {
         for (std::uint32_t i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1]; ++i)
           changed |= keep_class(mesh.face_points[i]);
       }
@@ -301,7 +309,7 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
       directed.clear();
       for (std::uint32_t i = cell_first[c]; i < cell_first[c + 1]; ++i) {
         const auto [f, flip] = cell_faces[i];
-        mapped_loop(mesh, f, to, loop);
+        mapped_loop(mesh, mesh.face_offsets[f], mesh.face_offsets[f + 1], to, loop);
         if (flip) std::reverse(loop.begin(), loop.end());
         for (std::size_t j = 0; j < loop.size(); ++j)
           ++directed[{loop[j], loop[(j + 1) % loop.size()]}];
@@ -328,60 +336,61 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   }
   out.edges_kept = out.edges_below_threshold - out.edges_collapsed;
 
-  // 7. The mesh rewritten: faces in their order, those left with fewer than
-  // three points dropped, points renumbered by first use.
+  // 7. The mesh rewritten in place (faces only shrink, so every write is
+  // at or before its read): faces in their order, those left with fewer
+  // than three points dropped, points renumbered by first use.
   if (out.edges_collapsed > 0) {
-    PolyMesh m;
-    m.cell_count = mesh.cell_count;
-    m.cell_site = std::move(mesh.cell_site);
-    m.origin = mesh.origin;
-    m.patches = mesh.patches;
-    m.face_points.reserve(mesh.face_points.size());
-    m.owner.reserve(nf);
-    m.neighbour.reserve(ni);
-    m.face_offsets.reserve(nf + 1);
     std::vector<std::uint32_t> number(np, kNone);
-    m.points.reserve(np);
-    std::size_t p_index = 0;
+    std::vector<Vec3> points;
+    points.reserve(np);
+    std::vector<std::size_t> patch_size(mesh.patches.size(), 0);
+    std::size_t patch = 0, wf = 0, internal = 0;
+    std::uint32_t wp = 0, begin = 0;
     for (std::size_t f = 0; f < nf; ++f) {
-      // Patch starts follow the kept faces.
-      while (p_index < mesh.patches.size() && f >= ni &&
-             f == mesh.patches[p_index].start + mesh.patches[p_index].size)
-        ++p_index;
+      const std::uint32_t end = mesh.face_offsets[f + 1];
+      while (f >= ni && patch < mesh.patches.size() &&
+             f >= mesh.patches[patch].start + mesh.patches[patch].size)
+        ++patch;
       bool touched = false;
-      for (std::uint32_t i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1] && !touched; ++i)
+      for (std::uint32_t i = begin; i < end && !touched; ++i)
         touched = to[mesh.face_points[i]] != mesh.face_points[i];
       if (touched) {
-        mapped_loop(mesh, f, to, loop);
+        mapped_loop(mesh, begin, end, to, loop);  // face_offsets[f] may be rewritten
       } else {
-        loop.assign(mesh.face_points.begin() + mesh.face_offsets[f],
-                    mesh.face_points.begin() + mesh.face_offsets[f + 1]);
+        loop.assign(mesh.face_points.begin() + begin, mesh.face_points.begin() + end);
       }
+      begin = end;
       if (loop.empty()) {
         ++out.faces_removed;
-        if (f >= ni && p_index < mesh.patches.size()) --m.patches[p_index].size;
         continue;
       }
       for (std::uint32_t p : loop) {
         if (number[p] == kNone) {
-          number[p] = static_cast<std::uint32_t>(m.points.size());
-          m.points.push_back(mesh.points[p]);
+          number[p] = static_cast<std::uint32_t>(points.size());
+          points.push_back(mesh.points[p]);
         }
-        m.face_points.push_back(number[p]);
+        mesh.face_points[wp++] = number[p];
       }
-      m.face_offsets.push_back(static_cast<std::uint32_t>(m.face_points.size()));
-      m.owner.push_back(mesh.owner[f]);
-      if (f < ni) m.neighbour.push_back(mesh.neighbour[f]);
+      mesh.face_offsets[wf + 1] = wp;
+      mesh.owner[wf] = mesh.owner[f];
+      if (f < ni) mesh.neighbour[internal++] = mesh.neighbour[f];
+      if (f >= ni && patch < mesh.patches.size()) ++patch_size[patch];
+      ++wf;
     }
-    std::size_t start = m.neighbour.size();
-    for (auto& p : m.patches) {
-      p.start = start;
-      start += p.size;
+    mesh.face_points.resize(wp);
+    mesh.face_offsets.resize(wf + 1);
+    mesh.owner.resize(wf);
+    mesh.neighbour.resize(internal);
+    std::size_t start = internal;
+    for (std::size_t p = 0; p < mesh.patches.size(); ++p) {
+      mesh.patches[p].start = start;
+      mesh.patches[p].size = patch_size[p];
+      start += patch_size[p];
     }
-    out.points_merged = np - m.points.size();
-    mesh = std::move(m);
+    out.points_merged = np - points.size();
+    mesh.points = std::move(points);
   }
-  return done(out.edges_collapsed > 0 ? min_edge_relative(mesh, h) : min_before);
+  return done();
 }
 
 }  // namespace urbanvoro

@@ -3,10 +3,10 @@
 // length, no face has zero area"). The exact merge rules of build_voronoi
 // (thesis §5.1.3: snapped surface vertices, exactly cospherical tets) join
 // circumcentres that coincide in exact arithmetic. Sites that are only
-// nearly cospherical (seeds computed in floating point from symmetric
-// sphere triplets, lattices next to seeds) give distinct Voronoi vertices a
-// rounding error apart: edges of 1e-10..1e-7 of the cell size and faces of
-// 1e-15 m² whose normals are noise (checkMesh: non-orthogonality 79° on
+// nearly cospherical (seeds of coplanar triangles in regular patterns,
+// computed in floating point) give distinct Voronoi vertices a rounding
+// error apart: edges down to 6e-16 of the cell size and faces of 1e-15 m²
+// whose normals are noise (checkMesh: non-orthogonality 78.9° on
 // single_building with graded interior sites). This pass removes them.
 #include <cstddef>
 
@@ -14,20 +14,25 @@
 
 namespace urbanvoro {
 
-/// Edges shorter than this times the local cell size are collapsed.
+/// Edges shorter than this times the local cell size h (cbrt of the
+/// smaller volume of the cells of a face that has the edge) are collapsed.
 ///
-/// Why 1e-6. Below: the vertices of such an edge are closer than their own
-/// position error can be trusted to separate them. Measured on every e2e
-/// case (README, "Voronoi mesh: short edges"): a population of edges at
-/// 1e-10..1e-7 of the cell size on the City4CFD domains (surface cells),
-/// the square-root-of-rounding distance (sqrt(2^-53) ~ 1e-8) at which the
-/// circumcentres of nearly cospherical tets separate, against the random
-/// Voronoi diagram's own short edges whose tail ends near 1e-6 (plc cube:
-/// 1 of 100 000 edge uses below 1e-5, none below 1e-6). Above: collapsing
-/// an edge moves a point by at most its length, so faces warp and cell
-/// volumes change by ~1e-6 of the cell size (1 µm on 1 m cells) — far
-/// below anything the finite-volume discretisation sees; the boundary never
-/// moves (see collapse_short_dual_edges), so the mesh volume is the same.
+/// Why 1e-6. Measured on every e2e_mesh case (README, Status): the edges
+/// that nearly cospherical sites leave lie at 1e-16..1e-7 h, all on faces
+/// of surface cells (single_building: 163 edge uses below 1e-6 h, 135 below
+/// 1e-8 h, against 7 interior-interior ones below 1e-4 h and none below
+/// 1e-5 h). Below ~1e-8 h (the square root of the double precision, where
+/// the circumcentres of a nearly cospherical group separate) the edge's
+/// direction, and the normal of a face made of such edges, is rounding
+/// noise. 1e-6 h keeps two decades above that population, and is where the
+/// random diagram's own short edges end (the shortest on any case without
+/// cospherical groups: 1.6e-6 h, plc/oblong): only 6 of the 14 cases have an
+/// edge below it. Collapsing moves a point by at most the class's extent
+/// (~1e-6 h), so faces warp and cell volumes change by ~1e-6 of the cell
+/// size (1 µm on 1 m cells), far below anything the finite-volume
+/// discretisation sees; boundary points move only onto a point of all their
+/// boundary faces (see collapse_short_dual_edges), so the boundary and the
+/// mesh volume stay as they are.
 constexpr double kShortEdgeRelative = 1e-6;
 
 struct ShortEdgeCleanup {
@@ -37,13 +42,13 @@ struct ShortEdgeCleanup {
   std::size_t points_merged = 0;  // points removed
   std::size_t faces_removed = 0;  // faces left with fewer than 3 distinct points
   double seconds = 0;             // wall time of the pass
-  double min_edge_relative = 0;   // shortest remaining edge over its local cell size (0: none)
 };
 
 /// Collapses every edge of `mesh` shorter than `relative` times the local
-/// cell size h (per face: cbrt of the smaller volume of its cells, the
-/// scale issue 4 measures face areas against). The end points of short edges are joined by
-/// union-find; each class becomes one point, at the position of one of its members:
+/// cell size h (above). Candidates are the edges shorter than `relative`
+/// times the bounding box's diagonal (one parallel scan; only their cells'
+/// volumes are computed). The end points of short edges are joined by
+/// union-find; each class becomes one point, at the position of a member:
 ///  - a class with points of boundary faces goes to its member that lies on
 ///    every boundary face any member lies on (a surface vertex, or a point
 ///    of the common boundary faces), so no boundary point leaves its surface

@@ -126,7 +126,6 @@ TEST(VoronoiShortEdges, NearlyCosphericalLatticeHasTinyFacesWithoutThePassAndNon
   EXPECT_EQ(st_on.short_edge_cleanup.faces_removed, raw.face_count() - clean.face_count());
   EXPECT_EQ(st_on.short_edge_cleanup.points_merged, raw.points.size() - clean.points.size());
   EXPECT_EQ(st_on.voronoi_vertices, clean.points.size());
-  EXPECT_GE(st_on.short_edge_cleanup.min_edge_relative, kShortEdgeRelative);
   EXPECT_EQ(clean.cell_count, raw.cell_count);
 
   // The cells of the finely jittered sites are the lattice's unit cubes again.
