@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -296,7 +295,6 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   // does (keeping a class restores its points, so it never breaks a face or
   // cell that was fine: a few rounds at most).
   std::vector<std::uint32_t> loop;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
   for (bool changed = true; changed;) {
     changed = false;
     for (std::uint32_t f : affected)
@@ -305,24 +303,33 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
           changed |= keep_class(mesh.face_points[i]);
       }
     if (changed) continue;
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      directed.clear();
-      for (std::uint32_t i = cell_first[c]; i < cell_first[c + 1]; ++i) {
-        const auto [f, flip] = cell_faces[i];
-        mapped_loop(mesh, mesh.face_offsets[f], mesh.face_offsets[f + 1], to, loop);
-        if (flip) std::reverse(loop.begin(), loop.end());
-        for (std::size_t j = 0; j < loop.size(); ++j)
-          ++directed[{loop[j], loop[(j + 1) % loop.size()]}];
-      }
-      bool closed = true;
-      for (const auto& [e, count] : directed) {
-        auto back = directed.find({e.second, e.first});
-        if (count != 1 || back == directed.end() || back->second != 1) {
-          closed = false;
-          break;
+    // Each cell closed: every directed edge of its (oriented) faces once,
+    // and its reverse too. Checked in parallel, kept in cell order.
+    std::vector<std::uint8_t> open(cells.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 64), [&](const auto& r) {
+      std::vector<std::uint32_t> cell_loop;
+      std::vector<std::uint64_t> directed;
+      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+        directed.clear();
+        for (std::uint32_t i = cell_first[c]; i < cell_first[c + 1]; ++i) {
+          const auto [f, flip] = cell_faces[i];
+          mapped_loop(mesh, mesh.face_offsets[f], mesh.face_offsets[f + 1], to, cell_loop);
+          if (flip) std::reverse(cell_loop.begin(), cell_loop.end());
+          for (std::size_t j = 0; j < cell_loop.size(); ++j)
+            directed.push_back(std::uint64_t(cell_loop[j]) << 32 |
+                               cell_loop[(j + 1) % cell_loop.size()]);
         }
+        std::sort(directed.begin(), directed.end());
+        bool closed = std::adjacent_find(directed.begin(), directed.end()) == directed.end();
+        for (std::size_t j = 0; j < directed.size() && closed; ++j) {
+          const std::uint64_t back = (directed[j] << 32) | (directed[j] >> 32);
+          closed = std::binary_search(directed.begin(), directed.end(), back);
+        }
+        open[c] = !closed;
       }
-      if (closed) continue;
+    });
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (!open[c]) continue;
       for (std::uint32_t i = cell_first[c]; i < cell_first[c + 1]; ++i) {
         const std::uint32_t f = cell_faces[i].first;
         for (std::uint32_t j = mesh.face_offsets[f]; j < mesh.face_offsets[f + 1]; ++j)
@@ -354,22 +361,26 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
       bool touched = false;
       for (std::uint32_t i = begin; i < end && !touched; ++i)
         touched = to[mesh.face_points[i]] != mesh.face_points[i];
-      if (touched) {
-        mapped_loop(mesh, begin, end, to, loop);  // face_offsets[f] may be rewritten
-      } else {
-        loop.assign(mesh.face_points.begin() + begin, mesh.face_points.begin() + end);
-      }
-      begin = end;
-      if (loop.empty()) {
-        ++out.faces_removed;
-        continue;
-      }
-      for (std::uint32_t p : loop) {
+      auto number_of = [&](std::uint32_t p) {
         if (number[p] == kNone) {
           number[p] = static_cast<std::uint32_t>(points.size());
           points.push_back(mesh.points[p]);
         }
-        mesh.face_points[wp++] = number[p];
+        return number[p];
+      };
+      if (touched) {
+        mapped_loop(mesh, begin, end, to, loop);  // face_offsets[f] may be rewritten
+        begin = end;
+        if (loop.empty()) {
+          ++out.faces_removed;
+          continue;
+        }
+        for (std::uint32_t p : loop) mesh.face_points[wp++] = number_of(p);
+      } else {
+        // Read at i, written at wp <= i.
+        for (std::uint32_t i = begin; i < end; ++i)
+          mesh.face_points[wp++] = number_of(mesh.face_points[i]);
+        begin = end;
       }
       mesh.face_offsets[wf + 1] = wp;
       mesh.owner[wf] = mesh.owner[f];
