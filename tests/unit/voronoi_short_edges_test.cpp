@@ -27,7 +27,7 @@ bool core_layer(int i) {
 // test does not merge them) and whose outer layers are moved by up to 0.05
 // (generic: no nearly cospherical groups touch the boundary faces). Layer 0
 // and 9 are outside sites.
-DualSites jittered_lattice(std::uint64_t seed) {
+DualSites jittered_lattice(std::uint64_t seed, double outer_jitter = 0.05) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   DualSites s;
@@ -35,7 +35,7 @@ DualSites jittered_lattice(std::uint64_t seed) {
     for (int j = 0; j < kN; ++j)
       for (int k = 0; k < kN; ++k) {
         const bool fine = core_layer(i) && core_layer(j) && core_layer(k);
-        const double a = fine ? 1e-10 : 0.05;
+        const double a = fine ? 1e-10 : outer_jitter;
         s.points.push_back({i + a * u(rng), j + a * u(rng), k + a * u(rng)});
         const bool outside =
             i == 0 || j == 0 || k == 0 || i == kN - 1 || j == kN - 1 || k == kN - 1;
@@ -95,6 +95,24 @@ std::set<std::tuple<double, double, double>> boundary_positions(const PolyMesh& 
   for (std::size_t f = m.internal_face_count(); f < m.face_count(); ++f)
     for (auto p : test::face_loop(m, f)) out.insert({m.points[p].x, m.points[p].y, m.points[p].z});
   return out;
+}
+
+// Every cell closed (each edge once in each direction over its faces) and
+// no face with fewer than 3 points or a repeated point.
+::testing::AssertionResult cells_closed(const PolyMesh& m) {
+  std::vector<std::vector<std::pair<std::size_t, bool>>> faces(m.cell_count);
+  for (std::size_t f = 0; f < m.face_count(); ++f) {
+    const auto l = test::face_loop(m, f);
+    if (l.size() < 3 || std::set<std::uint32_t>(l.begin(), l.end()).size() != l.size())
+      return ::testing::AssertionFailure() << "face " << f << " degenerate";
+    faces[m.owner[f]].push_back({f, false});
+    if (f < m.internal_face_count()) faces[m.neighbour[f]].push_back({f, true});
+  }
+  for (std::size_t c = 0; c < m.cell_count; ++c) {
+    const std::string problem = test::closed_surface_problem(m, faces[c]);
+    if (!problem.empty()) return ::testing::AssertionFailure() << "cell " << c << ": " << problem;
+  }
+  return ::testing::AssertionSuccess();
 }
 
 const std::vector<std::string> kPatch = {"boundary"};
@@ -177,6 +195,73 @@ TEST(VoronoiShortEdges, PassIsTheBuildsAndIdempotent) {
   const ShortEdgeCleanup second = collapse_short_dual_edges(m);
   EXPECT_EQ(second.edges_below_threshold, 0u);
   EXPECT_TRUE(test::identical_polymesh(m, once));
+}
+
+// Every site nearly cospherical with its neighbours, the outside ones too:
+// short edges now join points of boundary faces whose planes differ by
+// ~1e-10. Such a class collapses only onto a member that lies on every
+// boundary face of the class, else it is kept: the boundary points stay
+// where they were (some merge into others of their faces), and so does the
+// volume.
+TEST(VoronoiShortEdges, BoundaryPointsNeverLeaveTheirFaces) {
+  const DualSites s = jittered_lattice(13, 1e-10);
+  VoronoiOptions off;
+  off.short_edge_relative = 0;
+  VoronoiStats st;
+  const PolyMesh raw = build_voronoi_dual(s, kPatch, nullptr, off);
+  const PolyMesh clean = build_voronoi_dual(s, kPatch, nullptr, {}, &st);
+  EXPECT_GT(st.short_edge_cleanup.edges_collapsed, 0u);
+  EXPECT_GT(st.short_edge_cleanup.edges_kept, 0u);  // boundary classes without a common point
+  // Not valid_polymesh: the kept classes leave boundary faces of ~1e-20 h²
+  // whose orientation is rounding noise, as the mesh without the pass has.
+  EXPECT_FALSE(test::valid_polymesh(raw));
+  EXPECT_TRUE(cells_closed(clean));
+  EXPECT_LT(smallest(clean).tiny_faces, smallest(raw).tiny_faces);
+  const auto before = boundary_positions(raw), after = boundary_positions(clean);
+  EXPECT_TRUE(std::includes(before.begin(), before.end(), after.begin(), after.end()));
+  EXPECT_NEAR(test::boundary_volume(clean) / test::boundary_volume(raw), 1.0, 1e-12);
+  // The interior cubes are cubes again.
+  const auto vol = test::divergence_volumes(clean);
+  for (std::size_t c : fine_cells(s)) EXPECT_NEAR(vol[c], 1.0, 1e-8) << "cell " << c;
+}
+
+// One cube cell whose corner (1, 1, 1) has a second point 1e-9 below it on
+// the vertical edge, in the faces x = 1 and y = 1 only: it collapses onto
+// the corner (which lies on every boundary face of the two), never the
+// corner onto it, and the cube is a cube again.
+TEST(VoronoiShortEdges, BoundaryClassCollapsesOntoThePointOnAllItsFaces) {
+  PolyMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 1 - 1e-9}, {1, 1, 0}, {0, 1, 0},
+              {0, 0, 1}, {1, 0, 1}, {1, 1, 1},        {0, 1, 1}};
+  const std::uint32_t below = 2, corner = 7;
+  const std::vector<std::vector<std::uint32_t>> faces = {{0, 4, 3, 1},               // z = 0
+                                                         {5, 6, corner, 8},          // z = 1
+                                                         {0, 1, 6, 5},               // y = 0
+                                                         {3, 4, 8, corner, below},   // y = 1
+                                                         {0, 5, 8, 4},               // x = 0
+                                                         {1, 3, below, corner, 6}};  // x = 1
+  for (const auto& f : faces) {
+    m.face_points.insert(m.face_points.end(), f.begin(), f.end());
+    m.face_offsets.push_back(static_cast<std::uint32_t>(m.face_points.size()));
+    m.owner.push_back(0);
+  }
+  m.cell_count = 1;
+  m.cell_site = {{0.5, 0.5, 0.5}};
+  m.patches = {{"boundary", "wall", 0, 6}};
+  ASSERT_NEAR(test::divergence_volumes(m)[0], 1.0, 1e-12);
+
+  const ShortEdgeCleanup r = collapse_short_dual_edges(m);
+  EXPECT_EQ(r.edges_below_threshold, 1u);
+  EXPECT_EQ(r.edges_collapsed, 1u);
+  EXPECT_EQ(r.points_merged, 1u);
+  EXPECT_EQ(r.faces_removed, 0u);
+  ASSERT_EQ(m.points.size(), 8u);
+  for (const Vec3& p : m.points) EXPECT_NE(p.z, 1 - 1e-9);
+  EXPECT_NE(std::find(m.points.begin(), m.points.end(), Vec3{1, 1, 1}), m.points.end());
+  for (std::size_t f = 0; f < m.face_count(); ++f) EXPECT_EQ(m.face_size(f), 4u) << f;
+  EXPECT_TRUE(cells_closed(m));
+  EXPECT_TRUE(test::valid_polymesh(m));
+  EXPECT_NEAR(test::divergence_volumes(m)[0], 1.0, 1e-12);
 }
 
 // A generic (random) diagram has no edge that short: the pass leaves it as
