@@ -291,9 +291,9 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   const std::vector<std::uint32_t>& cell_first = cf.first;
   const std::vector<std::pair<std::uint32_t, bool>>& cell_faces = cf.faces;
 
-  // 6. Keep the classes that would pinch a face or open a cell, until none
-  // does (keeping a class restores its points, so it never breaks a face or
-  // cell that was fine: a few rounds at most).
+  // 6. Keep the classes that would pinch a face or open a cell (or leave it
+  // fewer than 4 faces), checked again until nothing changes: classes are
+  // only ever kept, so this ends (a few rounds at most).
   std::vector<std::uint32_t> loop;
   for (bool changed = true; changed;) {
     changed = false;
@@ -311,16 +311,19 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
       std::vector<std::uint64_t> directed;
       for (std::size_t c = r.begin(); c != r.end(); ++c) {
         directed.clear();
+        std::size_t faces = 0;
         for (std::uint32_t i = cell_first[c]; i < cell_first[c + 1]; ++i) {
           const auto [f, flip] = cell_faces[i];
           mapped_loop(mesh, mesh.face_offsets[f], mesh.face_offsets[f + 1], to, cell_loop);
+          faces += !cell_loop.empty();
           if (flip) std::reverse(cell_loop.begin(), cell_loop.end());
           for (std::size_t j = 0; j < cell_loop.size(); ++j)
             directed.push_back(std::uint64_t(cell_loop[j]) << 32 |
                                cell_loop[(j + 1) % cell_loop.size()]);
         }
         std::sort(directed.begin(), directed.end());
-        bool closed = std::adjacent_find(directed.begin(), directed.end()) == directed.end();
+        bool closed =
+            faces >= 4 && std::adjacent_find(directed.begin(), directed.end()) == directed.end();
         for (std::size_t j = 0; j < directed.size() && closed; ++j) {
           const std::uint64_t back = (directed[j] << 32) | (directed[j] >> 32);
           closed = std::binary_search(directed.begin(), directed.end(), back);
