@@ -8,15 +8,11 @@
 #include <memory>
 
 #include "app/cli/commands.h"
+#include "core/config/case_file.h"
 #include "core/pipeline/pipeline.h"
 #include "core/util/atomic_file.h"
 #include "core/util/errors.h"
 #include "core/util/progress.h"
-
-#if __has_include("core/config/case_file.h")
-#include "core/config/case_file.h"
-#define URBANVORO_HAVE_CASE_FILE 1
-#endif
 
 namespace urbanvoro::cli {
 namespace {
@@ -66,20 +62,14 @@ void print_diagnostics(const Diagnostics& diagnostics, std::ostream& out) {
 int run_mesh(const MeshArgs& args) {
   MeshJob job;
   if (is_case_file(args.input)) {
-#ifdef URBANVORO_HAVE_CASE_FILE
     job.config = load_case_file(args.input);
-#else
-    throw CaseError("", "this build cannot read case files yet; pass a surface file instead");
-#endif
   } else {
     job.config.inputs = {args.input};
     job.config.case_dir = std::filesystem::path(args.input).parent_path();
   }
   if (args.threads >= 0) job.config.threads = args.threads;
   if (args.snap_tolerance >= 0) job.config.assembly.snap_tolerance = args.snap_tolerance;
-#ifdef URBANVORO_HAVE_CASE_FILE
   validate(job.config);
-#endif
   job.output_dir = args.output;
   job.write_vtk = args.vtk;
   if (args.wind_case) job.config.wind.enabled = true;

@@ -5,9 +5,7 @@
 
 #include "core/pipeline/pipeline.h"
 #include "core/quality/quality.h"
-#include "core/seeds/interior.h"
 #include "core/util/errors.h"
-#include "core/voronoi/build_voronoi.h"
 
 namespace urbanvoro::gui {
 
@@ -50,23 +48,18 @@ void MeshBuildJob::run(std::shared_ptr<const RefinementSnapshot> snapshot, CaseC
     built->iteration = snapshot->report.iteration;
     built->converged = snapshot->converged;
     const RefinedSurface& surface = snapshot->surface;
+    // The stages `mesh` runs (core/pipeline/pipeline.h), so that the preview
+    // is the mesh an export of this iteration writes: vertex sites, grading
+    // when the case asks, the skewness repair.
     Sites sites;
     sites.seed_pairs = snapshot->seed_pairs;
     set_stage("interior sites", -1);
-    sites.interior = sample_interior(surface, sites.seed_pairs, config.interior, config.random_seed,
-                                     InteriorTuning{}, nullptr,
-                                     [&](double f) { set_stage("interior sites", f); });
-    built->interior_sites = sites.interior.size();
-    // Patch names and types as the export writes them (boundary_naming).
-    VoronoiOptions options;
-    options.threads = config.threads;
-    for (const auto& name : surface.patch_names) {
-      const BoundaryNaming n = boundary_naming(config, name);
-      options.patch_overrides[name] = PatchOverride{n.type, n.name};
-    }
+    interior_stage(surface, sites, config, nullptr,
+                   [&](double f) { set_stage("interior sites", f); });
     set_stage("Voronoi", -1);
-    built->mesh =
-        build_voronoi(surface, sites, options, nullptr, [&](double f) { set_stage("Voronoi", f); });
+    built->mesh = voronoi_stage(surface, sites, config, snapshot->converged, nullptr,
+                                [&](double f, const char*) { set_stage("Voronoi", f); });
+    built->interior_sites = sites.interior.size();  // with those the repair added
     set_stage("quality", -1);
     MeshGeometry g = compute_geometry(built->mesh);
     const QualityReport q = measure_quality(built->mesh, g);

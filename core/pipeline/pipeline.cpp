@@ -11,40 +11,18 @@
 
 #include "core/assemble/assemble.h"
 #include "core/assemble/assemble_json.h"
+#include "core/config/case_file.h"
 #include "core/export/surface_distance.h"
 #include "core/export/surface_writers.h"
 #include "core/export/vtk_writer.h"
 #include "core/io/read.h"
 #include "core/pipeline/assembly_stage.h"
 #include "core/pipeline/report.h"
+#include "core/quality/quality.h"
+#include "core/refine/refiner.h"
 #include "core/util/atomic_file.h"
 #include "core/util/errors.h"
 #include "core/windcase/wind_case.h"
-
-// Stages land in main one by one (issue 4: "wire it as soon as it lands");
-// a build without one says so instead of pretending to run it.
-#if __has_include("core/config/case_file.h")
-#include "core/config/case_file.h"
-#define URBANVORO_HAVE_CASE_FILE 1
-#endif
-#if __has_include("core/refine/refiner.h")
-#include "core/refine/refiner.h"
-#define URBANVORO_HAVE_REFINER 1
-#endif
-#if __has_include("core/seeds/interior.h")
-#include "core/seeds/interior.h"
-#define URBANVORO_HAVE_INTERIOR 1
-#endif
-#if __has_include("core/voronoi/build_voronoi.h")
-#include "core/voronoi/build_voronoi.h"
-#include "core/voronoi/interior_grading.h"
-#include "core/voronoi/skewness_repair.h"
-#define URBANVORO_HAVE_VORONOI 1
-#endif
-#if __has_include("core/quality/quality.h")
-#include "core/quality/quality.h"
-#define URBANVORO_HAVE_QUALITY 1
-#endif
 
 namespace urbanvoro {
 namespace fs = std::filesystem;
@@ -85,7 +63,6 @@ class StageScope {
   Clock::time_point t0_;
 };
 
-#ifdef URBANVORO_HAVE_VORONOI
 std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
   return {{"sites", double(s.sites)},
           {"inside_sites", double(s.inside_sites)},
@@ -134,29 +111,61 @@ std::vector<VtkCellArray> mesh_cell_arrays(const PolyMesh& mesh,
   arrays.push_back({"distance_to_surface", distance_to_surface(surface, cell_centre)});
   return arrays;
 }
-#endif
-
-[[noreturn, maybe_unused]] void missing_stage(const char* what) {
-  throw std::runtime_error(std::string("this build of UrbanVoro has no ") + what +
-                           " stage yet; rebuild from a checkout that includes it");
-}
 
 }  // namespace
 
 TriangleSoup load_stage(const CaseConfig& config) {
   if (config.inputs.empty()) throw CaseError("/input", "no input file given");
-#ifdef URBANVORO_HAVE_CASE_FILE
   return read_surface(config.inputs, read_options(config));
-#else
-  ReadOptions options;
-  options.merge_tolerance = config.merge_tolerance;
-  return read_surface(config.inputs, options);
-#endif
+}
+
+VoronoiOptions voronoi_options(const CaseConfig& config,
+                               const std::vector<std::string>& patch_names) {
+  VoronoiOptions options;
+  options.threads = config.threads;
+  for (const auto& name : patch_names) {
+    const BoundaryNaming n = boundary_naming(config, name);
+    options.patch_overrides[name] = PatchOverride{n.type, n.name};
+  }
+  return options;
+}
+
+void interior_stage(const RefinedSurface& surface, Sites& sites, const CaseConfig& config,
+                    InteriorStats* stats, const ProgressCallback& progress) {
+  sites.interior = sample_interior(surface, sites.seed_pairs, config.interior, config.random_seed,
+                                   InteriorTuning{}, stats, progress, &sites.interior_vertex);
+}
+
+PolyMesh voronoi_stage(const RefinedSurface& surface, Sites& sites, const CaseConfig& config,
+                       bool converged, VoronoiStageStats* stats,
+                       const std::function<void(double, const char*)>& progress) {
+  VoronoiStageStats local;
+  VoronoiStageStats& st = stats ? *stats : local;
+  const VoronoiOptions options = voronoi_options(config, surface.patch_names);
+  auto report = [&](double f, const char* what) {
+    if (progress) progress(f, what);
+  };
+  // Interior sites matched to the surface cells, then Lloyd-smoothed
+  // (core/voronoi/interior_grading.h): 2 more builds, for cell volumes that
+  // change gradually (issue 4); only when the case file asks
+  // (interior.grade_to_surface_cells, see case_config.h for why it is off by
+  // default). Not on an unconverged surface: its mesh is usually refused, and
+  // there the builds tripled the stage's time for nothing (fandisk at a radius
+  // floor of 3e-5: 9 -> 27 s).
+  const bool grade = converged && config.interior.grade_to_surface_cells;
+  if (grade)
+    grade_interior_sites(surface, sites, config.interior, config.random_seed, options,
+                         InteriorGradingOptions{}, &st.grading,
+                         [&](double f) { report(0.5 * f, "grading interior sites"); });
+  // With the skewness repair (core/voronoi/skewness_repair.h): it may add and
+  // remove interior sites, never seeds.
+  return build_voronoi_repaired(surface, sites, options, SkewnessRepairOptions{}, &st.voronoi,
+                                &st.repair,
+                                [&](double f) { report(grade ? 0.5 + 0.5 * f : f, ""); });
 }
 
 MeshOutcome run_mesh_job(const MeshJob& job) {
   const auto t_total = Clock::now();
-  (void)t_total;  // unused only in builds without the refinement stage
   MeshOutcome outcome;
   StageTimings timings;
   ReportData data;
@@ -237,7 +246,6 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   }
   outcome.input_valid = true;
   data.domain = &domain;
-#ifdef URBANVORO_HAVE_CASE_FILE
   if (job.progress)
     for (const auto& w : unmatched_patch_keys(job.config, domain.surface.patch_names))
       job.progress->note("warning: " + w);
@@ -248,12 +256,8 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     for (const auto& p : domain.patches) patch_area[p.name] = p.area;
     check_scale(job.config, domain.bbox, patch_area);
   }
-#endif
 
   // --- refine
-#ifndef URBANVORO_HAVE_REFINER
-  missing_stage("refinement");
-#else
   Refiner refiner(domain, job.config);
   {
     StageScope stage(job, timings, "refine");
@@ -333,18 +337,11 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   // --- interior seeds (thesis §4.3)
   {
     StageScope stage(job, timings, "seeds");
-#ifndef URBANVORO_HAVE_INTERIOR
-    missing_stage("interior seeding");
-#else
     InteriorStats interior_stats;
-    sites.interior = sample_interior(
-        surface, sites.seed_pairs, job.config.interior, job.config.random_seed, InteriorTuning{},
-        &interior_stats,
-        [&](double f) {
-          check_cancel(job);
-          stage.progress(f, "");
-        },
-        &sites.interior_vertex);
+    interior_stage(surface, sites, job.config, &interior_stats, [&](double f) {
+      check_cancel(job);
+      stage.progress(f, "");
+    });
     data.seeds_extra = {{"candidates", double(interior_stats.candidates)},
                         {"rejected_outside_domain", double(interior_stats.rejected_outside_domain)},
                         {"rejected_in_sphere", double(interior_stats.rejected_in_sphere)},
@@ -355,7 +352,6 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
                         {"vertex_sites_rejected", double(interior_stats.vertex_sites_rejected)},
                         {"surface_spacing_min", interior_stats.surface_spacing_min},
                         {"far_spacing", interior_stats.far_spacing}};
-#endif
     stage.done();
   }
   data.seeds_interior = sites.interior.size();
@@ -368,18 +364,10 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     return finish();
   }
 
-#ifndef URBANVORO_HAVE_VORONOI
-  missing_stage("Voronoi");
-#else
   // --- Voronoi (thesis §5.1.3)
-  VoronoiOptions voronoi_options;
-  voronoi_options.threads = job.config.threads;
   std::map<std::string, std::string> mesh_patch_of;
-  for (const auto& name : surface.patch_names) {
-    const BoundaryNaming n = boundary_naming(job.config, name);
-    voronoi_options.patch_overrides[name] = PatchOverride{n.type, n.name};
-    mesh_patch_of[name] = n.name;
-  }
+  for (const auto& name : surface.patch_names)
+    mesh_patch_of[name] = boundary_naming(job.config, name).name;
   // Where refinement did not converge the seeds of uncovered triangles are
   // missing or covered, and the dual there can be degenerate (plc/u.off:
   // faces of zero area; Delft LoD1.2 at its triangle cap: an inside seed
@@ -408,34 +396,19 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     // this surface; the advice names the keys to change.
     throw CaseError("", advice + " (see " + (job.output_dir / "report.json").string() + ")");
   };
-  VoronoiStats voronoi_stats;
-  SkewnessRepairStats repair_stats;
-  InteriorGradingStats grading_stats;
+  VoronoiStageStats stage_stats;
+  const VoronoiStats& voronoi_stats = stage_stats.voronoi;
+  const SkewnessRepairStats& repair_stats = stage_stats.repair;
+  const InteriorGradingStats& grading_stats = stage_stats.grading;
   PolyMesh mesh;
   {
     StageScope stage(job, timings, "voronoi");
-    // With the skewness repair (core/voronoi/skewness_repair.h): it may add
-    // and remove interior sites, never seeds.
     try {
-      // Interior sites matched to the surface cells, then Lloyd-smoothed
-      // (core/voronoi/interior_grading.h): 2 more builds, for cell volumes
-      // that change gradually (issue 4); only when the case file asks
-      // (interior.grade_to_surface_cells, see case_config.h for why it is
-      // off by default). Not on an unconverged surface: its
-      // mesh is usually refused, and there the builds tripled the stage's
-      // time for nothing (fandisk at a radius floor of 3e-5: 9 → 27 s).
-      if (outcome.converged && job.config.interior.grade_to_surface_cells)
-        grade_interior_sites(surface, sites, job.config.interior, job.config.random_seed,
-                             voronoi_options, InteriorGradingOptions{}, &grading_stats,
-                             [&](double f) {
-                               check_cancel(job);
-                               stage.progress(0.5 * f, "grading interior sites");
-                             });
-      mesh = build_voronoi_repaired(surface, sites, voronoi_options, SkewnessRepairOptions{},
-                                    &voronoi_stats, &repair_stats, [&](double f) {
-                                      check_cancel(job);
-                                      stage.progress(0.5 + 0.5 * f, "");
-                                    });
+      mesh = voronoi_stage(surface, sites, job.config, outcome.converged, &stage_stats,
+                           [&](double f, const char* what) {
+                             check_cancel(job);
+                             stage.progress(f, what);
+                           });
     } catch (const VoronoiError& e) {
       if (outcome.converged) throw;
       refuse_unconverged("cannot be built", {e.what()});
@@ -463,7 +436,6 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   std::vector<double> cell_volume;
   std::vector<Vec3> cell_centre;
   std::vector<double> face_non_orthogonality;
-#ifdef URBANVORO_HAVE_QUALITY
   {
     StageScope stage(job, timings, "quality");
     MeshGeometry geometry = compute_geometry(mesh);
@@ -488,16 +460,6 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     cell_centre = std::move(geometry.cell_centre);
     face_non_orthogonality = quality.non_orthogonality_deg;
   }
-#else
-  // Without core/quality the report's quality and conformity stay null; the
-  // VTK file still gets volumes (divergence theorem) and the Voronoi sites
-  // stand in for the centroids.
-  if (job.write_vtk) {
-    cell_volume = polymesh_cell_volumes(mesh);
-    cell_centre = mesh.cell_site;
-    cell_centre.resize(mesh.cell_count);
-  }
-#endif
 
   // See refuse_unconverged above.
   if (!outcome.converged) {
@@ -533,8 +495,6 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
     stage.done();
   }
   return finish();
-#endif
-#endif
 }
 
 }  // namespace urbanvoro

@@ -14,9 +14,13 @@
 #include "core/config/case_config.h"
 #include "core/domain/domain.h"
 #include "core/export/polymesh_writer.h"
+#include "core/seeds/interior.h"
 #include "core/seeds/sites.h"
 #include "core/util/progress.h"
+#include "core/voronoi/build_voronoi.h"
+#include "core/voronoi/interior_grading.h"
 #include "core/voronoi/polymesh.h"
+#include "core/voronoi/skewness_repair.h"
 
 namespace urbanvoro {
 
@@ -72,6 +76,30 @@ struct BoundaryNaming {
   std::string type;
 };
 BoundaryNaming boundary_naming(const CaseConfig& config, const std::string& patch);
+
+/// Build options for the Voronoi stage: the case's threads and each patch's
+/// name and type as the export writes them.
+VoronoiOptions voronoi_options(const CaseConfig& config,
+                               const std::vector<std::string>& patch_names);
+
+/// Interior sites (thesis §4.3) for the seed pairs in `sites`: fills
+/// sites.interior and sites.interior_vertex as `mesh` does.
+void interior_stage(const RefinedSurface& surface, Sites& sites, const CaseConfig& config,
+                    InteriorStats* stats = nullptr, const ProgressCallback& progress = {});
+
+struct VoronoiStageStats {
+  VoronoiStats voronoi;  // of the last build
+  SkewnessRepairStats repair;
+  InteriorGradingStats grading;
+};
+/// The Voronoi stage as `mesh` runs it (thesis §5.1.3): the interior graded
+/// against the surface cells when the case asks and refinement converged, then
+/// the cells with the skewness repair. The GUI's mesh preview calls it too, so
+/// that what a user inspects is the mesh that export writes. `progress` gets
+/// the fraction and what is being done.
+PolyMesh voronoi_stage(const RefinedSurface& surface, Sites& sites, const CaseConfig& config,
+                       bool converged, VoronoiStageStats* stats = nullptr,
+                       const std::function<void(double, const char*)>& progress = {});
 
 /// Peak resident memory of this process so far, in MiB (getrusage ru_maxrss).
 double peak_memory_mb();

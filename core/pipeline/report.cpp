@@ -1,9 +1,6 @@
 #include "core/pipeline/report.h"
 
-#if __has_include("core/config/case_file.h")
 #include "core/config/case_file.h"
-#define URBANVORO_HAVE_CASE_FILE 1
-#endif
 
 namespace urbanvoro {
 
@@ -16,19 +13,7 @@ json vec(const Vec3& v) {
 }
 
 json config_json(const CaseConfig& c) {
-#ifdef URBANVORO_HAVE_CASE_FILE
   return to_json(c);
-#else
-  json j;
-  j["input"] = json::array();
-  for (const auto& p : c.inputs) j["input"].push_back(p.string());
-  j["refinement"] = {{"lipschitz", c.lipschitz},
-                     {"deep_coverage_alpha", c.deep_coverage_alpha},
-                     {"max_iterations", c.limits.max_iterations}};
-  j["random_seed"] = c.random_seed;
-  j["threads"] = c.threads;
-  return j;
-#endif
 }
 
 }  // namespace

@@ -18,6 +18,17 @@ TEST(AssembleConfig, DefaultsEveryKeyAndRoundTrip) {
   EXPECT_DOUBLE_EQ(d.assembly.snap_tolerance, 0.1);
   EXPECT_DOUBLE_EQ(d.assembly.touch_offset, 1e-3);
   EXPECT_DOUBLE_EQ(d.assembly.building_merge_tolerance, 0.01);
+  // `urbanvoro assemble` takes its defaults from AssembleOptions, `mesh` and
+  // the GUI from the case file: by default both must assemble the same domain.
+  const AssembleOptions lib, from_case = assemble_options(d);
+  EXPECT_EQ(from_case.skip_bad_buildings, lib.skip_bad_buildings);
+  EXPECT_EQ(from_case.collapse_edges_relative, lib.collapse_edges_relative);
+  EXPECT_EQ(from_case.close_holes_max_edges, lib.close_holes_max_edges);
+  EXPECT_EQ(from_case.snap_tolerance, lib.snap_tolerance);
+  EXPECT_EQ(from_case.touch_offset, lib.touch_offset);
+  EXPECT_EQ(from_case.building_merge_tolerance, lib.building_merge_tolerance);
+  EXPECT_EQ(from_case.sharp_angle_deg, lib.sharp_angle_deg);
+  EXPECT_EQ(from_case.building_prefix, lib.building_prefix);
   const CaseConfig c = parse_case_text(R"({"input": "a", "assembly": {"mode": "off",
       "skip_bad_buildings": true, "collapse_edges_relative": 0, "close_holes_max_edges": 8,
       "snap_tolerance": 0.25, "touch_offset": 0.002, "building_merge_tolerance": 0}})",

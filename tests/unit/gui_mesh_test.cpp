@@ -30,6 +30,18 @@ void wait_while(Controller& c, Busy busy) {
   }
 }
 
+// Opens the sample in a fresh GUI state and exports it into `dir` (emptied
+// first) as the Export panel does; returns the state after the export ended.
+void export_sample(AppState& st, const fs::path& dir, bool wind) {
+  fs::remove_all(dir);
+  Controller c(st);
+  ASSERT_TRUE(c.open(kSample));
+  ASSERT_TRUE(c.export_mesh(dir.string(), false, wind));
+  EXPECT_EQ(st.exporting.wind, wind);
+  wait_while(c, [&] { return c.exporting(); });
+  ASSERT_TRUE(st.exporting.ok) << st.exporting.error;
+}
+
 // One converged refinement and its mesh, shared by the tests (a few seconds).
 class GuiMesh : public ::testing::Test {
  protected:
@@ -77,6 +89,27 @@ TEST_F(GuiMesh, TheMeshIsBuiltFromTheShownIterationWithItsQuality) {
   }
   EXPECT_NEAR(volume, 60.0 * 40 * 30 - 20.0 * 10 * 12, 1e-6 * volume);  // the fluid volume
   EXPECT_DOUBLE_EQ(worst, b.max_non_orthogonality_deg);
+}
+
+// What a user inspects in the preview is what the export writes: the same
+// stages (interior and vertex sites, the skewness repair), so the same cells,
+// faces and quality figures as report.json of an export of that iteration.
+TEST_F(GuiMesh, ThePreviewIsTheMeshThatExportWrites) {
+  const fs::path dir = fs::temp_directory_path() / "urbanvoro_gui_preview_test";
+  AppState st;
+  ASSERT_NO_FATAL_FAILURE(export_sample(st, dir, false));
+  std::ifstream in(dir / "report.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  const BuiltMesh& b = *state_->mesh.built;
+  EXPECT_EQ(r["refinement"]["iterations"].get<int>(), b.iteration);
+  EXPECT_EQ(r["mesh"]["cells"].get<std::size_t>(), b.mesh.cell_count);
+  EXPECT_EQ(r["mesh"]["points"].get<std::size_t>(), b.mesh.points.size());
+  EXPECT_EQ(r["mesh"]["faces"].get<std::size_t>(), b.mesh.face_count());
+  EXPECT_EQ(r["seeds"]["interior"].get<std::size_t>(), b.interior_sites);
+  EXPECT_NEAR(r["quality"]["max_skewness"].get<double>(), b.max_skewness, 1e-9);
+  EXPECT_NEAR(r["quality"]["max_non_orthogonality_deg"].get<double>(), b.max_non_orthogonality_deg,
+              1e-9);
+  fs::remove_all(dir);
 }
 
 TEST_F(GuiMesh, AHorizontalSliceThroughTheBuildingIsTheDomainMinusItsFootprint) {
@@ -344,14 +377,8 @@ TEST(GuiColouring, LimitingConditionColoursEachTriangleByItsSmallestSphere) {
 
 TEST(GuiExport, TheWindCaseIsWrittenNextToThePolyMeshWithTheReportSummary) {
   const fs::path dir = fs::temp_directory_path() / "urbanvoro_gui_wind_test";
-  fs::remove_all(dir);
   AppState st;
-  Controller c(st);
-  ASSERT_TRUE(c.open(kSample));
-  ASSERT_TRUE(c.export_mesh(dir.string(), false, true));
-  EXPECT_TRUE(st.exporting.wind);
-  wait_while(c, [&] { return c.exporting(); });
-  ASSERT_TRUE(st.exporting.ok) << st.exporting.error;
+  ASSERT_NO_FATAL_FAILURE(export_sample(st, dir, true));
   for (const char* f : {"0/U", "0/p", "0/k", "0/epsilon", "0/nut", "constant/transportProperties",
                         "constant/turbulenceProperties", "system/controlDict", "system/fvSchemes",
                         "system/fvSolution", "system/decomposeParDict", "constant/polyMesh/owner"})
