@@ -8,10 +8,10 @@
 #include <chrono>
 #include <map>
 #include <memory>
-#include <random>
 
 #include "core/voronoi/build_voronoi.h"
 #include "core/voronoi/slice.h"
+#include "tests/unit/voronoi_fixtures.h"
 
 namespace urbanvoro {
 namespace {
@@ -22,18 +22,7 @@ const PolyMesh& lattice_mesh(int n) {
   static std::map<int, std::unique_ptr<PolyMesh>> cache;
   auto& m = cache[n];
   if (!m) {
-    DualSites sites;
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
-    for (int i = -1; i <= n; ++i)
-      for (int j = -1; j <= n; ++j)
-        for (int k = -1; k <= n; ++k) {
-          const bool inside = i >= 0 && i < n && j >= 0 && j < n && k >= 0 && k < n;
-          sites.points.push_back({i + jitter(rng), j + jitter(rng), k + jitter(rng)});
-          sites.inside.push_back(inside ? 1 : 0);
-          sites.triangle.push_back(-1);
-          sites.patch.push_back(0);
-        }
+    const DualSites sites = test::lattice_sites(-1, n, 0, n - 1, 1.0, 0.3, 3);
     VoronoiOptions options;
     options.threads = 0;
     m = std::make_unique<PolyMesh>(build_voronoi_dual(sites, {"outside"}, nullptr, options));

@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <set>
 
 #include "core/voronoi/build_voronoi.h"
 #include "core/voronoi/slice.h"
 #include "export_test_meshes.h"
+#include "tests/unit/voronoi_fixtures.h"
 
 namespace urbanvoro {
 namespace {
@@ -115,18 +115,7 @@ double hull_section_area(const PolyMesh& m, const std::vector<std::uint32_t>& fa
 
 TEST(GuiSlice, VoronoiCellsMatchTheConvexHullOfTheirEdgeCuts) {
   // Jittered lattice sites: inside in [0,4]^3, a ring of outside sites around it.
-  DualSites sites;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
-  for (int i = -2; i <= 6; ++i)
-    for (int j = -2; j <= 6; ++j)
-      for (int k = -2; k <= 6; ++k) {
-        const bool inside = i >= 0 && i <= 4 && j >= 0 && j <= 4 && k >= 0 && k <= 4;
-        sites.points.push_back({i + jitter(rng), j + jitter(rng), k + jitter(rng)});
-        sites.inside.push_back(inside ? 1 : 0);
-        sites.triangle.push_back(-1);
-        sites.patch.push_back(0);
-      }
+  const DualSites sites = test::lattice_sites(-2, 6, 0, 4, 1.0, 0.3, 7);
   const PolyMesh m = build_voronoi_dual(sites, {"outside"}, nullptr);
   ASSERT_EQ(m.cell_count, 125u);
   std::vector<std::vector<std::uint32_t>> cell_faces(m.cell_count);
@@ -174,19 +163,8 @@ TEST(GuiSlice, TheIndexGivesExactlyTheFullScansSlicesOnGridAndTiltedPlanes) {
 }
 
 TEST(GuiSlice, TheIndexVisitsAFractionOfTheFacesOfALargeVoronoiMesh) {
-  DualSites sites;
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
   const int n = 24;
-  for (int i = -1; i <= n; ++i)
-    for (int j = -1; j <= n; ++j)
-      for (int k = -1; k <= n; ++k) {
-        const bool inside = i >= 0 && i < n && j >= 0 && j < n && k >= 0 && k < n;
-        sites.points.push_back({i + jitter(rng), j + jitter(rng), k + jitter(rng)});
-        sites.inside.push_back(inside ? 1 : 0);
-        sites.triangle.push_back(-1);
-        sites.patch.push_back(0);
-      }
+  const DualSites sites = test::lattice_sites(-1, n, 0, n - 1, 1.0, 0.3, 11);
   const PolyMesh m = build_voronoi_dual(sites, {"outside"}, nullptr);
   const SliceIndex index(m);
   const SlicePlane plane{normalized(Vec3{0.2, 0.3, 1.0}), 0.5 * n};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/seeds/sites.h"
+#include "core/voronoi/build_voronoi.h"
 
 namespace urbanvoro::test {
 
@@ -110,6 +111,29 @@ inline RefinedSurface conforming_icosphere(int subdivisions = 3, double scale = 
   const double r = 0.5 * (max_circumradius(s) + 0.45);
   for (auto& v : s.vertices) v = v * scale;
   s.radius.assign(s.vertices.size(), r * scale);
+  return s;
+}
+
+/// Sites at h·(i, j, k) for i, j, k in [lo, hi], each moved by a uniform
+/// offset in ±jitter·h per axis (drawn x, y, z in lattice order; none when
+/// jitter is 0); the sites with all of i, j, k in [inside_lo, inside_hi] are
+/// inside, the rest outside (no surface: triangle -1, patch 0).
+inline DualSites lattice_sites(int lo, int hi, int inside_lo, int inside_hi, double h,
+                               double jitter, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
+  auto in = [&](int x) { return x >= inside_lo && x <= inside_hi; };
+  DualSites s;
+  for (int i = lo; i <= hi; ++i)
+    for (int j = lo; j <= hi; ++j)
+      for (int k = lo; k <= hi; ++k) {
+        Vec3 p{i * h, j * h, k * h};
+        if (jitter > 0) p += Vec3{u(rng), u(rng), u(rng)};
+        s.points.push_back(p);
+        s.inside.push_back(in(i) && in(j) && in(k) ? 1 : 0);
+        s.triangle.push_back(-1);
+        s.patch.push_back(0);
+      }
   return s;
 }
 

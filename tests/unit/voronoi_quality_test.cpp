@@ -5,27 +5,17 @@
 
 #include "core/quality/quality.h"
 #include "core/voronoi/build_voronoi.h"
+#include "tests/unit/voronoi_fixtures.h"
 #include "tests/unit/voronoi_foam.h"
 #include "tests/unit/voronoi_mesh_checks.h"
 
 namespace urbanvoro {
 namespace {
 
+// An n^3 lattice of spacing h whose outer layer is outside, jittered by a
+// quarter of the spacing.
 DualSites lattice(int n, double h, bool jitter, std::uint64_t seed = 1) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-0.25 * h, 0.25 * h);
-  DualSites s;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        Vec3 p{i * h, j * h, k * h};
-        if (jitter) p += Vec3{u(rng), u(rng), u(rng)};
-        s.points.push_back(p);
-        s.inside.push_back(i > 0 && j > 0 && k > 0 && i < n - 1 && j < n - 1 && k < n - 1);
-        s.triangle.push_back(-1);
-        s.patch.push_back(0);
-      }
-  return s;
+  return test::lattice_sites(0, n - 1, 1, n - 2, h, jitter ? 0.25 : 0.0, seed);
 }
 
 TEST(VoronoiQuality, UnitHexLatticeIsOrthogonalWithExactVolumes) {
