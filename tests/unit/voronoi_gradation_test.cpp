@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -33,6 +34,26 @@ TEST(VoronoiGradation, MatchedSpacingFollowsTheSurfaceCellVolumeWithinItsClamp) 
 
 namespace {
 
+// `urbanvoro mesh` on a sample (relative to the source tree, assets/..., or
+// the data dir) with the case changed by `tweak`; nothing is kept on disk.
+MeshOutcome mesh_sample(const std::string& sample, const std::string& tag,
+                        const std::function<void(CaseConfig&)>& tweak) {
+  const fs::path input = sample.rfind("assets/", 0) == 0 ? fs::path(URBANVORO_SOURCE_DIR) / sample
+                                                         : fs::path(URBANVORO_DATA_DIR) / sample;
+  EXPECT_TRUE(fs::exists(input)) << input;
+  MeshJob job;
+  if (input.extension() == ".json")
+    job.config = load_case_file(input);
+  else
+    job.config.inputs = {input};
+  tweak(job.config);
+  job.output_dir = fs::temp_directory_path() / ("uv_gradation_" + tag);
+  fs::remove_all(job.output_dir);
+  MeshOutcome o = run_mesh_job(job);
+  fs::remove_all(job.output_dir);
+  return o;
+}
+
 struct GradationCase {
   std::string name;
   std::string input;  // relative to the source tree (assets/...) or the data dir
@@ -49,22 +70,10 @@ class VoronoiGradationSample : public ::testing::TestWithParam<GradationCase> {}
 
 TEST_P(VoronoiGradationSample, NeighbourVolumeRatiosStayBelowWhatTheUngradedInteriorGave) {
   const GradationCase& c = GetParam();
-  const fs::path input = c.input.rfind("assets/", 0) == 0 ? fs::path(URBANVORO_SOURCE_DIR) / c.input
-                                                          : fs::path(URBANVORO_DATA_DIR) / c.input;
-  ASSERT_TRUE(fs::exists(input)) << input;
   auto run = [&](bool graded) {
-    MeshJob job;
-    if (input.extension() == ".json")
-      job.config = load_case_file(input);
-    else
-      job.config.inputs = {input};
-    job.config.interior.grade_to_surface_cells = graded;
-    job.output_dir =
-        fs::temp_directory_path() / ("uv_gradation_" + c.name + (graded ? "_graded" : ""));
-    fs::remove_all(job.output_dir);
-    MeshOutcome o = run_mesh_job(job);
-    fs::remove_all(job.output_dir);
-    return o;
+    return mesh_sample(c.input, c.name + (graded ? "_graded" : ""), [&](CaseConfig& config) {
+      config.interior.grade_to_surface_cells = graded;
+    });
   };
   const MeshOutcome plain = run(false);
   const MeshOutcome out = run(true);
@@ -116,3 +125,55 @@ INSTANTIATE_TEST_SUITE_P(
         GradationCase{"box_building_water", "city4cfd/box_building_water.obj", 20.0, 1400, 5973},
         GradationCase{"two_buildings", "assets/samples/two_buildings/case.json", 0.0, 1300, 2506}),
     gradation_name);
+
+// Area balance by splitting (each triangle at most β times the smallest one
+// sharing a vertex; measured, not kept: README, Status) did not bound the
+// surface–surface ratios; better-shaped
+// surface triangles did: 2 smoothing passes (§4.2.4) with the graded interior.
+// Measured 2026-12-13 against the graded interior alone (in brackets):
+// single_block max 8.8 (13.1), 121 faces above 4 (139), 1 129 cells (1 137);
+// box_building_water max 15.7 (18.2), 473 (1 200), 6 778 cells (7 716).
+struct SmoothedCase {
+  std::string name, input;
+  double max_ratio;
+  std::size_t max_faces_above_4;
+};
+class VoronoiGradationSmoothed : public ::testing::TestWithParam<SmoothedCase> {};
+
+TEST_P(VoronoiGradationSmoothed, SmoothedSurfaceAndGradedInteriorGiveFewerFacesAboveFour) {
+  const SmoothedCase& c = GetParam();
+  auto run = [&](int smoothing) {
+    return mesh_sample(c.input, c.name + "_smoothed" + std::to_string(smoothing),
+                       [&](CaseConfig& config) {
+                         config.interior.grade_to_surface_cells = true;
+                         config.limits.smoothing_iterations = smoothing;
+                       });
+  };
+  const MeshOutcome graded = run(0);
+  const MeshOutcome out = run(2);
+  ASSERT_TRUE(graded.converged);
+  ASSERT_TRUE(out.converged);
+  const nlohmann::json& q = out.report.at("quality");
+  const nlohmann::json& q0 = graded.report.at("quality");
+  const double ratio = q.at("max_neighbour_volume_ratio").get<double>();
+  const auto above = q.at("neighbour_volume_ratio").at("faces_above_4").get<std::size_t>();
+  std::printf(
+      "[ figures  ] %s smoothed and graded: max %.2f (graded only %.2f), %zu faces above 4 "
+      "(%zu), %zu cells (%zu)\n",
+      c.name.c_str(), ratio, q0.at("max_neighbour_volume_ratio").get<double>(), above,
+      q0.at("neighbour_volume_ratio").at("faces_above_4").get<std::size_t>(),
+      out.report.at("mesh").at("cells").get<std::size_t>(),
+      graded.report.at("mesh").at("cells").get<std::size_t>());
+  EXPECT_LT(ratio, q0.at("max_neighbour_volume_ratio").get<double>());
+  EXPECT_LT(above, q0.at("neighbour_volume_ratio").at("faces_above_4").get<std::size_t>());
+  EXPECT_LE(ratio, c.max_ratio);
+  EXPECT_LE(above, c.max_faces_above_4);
+  EXPECT_LT(out.report.at("conformity").at("volume_relative_error").get<double>(), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Samples, VoronoiGradationSmoothed,
+    ::testing::Values(
+        SmoothedCase{"single_block", "assets/samples/single_block/case.json", 10.0, 135},
+        SmoothedCase{"box_building_water", "city4cfd/box_building_water.obj", 17.0, 550}),
+    [](const ::testing::TestParamInfo<SmoothedCase>& info) { return info.param.name; });
