@@ -231,9 +231,32 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
                          "unbounded; the outside sites must enclose every inside site");
   }
 
+  // Tets numbered by their first vertex in storage order (a counting sort
+  // on the smallest vertex rank): the walk visits the vertices in that
+  // order, so the tets around each vertex are contiguous or were just
+  // visited, and the per-tet arrays (circumcentres, class roots) are read
+  // in the same cache-friendly order. Nothing downstream depends on the
+  // numbering (see "Determinism" above).
   std::uint32_t count = 0;
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
-    c->info() = dt.is_infinite(c) ? kNone : count++;
+  {
+    std::vector<std::uint32_t> rank(n);
+    for (std::uint32_t i = 0; i < ft.order.size(); ++i) rank[ft.order[i]] = i;
+    std::vector<std::uint32_t> start(n + 1, 0);
+    for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+      if (dt.is_infinite(c)) {
+        c->info() = kNone;
+        continue;
+      }
+      std::uint32_t r = rank[c->vertex(0)->info()];
+      for (int i = 1; i < 4; ++i) r = std::min(r, rank[c->vertex(i)->info()]);
+      c->info() = r;
+      ++start[r + 1];
+      ++count;
+    }
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
+      if (c->info() != kNone) c->info() = start[c->info()]++;
+  }
   ft.tets.resize(count);
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     FlatTet& t = ft.tets[c->info()];
@@ -514,7 +537,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   struct Scratch {
     std::vector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
     std::vector<std::uint32_t> incident, stack;
-    std::vector<std::uint32_t> around, sorted;
+    std::vector<std::uint32_t> around;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   struct Block {
@@ -624,10 +647,16 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
             if (foreign) ++out.vanished_foreign;
             continue;
           }
-          sc.sorted.assign(around.begin(), around.end());
-          std::sort(sc.sorted.begin(), sc.sorted.end());
-          if (std::adjacent_find(sc.sorted.begin(), sc.sorted.end()) != sc.sorted.end())
-            ++out.pinched;
+          // A point that repeats non-consecutively (faces have ~5 points:
+          // the quadratic test beats sorting a copy).
+          bool pinched = false;
+          for (std::size_t i = 0; i + 1 < m && !pinched; ++i)
+            for (std::size_t j = i + 1; j < m; ++j)
+              if (around[i] == around[j]) {
+                pinched = true;
+                break;
+              }
+          if (pinched) ++out.pinched;
           if (foreign) ++out.foreign;
           RawFace f;
           f.owner = cell_of[a];
@@ -776,7 +805,10 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   std::vector<std::uint32_t> point_of(nc, kNone);
   if (tbb::this_task_arena::max_concurrency() == 1) {
     // One thread: the sequential walk itself (one pass, no atomics).
-    mesh.points.reserve(nc / 4);
+    // At most one point per tet; the exact bound avoids regrowth (and a
+    // peak twice the size) on random sites, where almost every tet is a
+    // Voronoi vertex of its own.
+    mesh.points.reserve(nc);
     for (std::size_t i = 0; i < np; ++i) {
       std::uint32_t& r = loops[i];
       if (point_of[r] == kNone) {
