@@ -103,13 +103,15 @@ void chunked_in_order(std::size_t count, std::size_t chunk, const Make& make, co
 /// ASCII text of items [0, count), `append(s, i)` formatting item i; the
 /// formatting (shortest round-trip numbers, the export's cost) runs in
 /// parallel, the writes in order.
+/// `bytes` is the usual size of an item's text (the chunk buffers' reserve).
 template <class Append>
-void write_ascii_items(AtomicFileWriter& out, std::size_t count, const Append& append) {
+void write_ascii_items(AtomicFileWriter& out, std::size_t count, std::size_t bytes,
+                       const Append& append) {
   chunked_in_order(
       count, 1u << 14,
       [&](std::size_t b, std::size_t e) {
         std::string s;
-        s.reserve((e - b) * 16);
+        s.reserve((e - b) * bytes);
         for (std::size_t i = b; i < e; ++i) append(s, i);
         return s;
       },
@@ -130,7 +132,7 @@ void write_label_list(AtomicFileWriter& out, const std::vector<T>& v, FoamFormat
   } else {
     s += "\n(\n";
     out << s;
-    write_ascii_items(out, v.size(), [&](std::string& t, std::size_t i) {
+    write_ascii_items(out, v.size(), 16, [&](std::string& t, std::size_t i) {
       append_number(t, static_cast<std::int64_t>(v[i]));
       t += '\n';
     });
@@ -174,13 +176,27 @@ std::vector<std::string> polymesh_problems(const PolyMesh& m, std::size_t max_pr
         face_problem[f] = 1;
         continue;
       }
-      seen.assign(m.face_points.begin() + b, m.face_points.begin() + e);
-      if (std::any_of(seen.begin(), seen.end(), [&](std::uint32_t p) { return p >= np; })) {
+      const std::uint32_t* p = m.face_points.data() + b;
+      const std::uint32_t k = e - b;
+      if (std::any_of(p, p + k, [&](std::uint32_t q) { return q >= np; })) {
         face_problem[f] = 2;
         continue;
       }
-      std::sort(seen.begin(), seen.end());
-      if (std::adjacent_find(seen.begin(), seen.end()) != seen.end()) face_problem[f] = 3;
+      // Voronoi faces have ~5 points: comparing pairs beats sorting a copy.
+      bool repeats = false;
+      if (k <= 16) {
+        for (std::uint32_t i = 0; i + 1 < k && !repeats; ++i)
+          for (std::uint32_t j = i + 1; j < k; ++j)
+            if (p[i] == p[j]) {
+              repeats = true;
+              break;
+            }
+      } else {
+        seen.assign(p, p + k);
+        std::sort(seen.begin(), seen.end());
+        repeats = std::adjacent_find(seen.begin(), seen.end()) != seen.end();
+      }
+      if (repeats) face_problem[f] = 3;
     }
   });
   for (std::size_t f = 0; f < nf && !full(); ++f) {
@@ -310,7 +326,7 @@ void write_polymesh(const PolyMesh& m, const fs::path& case_dir, FoamFormat form
     } else {
       s += "\n(\n";
       out << s;
-      write_ascii_items(out, m.points.size(), [&](std::string& t, std::size_t i) {
+      write_ascii_items(out, m.points.size(), 64, [&](std::string& t, std::size_t i) {
         const Vec3 u = m.points[i] + m.origin;
         t += '(';
         append_number(t, u.x);
@@ -338,7 +354,7 @@ void write_polymesh(const PolyMesh& m, const fs::path& case_dir, FoamFormat form
       append_number(s, std::uint64_t{nf});
       s += "\n(\n";
       out << s;
-      write_ascii_items(out, nf, [&](std::string& t, std::size_t f) {
+      write_ascii_items(out, nf, 48, [&](std::string& t, std::size_t f) {
         append_number(t, std::uint64_t{m.face_size(f)});
         t += '(';
         for (std::uint32_t i = m.face_offsets[f]; i < m.face_offsets[f + 1]; ++i) {

@@ -20,6 +20,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -27,6 +28,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "core/util/huge_pages.h"
 #include "core/util/topology.h"
 
 namespace urbanvoro {
@@ -72,10 +74,14 @@ class PhaseClock {
   /// Ends the running phase and starts `name`.
   void next(const char* name) {
     const auto now = std::chrono::steady_clock::now();
-    if (name_)
+    const double cpu = process_cpu_seconds();
+    if (name_) {
       st_.phase_seconds.emplace_back(name_, std::chrono::duration<double>(now - t_).count());
+      st_.phase_cpu_seconds.emplace_back(name_, cpu - cpu_);
+    }
     name_ = name;
     t_ = now;
+    cpu_ = cpu;
   }
   void stop() { next(nullptr); }
 
@@ -83,6 +89,12 @@ class PhaseClock {
   VoronoiStats& st_;
   const char* name_ = nullptr;
   std::chrono::steady_clock::time_point t_;
+  double cpu_ = 0;
+  static double process_cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
 };
 
 struct RawFace {
@@ -257,6 +269,7 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
     for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
       if (c->info() != kNone) c->info() = start[c->info()]++;
   }
+  reserve_huge_pages(ft.tets, count);
   ft.tets.resize(count);
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     FlatTet& t = ft.tets[c->info()];
@@ -335,9 +348,11 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
     return t;
   };
 
-  std::vector<Vec3> centre(nc);
-  std::vector<std::uint32_t> snap(nc, kNone);  // surface vertex the circumcentre is, if any
-  std::vector<std::uint8_t> cosph(nc, 0);      // rule (b): bit i: neighbour i is cospherical
+  std::vector<Vec3> centre = huge_page_vector<Vec3>(nc);
+  // The surface vertex the circumcentre is, if any.
+  std::vector<std::uint32_t> snap = huge_page_vector<std::uint32_t>(nc, kNone);
+  // Rule (b): bit i: neighbour i is cospherical.
+  std::vector<std::uint8_t> cosph = huge_page_vector<std::uint8_t>(nc, 0);
   using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
   tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
   const K gt;
@@ -452,7 +467,10 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // Merging (sequential, cheap): rule (b) pairs, rule (a) classes by their
   // surface vertex, rule (a') by circle key. The partition does not depend
   // on the order of the unions.
-  UnionFind uf(nc);
+  UnionFind uf(0);
+  reserve_huge_pages(uf.parent, nc);
+  uf.parent.resize(nc);
+  std::iota(uf.parent.begin(), uf.parent.end(), std::uint32_t{0});
   for (std::size_t k = 0; k < nc; ++k) {
     if (!cosph[k]) continue;
     for (int i = 0; i < 4; ++i)
@@ -492,7 +510,8 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // two members disagree), else the circumcentre of its member with the
   // smallest TetKey (all members share it up to rounding).
   {
-    std::vector<std::uint32_t> rep(nc, kNone), class_snap(nc, kNone);
+    std::vector<std::uint32_t> rep = huge_page_vector<std::uint32_t>(nc, kNone),
+                               class_snap = huge_page_vector<std::uint32_t>(nc, kNone);
     for (std::size_t k = 0; k < nc; ++k) {
       const std::uint32_t r = root[k];
       if (snap[k] != kNone) class_snap[r] = std::min(class_snap[r], snap[k]);
@@ -517,6 +536,8 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
   PolyMesh mesh;
+  reserve_huge_pages(mesh.cell_site, static_cast<std::size_t>(
+                                         std::count(sites.inside.begin(), sites.inside.end(), 1)));
   for (std::size_t i = 0; i < n; ++i)
     if (sites.inside[i]) {
       cell_of[i] = static_cast<std::int32_t>(mesh.cell_count++);
@@ -556,7 +577,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto walk_block = [&](std::size_t bi) {
     Block& out = blocks[bi];
     Scratch& sc = scratch.local();
-    if (sc.cell_mark.size() != nc) sc.cell_mark.assign(nc, 0);
+    if (sc.cell_mark.size() != nc) sc.cell_mark = huge_page_vector<std::uint32_t>(nc, 0);
     if (sc.site_mark.size() != n) sc.site_mark.assign(n, 0);
     const std::size_t v0 = nv * bi / nblocks, v1 = nv * (bi + 1) / nblocks;
     const auto expected = static_cast<std::size_t>(double(v1 - v0) * inside_share * 8.5) + 16;
@@ -747,7 +768,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   for (std::size_t c = 0; c < ncells; ++c) first[c + 1] += first[c];
   const std::size_t internal = first[ncells], nf = internal + boundary_base[nblocks];
   for (std::size_t bi = 0; bi <= nblocks; ++bi) boundary_base[bi] += internal;
-  std::vector<RawFace> faces(nf);
+  std::vector<RawFace> faces = huge_page_vector<RawFace>(nf);
   {
     std::unique_ptr<std::atomic<std::uint32_t>[]> next(new std::atomic<std::uint32_t>[ncells]);
     for (std::size_t c = 0; c < ncells; ++c) next[c].store(first[c], std::memory_order_relaxed);
@@ -777,18 +798,22 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   }
   std::vector<std::vector<RawFace>>().swap(parts.faces);
 
-  mesh.face_offsets.assign(nf + 1, 0);
+  mesh.face_offsets = huge_page_vector<std::uint32_t>(nf + 1, 0);
   for (std::size_t f = 0; f < nf; ++f)
     mesh.face_offsets[f + 1] = mesh.face_offsets[f] + faces[f].size;
-  mesh.owner.resize(nf);
-  mesh.neighbour.resize(internal);
+  mesh.owner = huge_page_vector<std::int32_t>(nf);
+  mesh.neighbour = huge_page_vector<std::int32_t>(internal);
   std::vector<std::uint32_t>& loops = mesh.face_points;  // class ids first, point ids after
-  loops.resize(mesh.face_offsets[nf]);
+  loops = huge_page_vector<std::uint32_t>(mesh.face_offsets[nf]);
   clock.next("copy");
   // Each face's loop, already in its canonical rotation (loop_start), in
   // OpenFOAM order (parallel, independent per face).
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+      if (fi + 8 < range.end()) {  // the sources lie in walk order, not face order
+        const RawFace& g = faces[fi + 8];
+        __builtin_prefetch(parts.loops[g.block].data() + g.first);
+      }
       const RawFace& f = faces[fi];
       const std::uint32_t* p = parts.loops[f.block].data() + f.first;
       std::copy(p, p + f.size, loops.data() + mesh.face_offsets[fi]);
@@ -802,14 +827,21 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   // would: the first position of each class (an atomic minimum, whatever
   // the order of the threads), then the first positions counted per block.
   const std::size_t np = loops.size();
-  std::vector<std::uint32_t> point_of(nc, kNone);
+  std::vector<std::uint32_t> point_of = huge_page_vector<std::uint32_t>(nc, kNone);
   if (tbb::this_task_arena::max_concurrency() == 1) {
     // One thread: the sequential walk itself (one pass, no atomics).
     // At most one point per tet; the exact bound avoids regrowth (and a
     // peak twice the size) on random sites, where almost every tet is a
     // Voronoi vertex of its own.
-    mesh.points.reserve(nc);
+    reserve_huge_pages(mesh.points, nc);
+    // The loops visit the classes in cell order, not memory order: fetch
+    // a few entries ahead (the scan is latency-bound, not compute-bound).
+    constexpr std::size_t kAhead = 16;
     for (std::size_t i = 0; i < np; ++i) {
+      if (i + kAhead < np) {
+        __builtin_prefetch(&point_of[loops[i + kAhead]]);
+        __builtin_prefetch(&centre[loops[i + kAhead]]);
+      }
       std::uint32_t& r = loops[i];
       if (point_of[r] == kNone) {
         point_of[r] = static_cast<std::uint32_t>(mesh.points.size());
@@ -819,6 +851,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
     }
   } else {
     std::unique_ptr<std::atomic<std::uint32_t>[]> first(new std::atomic<std::uint32_t>[nc]);
+    advise_huge_pages(first.get(), nc * sizeof(std::atomic<std::uint32_t>));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 16384), [&](const auto& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k)
         first[k].store(kNone, std::memory_order_relaxed);
@@ -843,6 +876,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
       }
     });
     for (std::size_t b = 0; b < nblocks; ++b) base[b + 1] += base[b];
+    reserve_huge_pages(mesh.points, base[nblocks]);
     mesh.points.resize(base[nblocks]);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const auto& range) {
       for (std::size_t b = range.begin(); b != range.end(); ++b) {
@@ -1045,7 +1079,7 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
   if (!ready) {
     tri.clear();
     std::vector<std::pair<Point, std::uint32_t>> pts;
-    pts.reserve(n);
+    reserve_huge_pages(pts, n);
     for (std::size_t i = 0; i < n; ++i)
       pts.emplace_back(Point(sites.points[i].x, sites.points[i].y, sites.points[i].z),
                        static_cast<std::uint32_t>(i));

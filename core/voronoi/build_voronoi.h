@@ -73,6 +73,9 @@ struct VoronoiStats {
   double delaunay_seconds = 0, dual_seconds = 0;
   /// dual_seconds broken down by phase (wall seconds, in order).
   std::vector<std::pair<std::string, double>> phase_seconds;
+  /// The same phases' CPU seconds (the process's, all threads): on a shared
+  /// machine they move less than the wall seconds.
+  std::vector<std::pair<std::string, double>> phase_cpu_seconds;
   /// Built on a kept triangulation (VoronoiTriangulation): sites inserted
   /// and removed instead of a new Delaunay tetrahedralization.
   bool reused_triangulation = false;

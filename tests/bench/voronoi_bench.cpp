@@ -160,6 +160,10 @@ void run(const char* name, const DualSites& s, int threads) {
     for (const auto& [phase, seconds] : st.phase_seconds)
       std::printf(" %s %.3f", phase.c_str(), seconds);
     std::printf("; export %.3f\n", g_export_seconds);
+    std::printf("  %s phases (cpu s):", name);
+    for (const auto& [phase, seconds] : st.phase_cpu_seconds)
+      std::printf(" %s %.3f", phase.c_str(), seconds);
+    std::printf("; export %.3f\n", g_export_cpu);
     std::fflush(stdout);
     return std::make_pair(total, st.delaunay_seconds);
   });
