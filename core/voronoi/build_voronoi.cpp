@@ -21,8 +21,10 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -176,12 +178,14 @@ struct FlatTet {
   std::array<std::uint32_t, 4> v;  // site indices, in CGAL's (positively oriented) slot order
   std::array<std::uint32_t, 4> n;  // the tet opposite slot i; kNone: an infinite cell
   /// Slot of `site`, which must be a vertex of this tet.
+  /// Branch-free: which slot matches is data-dependent, so the walk's
+  /// comparison chains mispredicted about every other time.
   int slot(std::uint32_t site) const {
-    return v[0] == site ? 0 : v[1] == site ? 1 : v[2] == site ? 2 : 3;
+    return (v[1] == site) | (v[2] == site) << 1 | ((v[3] == site) * 3);
   }
   /// Slot opposite neighbour `tet`, which must be adjacent.
   int mirror(std::uint32_t tet) const {
-    return n[0] == tet ? 0 : n[1] == tet ? 1 : n[2] == tet ? 2 : 3;
+    return (n[1] == tet) | (n[2] == tet) << 1 | ((n[3] == tet) * 3);
   }
 };
 
@@ -320,6 +324,57 @@ std::uint32_t loop_start(const std::uint32_t* p, std::uint32_t size,
   return start;
 }
 
+/// A floating-point filter in front of rule (b)'s exact in-sphere test, set
+/// up once per tet: the in-sphere determinant of (p0, p1, p2, p3, e),
+/// translated to p0 and expanded along e's row, so each of the tet's (up to
+/// four) tests costs eight products instead of a 4x4 determinant. It only
+/// ever proves that e is NOT on the sphere; everything else goes to CGAL's
+/// exact predicate. Soundness: the computed determinant is a tree of at most
+/// 14 roundings deep over the exactly translated coordinates (translation
+/// 1, lifting 3, 2x2 minors 2, 3x3 minors 3, the expansion 4), so its error
+/// is below 14u times the same tree evaluated on absolute values with
+/// additions only (the "permanent", u = 2^-53, Higham's gamma bound); the
+/// test uses 64u of the computed permanent plus an absolute floor that
+/// covers underflow, and gives up when the permanent is not finite.
+class InSphereFilter {
+ public:
+  InSphereFilter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) : o_(p0) {
+    double r[3][4], q[3][4];
+    const Vec3* p[3] = {&p1, &p2, &p3};
+    for (int i = 0; i < 3; ++i) {
+      r[i][0] = p[i]->x - o_.x;
+      r[i][1] = p[i]->y - o_.y;
+      r[i][2] = p[i]->z - o_.z;
+      r[i][3] = r[i][0] * r[i][0] + r[i][1] * r[i][1] + r[i][2] * r[i][2];
+      for (int j = 0; j < 4; ++j) q[i][j] = std::fabs(r[i][j]);
+    }
+    // Minor j: the 3x3 determinant of the three rows without column j.
+    static constexpr int kCols[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+    for (int j = 0; j < 4; ++j) {
+      const int a = kCols[j][0], b = kCols[j][1], c = kCols[j][2];
+      minor_[j] = r[0][a] * (r[1][b] * r[2][c] - r[1][c] * r[2][b]) -
+                  r[0][b] * (r[1][a] * r[2][c] - r[1][c] * r[2][a]) +
+                  r[0][c] * (r[1][a] * r[2][b] - r[1][b] * r[2][a]);
+      perm_[j] = q[0][a] * (q[1][b] * q[2][c] + q[1][c] * q[2][b]) +
+                 q[0][b] * (q[1][a] * q[2][c] + q[1][c] * q[2][a]) +
+                 q[0][c] * (q[1][a] * q[2][b] + q[1][b] * q[2][a]);
+    }
+  }
+  /// True when e is certainly not on the tet's circumsphere.
+  bool off_sphere(const Vec3& e) const {
+    const double x = e.x - o_.x, y = e.y - o_.y, z = e.z - o_.z, l = x * x + y * y + z * z;
+    const double det = x * minor_[0] - y * minor_[1] + z * minor_[2] - l * minor_[3];
+    const double perm =
+        std::fabs(x) * perm_[0] + std::fabs(y) * perm_[1] + std::fabs(z) * perm_[2] + l * perm_[3];
+    constexpr double kBound = 64.0 * 0x1p-53;
+    return perm <= std::numeric_limits<double>::max() && std::fabs(det) > kBound * perm + 1e-280;
+  }
+
+ private:
+  Vec3 o_;
+  double minor_[4], perm_[4];
+};
+
 /// The dual on the flat triangulation (which it frees when done).
 DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
                   const std::vector<std::string>& patch_names, const RefinedSurface* surface,
@@ -363,13 +418,19 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto cospherical_bits = [&](std::size_t k) {
     const FlatTet& t = tets[k];
     std::uint8_t bits = 0;
+    std::optional<InSphereFilter> filter;
     for (int i = 0; i < 4; ++i) {
       const std::uint32_t nb = t.n[i];
       if (nb == kNone || nb < k) continue;
       if (snap[k] != kNone && snap[k] == snap[nb]) continue;
       const FlatTet& o = tets[nb];
-      if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]),
-               point(o.v[o.mirror(static_cast<std::uint32_t>(k))])) == CGAL::ON_ORIENTED_BOUNDARY)
+      const std::uint32_t e = o.v[o.mirror(static_cast<std::uint32_t>(k))];
+      if (!filter)
+        filter.emplace(sites.points[t.v[0]], sites.points[t.v[1]], sites.points[t.v[2]],
+                       sites.points[t.v[3]]);
+      if (filter->off_sphere(sites.points[e])) continue;
+      if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]), point(e)) ==
+          CGAL::ON_ORIENTED_BOUNDARY)
         bits |= std::uint8_t(1u << i);
     }
     return bits;

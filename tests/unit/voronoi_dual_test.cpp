@@ -202,6 +202,42 @@ TEST(VoronoiDual, LatticeGivesHexahedra) {
   EXPECT_EQ(st.short_edges + st.tiny_faces + st.pinched_faces, 0u);
 }
 
+// Every axis-aligned box's eight corners lie exactly on one sphere, whatever
+// the doubles, so an irregular grid far from the origin is exactly
+// cospherical everywhere while its translated coordinates carry rounding:
+// the floating-point filter in front of rule (b) must leave every such pair
+// to the exact test (a wrong "off the sphere" splits a hexahedron's vertex
+// and gives faces of more than four points).
+TEST(VoronoiDual, IrregularGridFarFromOriginGivesHexahedra) {
+  const int n = 8;
+  std::vector<double> x(n), y(n), z(n);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> step(0.05, 0.2);
+  x[0] = 84123.37;
+  y[0] = -4410.913;
+  z[0] = 12.0000001;
+  for (int i = 1; i < n; ++i) {
+    x[i] = x[i - 1] + step(rng);
+    y[i] = y[i - 1] + step(rng);
+    z[i] = z[i - 1] + step(rng);
+  }
+  DualSites s;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        s.points.push_back({x[i], y[j], z[k]});
+        s.inside.push_back(i > 0 && j > 0 && k > 0 && i < n - 1 && j < n - 1 && k < n - 1);
+        s.triangle.push_back(-1);
+        s.patch.push_back(0);
+      }
+  VoronoiStats st;
+  const PolyMesh m = build_voronoi_dual(s, {"walls"}, nullptr, {}, &st);
+  EXPECT_EQ(m.cell_count, 6u * 6u * 6u);
+  EXPECT_TRUE(test::valid_polymesh(m));
+  for (std::size_t f = 0; f < m.face_count(); ++f) ASSERT_EQ(m.face_size(f), 4u) << "face " << f;
+  EXPECT_EQ(m.points.size(), 7u * 7u * 7u);
+}
+
 TEST(VoronoiDual, InsideSiteOnHullIsAnError) {
   DualSites s = random_box_sites(500, 3);
   s.inside[0] = 1;  // far beyond the others: a hull vertex
