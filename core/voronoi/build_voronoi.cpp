@@ -141,7 +141,7 @@ struct DualParts {
   PolyMesh mesh;                                  // cells, cell sites and patches filled in
   std::vector<std::vector<RawFace>> faces;        // per block, in walk order
   std::vector<std::vector<std::uint32_t>> loops;  // per block: class roots of its faces
-  std::vector<Vec3> centre;                       // per tet; class roots carry the class point
+  HugePageVector<Vec3> centre;                    // per tet; class roots carry the class point
 };
 
 /// Lexicographic order of sorted tet vertex (site) indices: a tet's name that
@@ -190,7 +190,7 @@ struct FlatTet {
 };
 
 struct FlatTriangulation {
-  std::vector<FlatTet> tets;
+  HugePageVector<FlatTet> tets;
   std::vector<std::uint32_t> order;     // site indices in CGAL's vertex storage order
   std::vector<std::uint32_t> site_tet;  // per site: an incident finite tet, kNone if none
 };
@@ -273,7 +273,6 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
     for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
       if (c->info() != kNone) c->info() = start[c->info()]++;
   }
-  reserve_huge_pages(ft.tets, count);
   ft.tets.resize(count);
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     FlatTet& t = ft.tets[c->info()];
@@ -293,7 +292,7 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
 /// smallest), so the output does not depend on where the walk entered the
 /// ring of tets.
 std::uint32_t loop_start(const std::uint32_t* p, std::uint32_t size,
-                         const std::vector<Vec3>& centre) {
+                         const HugePageVector<Vec3>& centre) {
   auto lex_cmp = [&](std::uint32_t a, std::uint32_t b) {
     const Vec3 &u = centre[a], &v = centre[b];
     if (u.x != v.x) return u.x < v.x ? -1 : 1;
@@ -384,11 +383,14 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto report = [&](double f) {
     if (progress) progress(f);
   };
-  const std::vector<FlatTet>& tets = ft.tets;
+  const HugePageVector<FlatTet>& tets = ft.tets;
   const std::size_t nc = tets.size();
   st.delaunay_cells = nc;
+  // The sites are read per tet, in tet order, which is not site order: a
+  // copy on huge pages costs less than the TLB misses of the caller's array.
+  const HugePageVector<Vec3> site_points(sites.points.begin(), sites.points.end());
   auto point = [&](std::uint32_t site) {
-    const Vec3& p = sites.points[site];
+    const Vec3& p = site_points[site];
     return Point(p.x, p.y, p.z);
   };
   // The tet's vertex slots in increasing site order.
@@ -403,11 +405,11 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
     return t;
   };
 
-  std::vector<Vec3> centre = huge_page_vector<Vec3>(nc);
+  HugePageVector<Vec3> centre(nc);
   // The surface vertex the circumcentre is, if any.
-  std::vector<std::uint32_t> snap = huge_page_vector<std::uint32_t>(nc, kNone);
+  HugePageVector<std::uint32_t> snap(nc, kNone);
   // Rule (b): bit i: neighbour i is cospherical.
-  std::vector<std::uint8_t> cosph = huge_page_vector<std::uint8_t>(nc, 0);
+  HugePageVector<std::uint8_t> cosph(nc, 0);
   using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
   tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
   const K gt;
@@ -426,9 +428,9 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
       const FlatTet& o = tets[nb];
       const std::uint32_t e = o.v[o.mirror(static_cast<std::uint32_t>(k))];
       if (!filter)
-        filter.emplace(sites.points[t.v[0]], sites.points[t.v[1]], sites.points[t.v[2]],
-                       sites.points[t.v[3]]);
-      if (filter->off_sphere(sites.points[e])) continue;
+        filter.emplace(site_points[t.v[0]], site_points[t.v[1]], site_points[t.v[2]],
+                       site_points[t.v[3]]);
+      if (filter->off_sphere(site_points[e])) continue;
       if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]), point(e)) ==
           CGAL::ON_ORIENTED_BOUNDARY)
         bits |= std::uint8_t(1u << i);
@@ -538,7 +540,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
       if (cosph[k] >> i & 1)
         if (uf.unite(static_cast<std::uint32_t>(k), tets[k].n[i])) ++st.cospherical_merges;
   }
-  std::vector<std::uint8_t>().swap(cosph);
+  HugePageVector<std::uint8_t>().swap(cosph);
   if (surface) {
     std::vector<std::uint32_t> first_with_vertex(surface->vertices.size(), kNone);
     for (std::size_t k = 0; k < nc; ++k) {
@@ -571,8 +573,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // two members disagree), else the circumcentre of its member with the
   // smallest TetKey (all members share it up to rounding).
   {
-    std::vector<std::uint32_t> rep = huge_page_vector<std::uint32_t>(nc, kNone),
-                               class_snap = huge_page_vector<std::uint32_t>(nc, kNone);
+    HugePageVector<std::uint32_t> rep(nc, kNone), class_snap(nc, kNone);
     for (std::size_t k = 0; k < nc; ++k) {
       const std::uint32_t r = root[k];
       if (snap[k] != kNone) class_snap[r] = std::min(class_snap[r], snap[k]);
@@ -592,7 +593,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   }
   report(0.65);
   // Only the class roots are needed from here on.
-  std::vector<std::uint32_t>().swap(snap);
+  HugePageVector<std::uint32_t>().swap(snap);
 
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
@@ -617,7 +618,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // array too), in fixed blocks that run in parallel and each fill their own
   // buffers; the blocks' faces are sorted by unique keys afterwards.
   struct Scratch {
-    std::vector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
+    HugePageVector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
     std::vector<std::uint32_t> incident, stack;
     std::vector<std::uint32_t> around;
   };
@@ -638,7 +639,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto walk_block = [&](std::size_t bi) {
     Block& out = blocks[bi];
     Scratch& sc = scratch.local();
-    if (sc.cell_mark.size() != nc) sc.cell_mark = huge_page_vector<std::uint32_t>(nc, 0);
+    if (sc.cell_mark.size() != nc) sc.cell_mark.assign(nc, 0);
     if (sc.site_mark.size() != n) sc.site_mark.assign(n, 0);
     const std::size_t v0 = nv * bi / nblocks, v1 = nv * (bi + 1) / nblocks;
     const auto expected = static_cast<std::size_t>(double(v1 - v0) * inside_share * 8.5) + 16;
@@ -804,7 +805,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
 /// memory is set before this point).
 PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   PolyMesh mesh = std::move(parts.mesh);
-  const std::vector<Vec3>& centre = parts.centre;
+  const HugePageVector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
   clock.next("order");
   // OpenFOAM order: internal faces upper-triangular (by owner, then
@@ -829,7 +830,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   for (std::size_t c = 0; c < ncells; ++c) first[c + 1] += first[c];
   const std::size_t internal = first[ncells], nf = internal + boundary_base[nblocks];
   for (std::size_t bi = 0; bi <= nblocks; ++bi) boundary_base[bi] += internal;
-  std::vector<RawFace> faces = huge_page_vector<RawFace>(nf);
+  HugePageVector<RawFace> faces(nf);
   {
     std::unique_ptr<std::atomic<std::uint32_t>[]> next(new std::atomic<std::uint32_t>[ncells]);
     for (std::size_t c = 0; c < ncells; ++c) next[c].store(first[c], std::memory_order_relaxed);
@@ -888,7 +889,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   // would: the first position of each class (an atomic minimum, whatever
   // the order of the threads), then the first positions counted per block.
   const std::size_t np = loops.size();
-  std::vector<std::uint32_t> point_of = huge_page_vector<std::uint32_t>(nc, kNone);
+  HugePageVector<std::uint32_t> point_of(nc, kNone);
   if (tbb::this_task_arena::max_concurrency() == 1) {
     // One thread: the sequential walk itself (one pass, no atomics).
     // At most one point per tet; the exact bound avoids regrowth (and a
@@ -964,7 +965,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
       next = fi;
     }
   }
-  std::vector<RawFace>().swap(faces);
+  HugePageVector<RawFace>().swap(faces);
   st.voronoi_vertices = mesh.points.size();
   clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no
