@@ -178,8 +178,8 @@ struct FlatTet {
   std::array<std::uint32_t, 4> v;  // site indices, in CGAL's (positively oriented) slot order
   std::array<std::uint32_t, 4> n;  // the tet opposite slot i; kNone: an infinite cell
   /// Slot of `site`, which must be a vertex of this tet.
-  /// Branch-free: which slot matches is data-dependent, so the walk's
-  /// comparison chains mispredicted about every other time.
+  /// Branch-free: which slot matches is data-dependent, so a comparison
+  /// chain would branch unpredictably in the walk's inner loops.
   int slot(std::uint32_t site) const {
     return (v[1] == site) | (v[2] == site) << 1 | ((v[3] == site) * 3);
   }
