@@ -20,13 +20,17 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
 #include <utility>
 
+#include "core/util/huge_pages.h"
 #include "core/util/topology.h"
 
 namespace urbanvoro {
@@ -72,10 +76,14 @@ class PhaseClock {
   /// Ends the running phase and starts `name`.
   void next(const char* name) {
     const auto now = std::chrono::steady_clock::now();
-    if (name_)
+    const double cpu = process_cpu_seconds();
+    if (name_) {
       st_.phase_seconds.emplace_back(name_, std::chrono::duration<double>(now - t_).count());
+      st_.phase_cpu_seconds.emplace_back(name_, cpu - cpu_);
+    }
     name_ = name;
     t_ = now;
+    cpu_ = cpu;
   }
   void stop() { next(nullptr); }
 
@@ -83,6 +91,12 @@ class PhaseClock {
   VoronoiStats& st_;
   const char* name_ = nullptr;
   std::chrono::steady_clock::time_point t_;
+  double cpu_ = 0;
+  static double process_cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
 };
 
 struct RawFace {
@@ -127,7 +141,7 @@ struct DualParts {
   PolyMesh mesh;                                  // cells, cell sites and patches filled in
   std::vector<std::vector<RawFace>> faces;        // per block, in walk order
   std::vector<std::vector<std::uint32_t>> loops;  // per block: class roots of its faces
-  std::vector<Vec3> centre;                       // per tet; class roots carry the class point
+  HugePageVector<Vec3> centre;                    // per tet; class roots carry the class point
 };
 
 /// Lexicographic order of sorted tet vertex (site) indices: a tet's name that
@@ -164,17 +178,19 @@ struct FlatTet {
   std::array<std::uint32_t, 4> v;  // site indices, in CGAL's (positively oriented) slot order
   std::array<std::uint32_t, 4> n;  // the tet opposite slot i; kNone: an infinite cell
   /// Slot of `site`, which must be a vertex of this tet.
+  /// Branch-free: which slot matches is data-dependent, so a comparison
+  /// chain would branch unpredictably in the walk's inner loops.
   int slot(std::uint32_t site) const {
-    return v[0] == site ? 0 : v[1] == site ? 1 : v[2] == site ? 2 : 3;
+    return (v[1] == site) | (v[2] == site) << 1 | ((v[3] == site) * 3);
   }
   /// Slot opposite neighbour `tet`, which must be adjacent.
   int mirror(std::uint32_t tet) const {
-    return n[0] == tet ? 0 : n[1] == tet ? 1 : n[2] == tet ? 2 : 3;
+    return (n[1] == tet) | (n[2] == tet) << 1 | ((n[3] == tet) * 3);
   }
 };
 
 struct FlatTriangulation {
-  std::vector<FlatTet> tets;
+  HugePageVector<FlatTet> tets;
   std::vector<std::uint32_t> order;     // site indices in CGAL's vertex storage order
   std::vector<std::uint32_t> site_tet;  // per site: an incident finite tet, kNone if none
 };
@@ -231,9 +247,32 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
                          "unbounded; the outside sites must enclose every inside site");
   }
 
+  // Tets numbered by their first vertex in storage order (a counting sort
+  // on the smallest vertex rank): the walk visits the vertices in that
+  // order, so the tets around each vertex are contiguous or were just
+  // visited, and the per-tet arrays (circumcentres, class roots) are read
+  // in the same cache-friendly order. Nothing downstream depends on the
+  // numbering (see "Determinism" above).
   std::uint32_t count = 0;
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
-    c->info() = dt.is_infinite(c) ? kNone : count++;
+  {
+    std::vector<std::uint32_t> rank(n);
+    for (std::uint32_t i = 0; i < ft.order.size(); ++i) rank[ft.order[i]] = i;
+    std::vector<std::uint32_t> start(n + 1, 0);
+    for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+      if (dt.is_infinite(c)) {
+        c->info() = kNone;
+        continue;
+      }
+      std::uint32_t r = rank[c->vertex(0)->info()];
+      for (int i = 1; i < 4; ++i) r = std::min(r, rank[c->vertex(i)->info()]);
+      c->info() = r;
+      ++start[r + 1];
+      ++count;
+    }
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
+      if (c->info() != kNone) c->info() = start[c->info()]++;
+  }
   ft.tets.resize(count);
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     FlatTet& t = ft.tets[c->info()];
@@ -253,7 +292,7 @@ FlatTriangulation flatten(DT& dt, const DualSites& sites) {
 /// smallest), so the output does not depend on where the walk entered the
 /// ring of tets.
 std::uint32_t loop_start(const std::uint32_t* p, std::uint32_t size,
-                         const std::vector<Vec3>& centre) {
+                         const HugePageVector<Vec3>& centre) {
   auto lex_cmp = [&](std::uint32_t a, std::uint32_t b) {
     const Vec3 &u = centre[a], &v = centre[b];
     if (u.x != v.x) return u.x < v.x ? -1 : 1;
@@ -284,6 +323,57 @@ std::uint32_t loop_start(const std::uint32_t* p, std::uint32_t size,
   return start;
 }
 
+/// A floating-point filter in front of rule (b)'s exact in-sphere test, set
+/// up once per tet: the in-sphere determinant of (p0, p1, p2, p3, e),
+/// translated to p0 and expanded along e's row, so each of the tet's (up to
+/// four) tests costs eight products instead of a 4x4 determinant. It only
+/// ever proves that e is NOT on the sphere; everything else goes to CGAL's
+/// exact predicate. Soundness: the computed determinant is a tree of at most
+/// 14 roundings deep over the exactly translated coordinates (translation
+/// 1, lifting 3, 2x2 minors 2, 3x3 minors 3, the expansion 4), so its error
+/// is below 14u times the same tree evaluated on absolute values with
+/// additions only (the "permanent", u = 2^-53, Higham's gamma bound); the
+/// test uses 64u of the computed permanent plus an absolute floor that
+/// covers underflow, and gives up when the permanent is not finite.
+class InSphereFilter {
+ public:
+  InSphereFilter(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) : o_(p0) {
+    double r[3][4], q[3][4];
+    const Vec3* p[3] = {&p1, &p2, &p3};
+    for (int i = 0; i < 3; ++i) {
+      r[i][0] = p[i]->x - o_.x;
+      r[i][1] = p[i]->y - o_.y;
+      r[i][2] = p[i]->z - o_.z;
+      r[i][3] = r[i][0] * r[i][0] + r[i][1] * r[i][1] + r[i][2] * r[i][2];
+      for (int j = 0; j < 4; ++j) q[i][j] = std::fabs(r[i][j]);
+    }
+    // Minor j: the 3x3 determinant of the three rows without column j.
+    static constexpr int kCols[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+    for (int j = 0; j < 4; ++j) {
+      const int a = kCols[j][0], b = kCols[j][1], c = kCols[j][2];
+      minor_[j] = r[0][a] * (r[1][b] * r[2][c] - r[1][c] * r[2][b]) -
+                  r[0][b] * (r[1][a] * r[2][c] - r[1][c] * r[2][a]) +
+                  r[0][c] * (r[1][a] * r[2][b] - r[1][b] * r[2][a]);
+      perm_[j] = q[0][a] * (q[1][b] * q[2][c] + q[1][c] * q[2][b]) +
+                 q[0][b] * (q[1][a] * q[2][c] + q[1][c] * q[2][a]) +
+                 q[0][c] * (q[1][a] * q[2][b] + q[1][b] * q[2][a]);
+    }
+  }
+  /// True when e is certainly not on the tet's circumsphere.
+  bool off_sphere(const Vec3& e) const {
+    const double x = e.x - o_.x, y = e.y - o_.y, z = e.z - o_.z, l = x * x + y * y + z * z;
+    const double det = x * minor_[0] - y * minor_[1] + z * minor_[2] - l * minor_[3];
+    const double perm =
+        std::fabs(x) * perm_[0] + std::fabs(y) * perm_[1] + std::fabs(z) * perm_[2] + l * perm_[3];
+    constexpr double kBound = 64.0 * 0x1p-53;
+    return perm <= std::numeric_limits<double>::max() && std::fabs(det) > kBound * perm + 1e-280;
+  }
+
+ private:
+  Vec3 o_;
+  double minor_[4], perm_[4];
+};
+
 /// The dual on the flat triangulation (which it frees when done).
 DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
                   const std::vector<std::string>& patch_names, const RefinedSurface* surface,
@@ -293,11 +383,14 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto report = [&](double f) {
     if (progress) progress(f);
   };
-  const std::vector<FlatTet>& tets = ft.tets;
+  const HugePageVector<FlatTet>& tets = ft.tets;
   const std::size_t nc = tets.size();
   st.delaunay_cells = nc;
+  // The sites are read per tet, in tet order, which is not site order: a
+  // copy on huge pages costs less than the TLB misses of the caller's array.
+  const HugePageVector<Vec3> site_points(sites.points.begin(), sites.points.end());
   auto point = [&](std::uint32_t site) {
-    const Vec3& p = sites.points[site];
+    const Vec3& p = site_points[site];
     return Point(p.x, p.y, p.z);
   };
   // The tet's vertex slots in increasing site order.
@@ -312,9 +405,11 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
     return t;
   };
 
-  std::vector<Vec3> centre(nc);
-  std::vector<std::uint32_t> snap(nc, kNone);  // surface vertex the circumcentre is, if any
-  std::vector<std::uint8_t> cosph(nc, 0);      // rule (b): bit i: neighbour i is cospherical
+  HugePageVector<Vec3> centre(nc);
+  // The surface vertex the circumcentre is, if any.
+  HugePageVector<std::uint32_t> snap(nc, kNone);
+  // Rule (b): bit i: neighbour i is cospherical.
+  HugePageVector<std::uint8_t> cosph(nc, 0);
   using CircleKey = std::pair<std::array<std::uint32_t, 3>, std::uint32_t>;
   tbb::enumerable_thread_specific<std::vector<CircleKey>> circle_parts;
   const K gt;
@@ -325,13 +420,19 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   auto cospherical_bits = [&](std::size_t k) {
     const FlatTet& t = tets[k];
     std::uint8_t bits = 0;
+    std::optional<InSphereFilter> filter;
     for (int i = 0; i < 4; ++i) {
       const std::uint32_t nb = t.n[i];
       if (nb == kNone || nb < k) continue;
       if (snap[k] != kNone && snap[k] == snap[nb]) continue;
       const FlatTet& o = tets[nb];
-      if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]),
-               point(o.v[o.mirror(static_cast<std::uint32_t>(k))])) == CGAL::ON_ORIENTED_BOUNDARY)
+      const std::uint32_t e = o.v[o.mirror(static_cast<std::uint32_t>(k))];
+      if (!filter)
+        filter.emplace(site_points[t.v[0]], site_points[t.v[1]], site_points[t.v[2]],
+                       site_points[t.v[3]]);
+      if (filter->off_sphere(site_points[e])) continue;
+      if (side(point(t.v[0]), point(t.v[1]), point(t.v[2]), point(t.v[3]), point(e)) ==
+          CGAL::ON_ORIENTED_BOUNDARY)
         bits |= std::uint8_t(1u << i);
     }
     return bits;
@@ -429,14 +530,17 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // Merging (sequential, cheap): rule (b) pairs, rule (a) classes by their
   // surface vertex, rule (a') by circle key. The partition does not depend
   // on the order of the unions.
-  UnionFind uf(nc);
+  UnionFind uf(0);
+  reserve_huge_pages(uf.parent, nc);
+  uf.parent.resize(nc);
+  std::iota(uf.parent.begin(), uf.parent.end(), std::uint32_t{0});
   for (std::size_t k = 0; k < nc; ++k) {
     if (!cosph[k]) continue;
     for (int i = 0; i < 4; ++i)
       if (cosph[k] >> i & 1)
         if (uf.unite(static_cast<std::uint32_t>(k), tets[k].n[i])) ++st.cospherical_merges;
   }
-  std::vector<std::uint8_t>().swap(cosph);
+  HugePageVector<std::uint8_t>().swap(cosph);
   if (surface) {
     std::vector<std::uint32_t> first_with_vertex(surface->vertices.size(), kNone);
     for (std::size_t k = 0; k < nc; ++k) {
@@ -469,7 +573,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // two members disagree), else the circumcentre of its member with the
   // smallest TetKey (all members share it up to rounding).
   {
-    std::vector<std::uint32_t> rep(nc, kNone), class_snap(nc, kNone);
+    HugePageVector<std::uint32_t> rep(nc, kNone), class_snap(nc, kNone);
     for (std::size_t k = 0; k < nc; ++k) {
       const std::uint32_t r = root[k];
       if (snap[k] != kNone) class_snap[r] = std::min(class_snap[r], snap[k]);
@@ -489,11 +593,13 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   }
   report(0.65);
   // Only the class roots are needed from here on.
-  std::vector<std::uint32_t>().swap(snap);
+  HugePageVector<std::uint32_t>().swap(snap);
 
   // Cells: inside sites in site order.
   std::vector<std::int32_t> cell_of(n, -1);
   PolyMesh mesh;
+  reserve_huge_pages(mesh.cell_site, static_cast<std::size_t>(
+                                         std::count(sites.inside.begin(), sites.inside.end(), 1)));
   for (std::size_t i = 0; i < n; ++i)
     if (sites.inside[i]) {
       cell_of[i] = static_cast<std::int32_t>(mesh.cell_count++);
@@ -512,9 +618,9 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   // array too), in fixed blocks that run in parallel and each fill their own
   // buffers; the blocks' faces are sorted by unique keys afterwards.
   struct Scratch {
-    std::vector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
+    HugePageVector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
     std::vector<std::uint32_t> incident, stack;
-    std::vector<std::uint32_t> around, sorted;
+    std::vector<std::uint32_t> around;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   struct Block {
@@ -624,10 +730,16 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
             if (foreign) ++out.vanished_foreign;
             continue;
           }
-          sc.sorted.assign(around.begin(), around.end());
-          std::sort(sc.sorted.begin(), sc.sorted.end());
-          if (std::adjacent_find(sc.sorted.begin(), sc.sorted.end()) != sc.sorted.end())
-            ++out.pinched;
+          // A point that repeats non-consecutively (faces have ~5 points:
+          // the quadratic test beats sorting a copy).
+          bool pinched = false;
+          for (std::size_t i = 0; i + 1 < m && !pinched; ++i)
+            for (std::size_t j = i + 1; j < m; ++j)
+              if (around[i] == around[j]) {
+                pinched = true;
+                break;
+              }
+          if (pinched) ++out.pinched;
           if (foreign) ++out.foreign;
           RawFace f;
           f.owner = cell_of[a];
@@ -693,7 +805,7 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
 /// memory is set before this point).
 PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   PolyMesh mesh = std::move(parts.mesh);
-  const std::vector<Vec3>& centre = parts.centre;
+  const HugePageVector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
   clock.next("order");
   // OpenFOAM order: internal faces upper-triangular (by owner, then
@@ -718,7 +830,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   for (std::size_t c = 0; c < ncells; ++c) first[c + 1] += first[c];
   const std::size_t internal = first[ncells], nf = internal + boundary_base[nblocks];
   for (std::size_t bi = 0; bi <= nblocks; ++bi) boundary_base[bi] += internal;
-  std::vector<RawFace> faces(nf);
+  HugePageVector<RawFace> faces(nf);
   {
     std::unique_ptr<std::atomic<std::uint32_t>[]> next(new std::atomic<std::uint32_t>[ncells]);
     for (std::size_t c = 0; c < ncells; ++c) next[c].store(first[c], std::memory_order_relaxed);
@@ -748,18 +860,22 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   }
   std::vector<std::vector<RawFace>>().swap(parts.faces);
 
-  mesh.face_offsets.assign(nf + 1, 0);
+  mesh.face_offsets = huge_page_vector<std::uint32_t>(nf + 1, 0);
   for (std::size_t f = 0; f < nf; ++f)
     mesh.face_offsets[f + 1] = mesh.face_offsets[f] + faces[f].size;
-  mesh.owner.resize(nf);
-  mesh.neighbour.resize(internal);
+  mesh.owner = huge_page_vector<std::int32_t>(nf);
+  mesh.neighbour = huge_page_vector<std::int32_t>(internal);
   std::vector<std::uint32_t>& loops = mesh.face_points;  // class ids first, point ids after
-  loops.resize(mesh.face_offsets[nf]);
+  loops = huge_page_vector<std::uint32_t>(mesh.face_offsets[nf]);
   clock.next("copy");
   // Each face's loop, already in its canonical rotation (loop_start), in
   // OpenFOAM order (parallel, independent per face).
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf, 4096), [&](const auto& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+      if (fi + 8 < range.end()) {  // the sources lie in walk order, not face order
+        const RawFace& g = faces[fi + 8];
+        __builtin_prefetch(parts.loops[g.block].data() + g.first);
+      }
       const RawFace& f = faces[fi];
       const std::uint32_t* p = parts.loops[f.block].data() + f.first;
       std::copy(p, p + f.size, loops.data() + mesh.face_offsets[fi]);
@@ -773,11 +889,21 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
   // would: the first position of each class (an atomic minimum, whatever
   // the order of the threads), then the first positions counted per block.
   const std::size_t np = loops.size();
-  std::vector<std::uint32_t> point_of(nc, kNone);
+  HugePageVector<std::uint32_t> point_of(nc, kNone);
   if (tbb::this_task_arena::max_concurrency() == 1) {
     // One thread: the sequential walk itself (one pass, no atomics).
-    mesh.points.reserve(nc / 4);
+    // At most one point per tet; the exact bound avoids regrowth (and a
+    // peak twice the size) on random sites, where almost every tet is a
+    // Voronoi vertex of its own.
+    reserve_huge_pages(mesh.points, nc);
+    // The loops visit the classes in cell order, not memory order: fetch
+    // a few entries ahead (the scan is latency-bound, not compute-bound).
+    constexpr std::size_t kAhead = 16;
     for (std::size_t i = 0; i < np; ++i) {
+      if (i + kAhead < np) {
+        __builtin_prefetch(&point_of[loops[i + kAhead]]);
+        __builtin_prefetch(&centre[loops[i + kAhead]]);
+      }
       std::uint32_t& r = loops[i];
       if (point_of[r] == kNone) {
         point_of[r] = static_cast<std::uint32_t>(mesh.points.size());
@@ -787,6 +913,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
     }
   } else {
     std::unique_ptr<std::atomic<std::uint32_t>[]> first(new std::atomic<std::uint32_t>[nc]);
+    advise_huge_pages(first.get(), nc * sizeof(std::atomic<std::uint32_t>));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 16384), [&](const auto& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k)
         first[k].store(kNone, std::memory_order_relaxed);
@@ -811,6 +938,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
       }
     });
     for (std::size_t b = 0; b < nblocks; ++b) base[b + 1] += base[b];
+    reserve_huge_pages(mesh.points, base[nblocks]);
     mesh.points.resize(base[nblocks]);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const auto& range) {
       for (std::size_t b = range.begin(); b != range.end(); ++b) {
@@ -837,7 +965,7 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
       next = fi;
     }
   }
-  std::vector<RawFace>().swap(faces);
+  HugePageVector<RawFace>().swap(faces);
   st.voronoi_vertices = mesh.points.size();
   clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no
@@ -1013,7 +1141,7 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
   if (!ready) {
     tri.clear();
     std::vector<std::pair<Point, std::uint32_t>> pts;
-    pts.reserve(n);
+    reserve_huge_pages(pts, n);
     for (std::size_t i = 0; i < n; ++i)
       pts.emplace_back(Point(sites.points[i].x, sites.points[i].y, sites.points[i].z),
                        static_cast<std::uint32_t>(i));
