@@ -76,6 +76,14 @@ std::map<std::string, double> voronoi_stats_map(const VoronoiStats& s) {
           {"pinched_faces", double(s.pinched_faces)},
           {"short_edges", double(s.short_edges)},
           {"tiny_faces", double(s.tiny_faces)},
+          // The short-edge pass (core/voronoi/short_edges.h).
+          {"short_edge_threshold_relative", kShortEdgeRelative},
+          {"short_edges_below_threshold", double(s.short_edge_cleanup.edges_below_threshold)},
+          {"short_edges_collapsed", double(s.short_edge_cleanup.edges_collapsed)},
+          {"short_edges_kept", double(s.short_edge_cleanup.edges_kept)},
+          {"short_edge_points_merged", double(s.short_edge_cleanup.points_merged)},
+          {"short_edge_faces_removed", double(s.short_edge_cleanup.faces_removed)},
+          {"short_edge_seconds", s.short_edge_cleanup.seconds},
           {"delaunay_seconds", s.delaunay_seconds},
           {"dual_seconds", s.dual_seconds},
           // The last build (after the skewness repair's rounds): on the kept
@@ -452,7 +460,10 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
                                        quality.max_neighbour_volume_ratio_surface_surface,
                                        quality.max_neighbour_volume_ratio_surface_interior,
                                        quality.max_neighbour_volume_ratio_interior_interior,
-                                       quality.faces_above_neighbour_volume_ratio_4};
+                                       quality.faces_above_neighbour_volume_ratio_4,
+                                       quality.min_face_area_relative,
+                                       quality.min_edge_length_relative,
+                                       quality.tiny_faces};
     data.conformity = ReportData::Conformity{
         conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
         conformity.surface_volume, conformity.patch_area_relative_error};

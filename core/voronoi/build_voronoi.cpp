@@ -32,6 +32,7 @@
 
 #include "core/util/huge_pages.h"
 #include "core/util/topology.h"
+#include "core/voronoi/short_edges.h"
 
 namespace urbanvoro {
 
@@ -803,7 +804,8 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
 
 /// OpenFOAM ordering and numbering, after the tets are freed (the peak
 /// memory is set before this point).
-PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
+PolyMesh assemble(DualParts&& parts, const VoronoiOptions& options, VoronoiStats& st,
+                  PhaseClock& clock) {
   PolyMesh mesh = std::move(parts.mesh);
   const HugePageVector<Vec3>& centre = parts.centre;
   const std::size_t nc = centre.size();
@@ -966,6 +968,8 @@ PolyMesh assemble(DualParts&& parts, VoronoiStats& st, PhaseClock& clock) {
     }
   }
   HugePageVector<RawFace>().swap(faces);
+  clock.next("short edges");
+  st.short_edge_cleanup = collapse_short_dual_edges(mesh, options.short_edge_relative);
   st.voronoi_vertices = mesh.points.size();
   clock.next("checks");
   // Invariants of a valid mesh: finite points, no zero-length edge, no
@@ -1181,7 +1185,7 @@ PolyMesh build_dual(const DualSites& sites, const std::vector<std::string>& patc
     tri.clear();
     throw;
   }
-  PolyMesh mesh = assemble(std::move(parts), st, clock);
+  PolyMesh mesh = assemble(std::move(parts), options, st, clock);
   st.dual_seconds = seconds_since(t0) - st.delaunay_seconds;
   clock.stop();
   if (progress) progress(1.0);

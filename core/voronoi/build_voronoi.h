@@ -15,6 +15,7 @@
 
 #include "core/seeds/sites.h"
 #include "core/voronoi/polymesh.h"
+#include "core/voronoi/short_edges.h"
 
 namespace urbanvoro {
 
@@ -48,6 +49,10 @@ struct VoronoiOptions {
   /// when it was shared (README, "Tests and benchmarks"); 4 is not measured
   /// here. The mesh is the same either way.
   int parallel_insertion_threads = 4;
+  /// Dual edges shorter than this times the local cell size are collapsed
+  /// (core/voronoi/short_edges.h); 0 turns the pass off (tests that show
+  /// what it removes).
+  double short_edge_relative = kShortEdgeRelative;
 };
 
 /// What happened while building the dual; the invariants a conforming mesh
@@ -70,6 +75,9 @@ struct VoronoiStats {
   std::size_t pinched_faces = 0;  // a point repeats non-consecutively in a face
   std::size_t short_edges = 0;    // edges shorter than 1e-12 of the bbox diagonal
   std::size_t tiny_faces = 0;     // faces with area below 1e-24 of diagonal²
+  /// Edges shorter than kShortEdgeRelative of the local site spacing,
+  /// collapsed before the checks above (core/voronoi/short_edges.h).
+  ShortEdgeCleanup short_edge_cleanup;
   double delaunay_seconds = 0, dual_seconds = 0;
   /// dual_seconds broken down by phase (wall seconds, in order).
   std::vector<std::pair<std::string, double>> phase_seconds;
