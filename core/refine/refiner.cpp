@@ -111,6 +111,11 @@ struct InputPLC {
   std::vector<std::uint8_t> edge_acute, vertex_acute;
   bool any_acute = false;
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
+  // Unit normal per triangle and the triangles around each vertex (CSR): the
+  // orientation of the surface that refined triangles are checked against
+  // (RefinerState::surface_cos).
+  std::vector<Vec3> face_normal;
+  std::vector<std::uint32_t> vface_begin, vface;
   TriangleTree tree;
 };
 
@@ -130,8 +135,9 @@ struct Mesh {
   // Where a vertex lives on the PLC (§4.2.4: stays there).
   enum Kind : std::uint8_t { input_vertex, edge_vertex, face_vertex };
   std::vector<Kind> kind;
-  std::vector<std::uint32_t> host;  // input edge (edge_vertex) or region (face_vertex)
-  std::vector<double> param;        // edge_vertex: position along the input edge
+  std::vector<std::uint32_t> host;    // input edge (edge_vertex) or region (face_vertex)
+  std::vector<double> param;          // edge_vertex: position along the input edge
+  std::vector<std::uint32_t> on_tri;  // face_vertex: the input triangle it lies on
   // Co-smooth classes: sorted region lists, stored in a pool.
   std::vector<std::uint32_t> region_begin, region_count, region_pool;
 
@@ -181,6 +187,7 @@ struct Mesh {
     kind.push_back(k);
     host.push_back(h);
     param.push_back(t);
+    on_tri.push_back(kNone);
     vtri.push_back(kNone);
     region_begin.push_back(static_cast<std::uint32_t>(region_pool.size()));
     region_count.push_back(static_cast<std::uint32_t>(regions.size()));
@@ -351,6 +358,28 @@ class RefinerState {
   bool locally_apart(std::uint32_t i, std::uint32_t j, double d2,
                      const std::vector<LocalPatch>& local) const;
   std::size_t flip_to_regular();
+  /// Faithfulness of refined triangles to the input surface (see
+  /// flip_to_regular): corner_cos is the largest cosine between n (unit) and
+  /// the normal of an input triangle at vertex v — the triangle a face vertex
+  /// lies on; for a vertex on an input edge or an input vertex, those around
+  /// it in `region` (all of them when none is). surface_cos is the smallest
+  /// corner_cos over a triangle's corners: below 0 the triangle is folded over
+  /// against the surface at a corner. The initializer-list form takes a
+  /// point about to be inserted on input triangle f as the corner {kNone, f}.
+  double corner_cos(std::uint32_t v, const Vec3& n, std::uint32_t region) const;
+  double surface_cos(const Vec3& a, const Vec3& b, const Vec3& c,
+                     std::initializer_list<std::pair<std::uint32_t, std::uint32_t>> corners,
+                     std::uint32_t region) const;
+  double surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t region) const;
+  /// The flip of edge ab in (a,b,c),(b,a,d); the insertion of point p (on
+  /// input triangle f) into triangle T; the bisection of the edge of
+  /// half-edge h at p: each keeps the refined surface faithful to the input.
+  bool flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d,
+                          std::uint32_t region, std::uint32_t patch) const;
+  bool insertion_keeps_surface(std::uint32_t T, const Vec3& p, std::uint32_t f) const;
+  bool bisection_keeps_surface(std::uint32_t h, const Vec3& p, std::uint32_t f) const;
+  /// Recomputes Mesh::on_tri of the face vertices (after smoothing moved them).
+  void locate_face_vertices();
   struct CoverEvent {
     std::uint32_t triangle, side, sphere;
   };
@@ -371,7 +400,8 @@ class RefinerState {
   }
   std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
                     const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
-  Vec3 project_to_region(const Vec3& p, std::uint32_t region) const;
+  Vec3 project_to_region(const Vec3& p, std::uint32_t region,
+                         std::uint32_t* triangle = nullptr) const;
   /// §4.2.4: smoothing passes before the radii (core/refine/smoothing.h).
   void smooth_surface(IterationReport& rep);
   /// A run with smoothing that stops unconverged starts over without it
@@ -498,6 +528,17 @@ void RefinerState::analyse_input(const Domain& domain) {
   for (std::size_t t = 0; t < nt; ++t) {
     const auto& tr = in_.triangles[t];
     fn[t] = normalized(triangle_normal(in_.points[tr[0]], in_.points[tr[1]], in_.points[tr[2]]));
+  }
+  in_.face_normal = fn;
+  in_.vface_begin.assign(in_.points.size() + 1, 0);
+  for (const auto& tr : in_.triangles)
+    for (std::uint32_t v : tr) ++in_.vface_begin[v + 1];
+  for (std::size_t v = 0; v < in_.points.size(); ++v) in_.vface_begin[v + 1] += in_.vface_begin[v];
+  in_.vface.resize(nt * 3);
+  {
+    std::vector<std::uint32_t> fill(in_.vface_begin.begin(), in_.vface_begin.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (std::uint32_t v : in_.triangles[t]) in_.vface[fill[v]++] = static_cast<std::uint32_t>(t);
   }
   for (std::size_t e = 0; e < ne; ++e) {
     const auto [f, g] = in_.edge_faces[e];
@@ -637,9 +678,20 @@ void RefinerState::build_mesh() {
   condition_.assign(nv, LimitingCondition::sizing);
 }
 
-Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region) const {
+Vec3 RefinerState::project_to_region(const Vec3& p, std::uint32_t region,
+                                     std::uint32_t* triangle) const {
   const auto hit = in_.tree.closest(p, [&](std::uint32_t t) { return in_.region[t] == region; });
+  if (triangle) *triangle = hit.triangle;
   return hit.triangle == kNone ? p : hit.point;
+}
+
+void RefinerState::locate_face_vertices() {
+  parallel(mesh_.pos.size(), [&](std::size_t v) {
+    if (mesh_.kind[v] != Mesh::face_vertex) return;
+    std::uint32_t f = kNone;
+    project_to_region(mesh_.pos[v], mesh_.host[v], &f);
+    mesh_.on_tri[v] = f;
+  });
 }
 
 void RefinerState::smooth_surface(IterationReport& rep) {
@@ -676,6 +728,7 @@ void RefinerState::smooth_surface(IterationReport& rep) {
   SmoothingReport sr;
   arena_.execute([&] { sr = smoother_->smooth(s, params); });
   rep.smoothed_vertices = sr.moved;
+  if (sr.moved > 0) locate_face_vertices();
   rep.seconds_smooth = seconds_since(t0);
 }
 
@@ -984,6 +1037,119 @@ void RefinerState::compute_radii() {
   radius_.swap(r1);
 }
 
+double RefinerState::corner_cos(std::uint32_t v, const Vec3& n, std::uint32_t region) const {
+  double best = -1, any = -1;
+  bool in_region = false;
+  auto consider = [&](std::uint32_t f) {
+    const double c = dot(n, in_.face_normal[f]);
+    any = std::max(any, c);
+    if (in_.region[f] == region) {
+      best = std::max(best, c);
+      in_region = true;
+    }
+  };
+  switch (mesh_.kind[v]) {
+    case Mesh::face_vertex:
+      return mesh_.on_tri[v] == kNone ? 1.0 : dot(n, in_.face_normal[mesh_.on_tri[v]]);
+    case Mesh::edge_vertex:
+      for (std::uint32_t f : in_.edge_faces[mesh_.host[v]]) consider(f);
+      break;
+    case Mesh::input_vertex:
+      for (std::uint32_t k = in_.vface_begin[v]; k < in_.vface_begin[v + 1]; ++k)
+        consider(in_.vface[k]);
+      break;
+  }
+  return in_region ? best : any;
+}
+
+double RefinerState::surface_cos(
+    const Vec3& a, const Vec3& b, const Vec3& c,
+    std::initializer_list<std::pair<std::uint32_t, std::uint32_t>> corners,
+    std::uint32_t region) const {
+  const Vec3 nn = triangle_normal(a, b, c);
+  const double len = length(nn);
+  if (!(len > 0)) return -1;
+  const Vec3 n = nn / len;
+  double worst = 1;
+  for (const auto& [v, f] : corners)
+    worst = std::min(worst, v != kNone ? corner_cos(v, n, region)
+                                       : (f == kNone ? 1.0 : dot(n, in_.face_normal[f])));
+  return worst;
+}
+
+double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                                 std::uint32_t region) const {
+  return surface_cos(mesh_.pos[a], mesh_.pos[b], mesh_.pos[c], {{a, kNone}, {b, kNone}, {c, kNone}},
+                     region);
+}
+
+// Faithfulness to the input surface (§4.2.3, issue 3). Measured on the
+// stepped wall of Delft LoD1.2 at (49.8, −57.7) (refine_curved_test,
+// Delft/RefineCurved.*step*): a rounded step of 3 cm facets 13.43 m tall
+// (curvature radius ≈ 0.47 m) whose roof and footprint outlines differ, so
+// its first strips are twisted (16°, 13°, 7° between neighbouring
+// triangles, about 30° over 0.3 m). Refined triangles there spanned the
+// step: by iteration 15 a 0.57 m chord carried triangles whose normals were
+// 75° and 125° from the wall's, 0.24 m tall bands lying across it; the
+// midpoints and power centres of their splits, projected onto the surface,
+// lay behind the chord, so the splits folded the refined surface over
+// itself (21 folded triangles by iteration 23); folded triangles cannot be
+// covered, their splits piled vertices next to each other (pairs 40 µm
+// apart, C4 radii following them down) and the refinement cascaded to the
+// triangle limit (101 uncovered at iteration 15, 281 691 of 319 952 at 35;
+// on the assembled Delft domain 764 884 of 1 375 010 there, the region the
+// README names). The orientation tests that were there are relative (to the
+// sum of the old normals, between the two new triangles, the inserted point
+// inside the old triangle) and cannot see a drift that builds up over many
+// steps, so each operation is now checked against the input surface itself:
+// - a flip keeps both new triangles within the patch's sharp angle of the
+//   input surface at every corner, or at least makes them more faithful than
+//   the two it replaces (so that it can still repair them);
+// - a split (insertion or bisection) does not fold a new triangle over
+//   (surface_cos < 0) unless the triangle it replaces already was; a refused
+//   insertion falls back to bisection, a refused bisection is left for the
+//   neighbours' splits and the flips.
+// Both are needed: with only the flips checked the step stagnated with 16 321
+// uncovered triangles (32 634 triangles), with only the splits with 589; the
+// sharp angle as the split limit too stagnated with 240 (insertion into a
+// fan of needles must be allowed to make needles that the flips then remove).
+// With both the step converges in 18 iterations (10 294 triangles).
+bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                                      std::uint32_t d, std::uint32_t region,
+                                      std::uint32_t patch) const {
+  const double after = std::min(surface_cos(c, a, d, region), surface_cos(d, b, c, region));
+  if (after >= patch_cos_sharp_[patch]) return true;
+  const double before = std::min(surface_cos(a, b, c, region), surface_cos(b, a, d, region));
+  return after > before;
+}
+
+bool RefinerState::insertion_keeps_surface(std::uint32_t T, const Vec3& p, std::uint32_t f) const {
+  const auto& q = mesh_.tris[T];
+  const std::uint32_t region = mesh_.tri_region[T];
+  const double limit = std::min(0.0, surface_cos(q[0], q[1], q[2], region));
+  for (int e = 0; e < 3; ++e) {
+    const std::uint32_t u = q[e], v = q[(e + 1) % 3];
+    if (surface_cos(mesh_.pos[u], mesh_.pos[v], p, {{u, kNone}, {v, kNone}, {kNone, f}}, region) <
+        limit)
+      return false;
+  }
+  return true;
+}
+
+bool RefinerState::bisection_keeps_surface(std::uint32_t h, const Vec3& p, std::uint32_t f) const {
+  const std::uint32_t g = mesh_.adj[h];
+  const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h), c = mesh_.opposite(h),
+                      d = mesh_.opposite(g);
+  const std::uint32_t region = mesh_.tri_region[h / 3];
+  const double limit = std::min({0.0, surface_cos(a, b, c, region), surface_cos(b, a, d, region)});
+  const Vec3 &pa = mesh_.pos[a], &pb = mesh_.pos[b], &pc = mesh_.pos[c], &pd = mesh_.pos[d];
+  const std::pair<std::uint32_t, std::uint32_t> M{kNone, f};
+  return surface_cos(pa, p, pc, {{a, kNone}, M, {c, kNone}}, region) >= limit &&
+         surface_cos(p, pb, pc, {M, {b, kNone}, {c, kNone}}, region) >= limit &&
+         surface_cos(pb, p, pd, {{b, kNone}, M, {d, kNone}}, region) >= limit &&
+         surface_cos(p, pa, pd, {M, {a, kNone}, {d, kNone}}, region) >= limit;
+}
+
 // Power flips (regular triangulation, weights r², thesis §2.2.2): on a planar
 // region a coplanar vertex q covers a seed of triangle t exactly when q
 // violates t's empty-power-circle test, so the regular triangulation has no
@@ -1041,6 +1207,7 @@ std::size_t RefinerState::flip_to_regular() {
     const double v_new = std::max(violation(c, a, d, b), violation(d, b, c, a));
     if (!(v_new <= 0)) continue;  // not improving (non-planar quad): leave it to shrinking
     if (mesh_.find_halfedge(c, d) != kNone) continue;
+    if (!flip_keeps_surface(a, b, c, d, mesh_.tri_region[h / 3], mesh_.tri_patch[h / 3])) continue;
     mesh_.flip(h);
     ++flips;
     const std::uint32_t t = h / 3, t2 = g / 3;
@@ -1296,7 +1463,8 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       continue;
     }
     const std::uint32_t region = mesh_.tri_region[T];
-    const Vec3 p = project_to_region(c, region);
+    std::uint32_t on_tri = kNone;
+    const Vec3 p = project_to_region(c, region, &on_tri);
     double nearest = std::numeric_limits<double>::infinity();
     double shortest = std::numeric_limits<double>::infinity();
     for (std::uint32_t e = 0; e < 3; ++e) {
@@ -1320,7 +1488,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     // centres of triangles spanning a faceted cylinder, projected far, made
     // the refinement explode); elsewhere bisection shortens the triangle first.
     if (distance(p, c) > 0.1 * nearest) inside = false;
-    if (!inside || !(nearest > 0.05 * shortest)) {
+    if (!inside || !(nearest > 0.05 * shortest) || !insertion_keeps_surface(T, p, on_tri)) {
       fallback.push_back(t);
       continue;
     }
@@ -1330,6 +1498,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       if (nb < nt0) dirty[nb] = 1;
     }
     const std::uint32_t m = mesh_.add_vertex(p, Mesh::face_vertex, region, 0.0, {region});
+    mesh_.on_tri[m] = on_tri;
     mesh_.split_face(T, m);
     ++splits;
   }
@@ -1383,13 +1552,14 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       if (h == kNone) continue;
       const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h);
       Vec3 face_point;
+      std::uint32_t face_tri = kNone;
       if (!mesh_.prot[h]) {
         // On a planar region the midpoint already lies on the PLC; on a curved
         // one this is the projection onto the same smooth region (§4.2.4). The
         // projection can land next to the region's boundary, so the encroachment
         // test looks at both.
         const Vec3 mid = (mesh_.pos[a] + mesh_.pos[b]) * 0.5;
-        face_point = project_to_region(mid, mesh_.tri_region[h / 3]);
+        face_point = project_to_region(mid, mesh_.tri_region[h / 3], &face_tri);
         std::uint32_t pe = encroached(mid, a, b);
         if (pe == kNone) pe = encroached(face_point, a, b);
         if (pe != kNone) {
@@ -1406,6 +1576,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
           deferred.push_back({u, v});
           continue;
         }
+        if (!bisection_keeps_surface(h, face_point, face_tri)) continue;
       }
       std::uint32_t m;
       if (mesh_.prot[h]) {
@@ -1444,6 +1615,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
       } else {
         const std::uint32_t region = mesh_.tri_region[h / 3];
         m = mesh_.add_vertex(face_point, Mesh::face_vertex, region, 0.0, {region});
+        mesh_.on_tri[m] = face_tri;
       }
       mesh_.split_edge(h, m);
       ++splits;
