@@ -377,6 +377,11 @@ class RefinerState {
   bool flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d,
                           std::uint32_t region, std::uint32_t patch) const;
   bool insertion_keeps_surface(std::uint32_t T, const Vec3& p, std::uint32_t f) const;
+  /// cos(2θ) for the patch's sharp angle θ, at least 0 (see flip_keeps_surface).
+  double split_cos_limit(std::uint32_t patch) const {
+    const double c = patch_cos_sharp_[patch];
+    return std::max(0.0, 2 * c * c - 1);
+  }
   bool bisection_keeps_surface(std::uint32_t h, const Vec3& p, std::uint32_t f) const;
   /// Recomputes Mesh::on_tri of the face vertices (after smoothing moved them).
   void locate_face_vertices();
@@ -398,6 +403,10 @@ class RefinerState {
   bool covers(std::uint32_t q, const Vec3& s) const {
     return squared_distance(mesh_.pos[q], s) <= radius_[q] * radius_[q] * (1.0 + kCoverMargin);
   }
+  /// Half-edge of triangle t's longest edge (the first of equal ones).
+  std::uint32_t longest_edge(std::uint32_t t) const;
+  /// Rivara's longest-edge propagation path from triangle t (see split).
+  std::uint32_t terminal_edge(std::uint32_t t) const;
   std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
                     const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
   Vec3 project_to_region(const Vec3& p, std::uint32_t region,
@@ -1105,15 +1114,21 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // - a flip keeps both new triangles within the patch's sharp angle of the
 //   input surface at every corner, or at least makes them more faithful than
 //   the two it replaces (so that it can still repair them);
-// - a split (insertion or bisection) does not fold a new triangle over
-//   (surface_cos < 0) unless the triangle it replaces already was; a refused
-//   insertion falls back to bisection, a refused bisection is left for the
-//   neighbours' splits and the flips.
-// Both are needed: with only the flips checked the step stagnated with 16 321
-// uncovered triangles (32 634 triangles), with only the splits with 589; the
-// sharp angle as the split limit too stagnated with 240 (insertion into a
-// fan of needles must be allowed to make needles that the flips then remove).
-// With both the step converges in 18 iterations (10 294 triangles).
+// - a split (insertion or bisection) keeps every new triangle within twice
+//   the sharp angle of the input surface at its corners (and never lets it
+//   fold over: at most 90°), unless the triangle it replaces was already
+//   further off; a refused insertion falls back to bisection, a refused
+//   bisection is left for the neighbours' splits and the flips. A split may
+//   go beyond the sharp angle because inserting into a fan of needles must
+//   make needles that the flips then remove.
+// Both rules are needed. Measured on the step (iterations / triangles at
+// convergence, default and halved sizing): only the flips checked:
+// stagnation with 16 321 uncovered; only the splits (no fold): 589;
+// split limit at the sharp angle (30°): stagnation with 240; at 90° (no fold
+// only): 18 / 10 294, halved stagnation with 435 uncovered (a row of
+// vertices at one height across the step, whose needles' bisections tilted
+// 85°); at 75°: 18 / 10 294, 21 / 15 662; at 60° (kept): 18 / 10 320,
+// 21 / 15 790; at 45°: 19 / 10 600, 25 / 15 992.
 bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
                                       std::uint32_t d, std::uint32_t region,
                                       std::uint32_t patch) const {
@@ -1126,7 +1141,8 @@ bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uin
 bool RefinerState::insertion_keeps_surface(std::uint32_t T, const Vec3& p, std::uint32_t f) const {
   const auto& q = mesh_.tris[T];
   const std::uint32_t region = mesh_.tri_region[T];
-  const double limit = std::min(0.0, surface_cos(q[0], q[1], q[2], region));
+  const double limit =
+      std::min(split_cos_limit(mesh_.tri_patch[T]), surface_cos(q[0], q[1], q[2], region));
   for (int e = 0; e < 3; ++e) {
     const std::uint32_t u = q[e], v = q[(e + 1) % 3];
     if (surface_cos(mesh_.pos[u], mesh_.pos[v], p, {{u, kNone}, {v, kNone}, {kNone, f}}, region) <
@@ -1141,7 +1157,8 @@ bool RefinerState::bisection_keeps_surface(std::uint32_t h, const Vec3& p, std::
   const std::uint32_t a = mesh_.vertex(h), b = mesh_.vertex_to(h), c = mesh_.opposite(h),
                       d = mesh_.opposite(g);
   const std::uint32_t region = mesh_.tri_region[h / 3];
-  const double limit = std::min({0.0, surface_cos(a, b, c, region), surface_cos(b, a, d, region)});
+  const double limit = std::min({split_cos_limit(mesh_.tri_patch[h / 3]),
+                                 surface_cos(a, b, c, region), surface_cos(b, a, d, region)});
   const Vec3 &pa = mesh_.pos[a], &pb = mesh_.pos[b], &pc = mesh_.pos[c], &pd = mesh_.pos[d];
   const std::pair<std::uint32_t, std::uint32_t> M{kNone, f};
   return surface_cos(pa, p, pc, {{a, kNone}, M, {c, kNone}}, region) >= limit &&
@@ -1334,6 +1351,34 @@ std::vector<std::uint32_t> RefinerState::shrink(const std::vector<CoverEvent>& e
   return changed;
 }
 
+std::uint32_t RefinerState::longest_edge(std::uint32_t t) const {
+  std::uint32_t best = t * 3;
+  double best_len = -1;
+  for (std::uint32_t e = 0; e < 3; ++e) {
+    const std::uint32_t h = t * 3 + e;
+    const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
+    if (l > best_len) {
+      best_len = l;
+      best = h;
+    }
+  }
+  return best;
+}
+
+std::uint32_t RefinerState::terminal_edge(std::uint32_t t) const {
+  std::uint32_t h = longest_edge(t);
+  for (int guard = 0; guard < 64 && !mesh_.prot[h]; ++guard) {
+    const std::uint32_t g = mesh_.adj[h];
+    const std::uint32_t h2 = longest_edge(g / 3);
+    if (h2 == g) break;
+    const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
+    const double l2 = squared_distance(mesh_.pos[mesh_.vertex(h2)], mesh_.pos[mesh_.vertex_to(h2)]);
+    if (!(l2 > l)) break;  // a tie: the shared edge is one of the neighbour's longest
+    h = h2;
+  }
+  return h;
+}
+
 std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
                                 const std::vector<std::uint32_t>& open_edges,
                                 std::size_t& split_protected) {
@@ -1502,19 +1547,18 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     mesh_.split_face(T, m);
     ++splits;
   }
-  for (std::uint32_t t : fallback) {
-    std::uint32_t best = t * 3;
-    double best_len = -1;
-    for (std::uint32_t e = 0; e < 3; ++e) {
-      const std::uint32_t h = t * 3 + e;
-      const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
-      if (l > best_len) {
-        best_len = l;
-        best = h;
-      }
-    }
-    add(best);
-  }
+  // Bisection of the failing triangle's longest edge keeps the angles
+  // bounded only along Rivara's longest-edge propagation path: the edge is
+  // split where it is the longest edge of both its triangles (the path's
+  // terminal edge), else a needle beside it is cut into a worse one. On flat
+  // regions the power flips remove such needles; on curved ones the flips
+  // that would are not faithful (flip_keeps_surface). Measured on Delft's
+  // stepped wall at halved sizing (refine_curved_test): with the failing
+  // triangle's own longest edge, bisections along a row of vertices at one
+  // height across the step (z = 37/64 of the wall) left a lens of needles
+  // between two vertices 0.43 m apart that no split could enter (stagnation,
+  // 110 uncovered); with the terminal edge it converges (20 iterations).
+  for (std::uint32_t t : fallback) add(terminal_edge(t));
   const double core = 1.0 - config_.deep_coverage_alpha;
   auto on_acute = [&](std::uint32_t v) {
     if (mesh_.kind[v] == Mesh::input_vertex) return in_.vertex_acute[mesh_.host[v]] != 0;

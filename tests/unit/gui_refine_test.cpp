@@ -97,7 +97,14 @@ TEST(GuiRefine, PickingASphereShowsItsVertexRadiusAndLimitingCondition) {
   ASSERT_TRUE(c.refine_run());
   wait_idle(c);
   ASSERT_TRUE(st.layers.spheres);
-  ASSERT_TRUE(c.pick(320, 240, 640, 480));
+  // The first pixel from the centre outwards whose ray meets a sphere before
+  // a triangle (which one does depends on the refined surface).
+  bool found = false;
+  for (int k = 0; k <= 200 && !found; k += 10)
+    for (int dx : {0, k, -k})
+      for (int dy : {0, k, -k})
+        if (!found && c.pick(320.0f + dx, 240.0f + dy, 640, 480) && st.pick.sphere) found = true;
+  ASSERT_TRUE(found) << "no pixel within 200 of the centre picks a sphere";
   const PickInfo& p = st.pick;
   EXPECT_TRUE(p.sphere);
   ASSERT_GE(p.vertex, 0);

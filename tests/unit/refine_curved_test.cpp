@@ -182,7 +182,7 @@ TEST_P(RefineCurved, SteppedDelftWallConvergesWithoutCoveredSeeds) {
   const Domain d = delft_step_domain();
   CaseConfig cfg;
   // With the cascade the refinement would run to this limit; converged it
-  // makes 10 294 triangles (18 iterations).
+  // makes 11 122 triangles (19 iterations), halved sizing 17 306 (20).
   cfg.limits.max_triangles = 60000;
   cfg.patch_defaults.max_triangle_area =
       Refiner::automatic_max_triangle_area(d) * GetParam().factor;
@@ -241,11 +241,8 @@ std::string sizing_name(const ::testing::TestParamInfo<Sizing>& info) {
   return info.param.name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Delft, RefineCurved, ::testing::Values(Sizing{"default", 1.0}),
-                         sizing_name);
-// Not converging yet: halved sizing stagnates (435 uncovered of 19 360 after
-// 41 iterations, radii down to 2.2e-5 at the step).
-INSTANTIATE_TEST_SUITE_P(DISABLED_Delft, RefineCurved, ::testing::Values(Sizing{"halved", 0.5}),
+INSTANTIATE_TEST_SUITE_P(Delft, RefineCurved,
+                         ::testing::Values(Sizing{"default", 1.0}, Sizing{"halved", 0.5}),
                          sizing_name);
 
 // The faithfulness rules read the input triangle each face vertex lies on;
