@@ -252,6 +252,7 @@ TEST(RefineCurvedDeterminism, SteppedDelftWallConvergesIdenticallyWithOneAndTwoT
   CaseConfig c1, c2;
   c1.threads = 1;
   c2.threads = 2;
+  c1.limits.max_triangles = c2.limits.max_triangles = 60000;  // the cascade fails fast
   Refiner a(d, c1), b(d, c2);
   a.run();
   b.run();
