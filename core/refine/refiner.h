@@ -83,9 +83,10 @@
 //   16 / 4 624 → 15 / 4 786, sphere966 9 / 3 802 → 8 / 3 722, u 36 / 5 234 →
 //   32 / 4 998, block_3x3_water 22 / 4 792 → 25 / 4 942, box_building_water
 //   15 / 4 106 → 28 / 4 794, single_building 14 / 5 778 → 15 / 5 854. The
-//   surface checks alone change almost nothing there (joint 16 → 17,
-//   oblong 12 198 → 12 192 triangles); the longest-edge path makes the rest
-//   of the difference, and without it Delft's wall stalls at halved sizing.
+//   surface checks alone (measured with the no-fold limit for splits) change
+//   almost nothing there (joint 16 → 17 iterations, oblong 12 198 → 12 192
+//   triangles); the longest-edge path makes the rest of the difference, and
+//   without it Delft's wall stalls at halved sizing.
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
