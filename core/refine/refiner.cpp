@@ -111,6 +111,7 @@ struct InputPLC {
   std::vector<std::uint8_t> edge_acute, vertex_acute;
   bool any_acute = false;
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
+  std::vector<std::uint8_t> region_curved;  // per region: not all its triangles coplanar
   // Unit normal per triangle and the triangles around each vertex (CSR): the
   // orientation of the surface that refined triangles are checked against
   // (RefinerState::surface_cos).
@@ -589,6 +590,26 @@ void RefinerState::analyse_input(const Domain& domain) {
       in_.region_patch.push_back(in_.patch[t]);
     }
     in_.region[t] = root_region[r];
+  }
+  {
+    // A region is planar when every triangle has the first one's normal and
+    // lies in its plane (to rounding, relative to the domain's size).
+    std::vector<std::uint32_t> first(in_.region_count, kNone);
+    in_.region_curved.assign(in_.region_count, 0);
+    const double tol = 1e-12 * diagonal_;
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::uint32_t r = in_.region[t];
+      if (first[r] == kNone) {
+        first[r] = static_cast<std::uint32_t>(t);
+        continue;
+      }
+      const Vec3& n0 = fn[first[r]];
+      const Vec3& o = in_.points[in_.triangles[first[r]][0]];
+      bool planar = dot(fn[t], n0) > 1 - 1e-12;
+      for (std::uint32_t v : in_.triangles[t])
+        planar = planar && std::abs(dot(in_.points[v] - o, n0)) <= tol;
+      if (!planar) in_.region_curved[r] = 1;
+    }
   }
   in_.tri_edges.resize(nt);
   for (std::size_t t = 0; t < nt; ++t)
@@ -1557,8 +1578,13 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
   // triangle's own longest edge, bisections along a row of vertices at one
   // height across the step (z = 37/64 of the wall) left a lens of needles
   // between two vertices 0.43 m apart that no split could enter (stagnation,
-  // 110 uncovered); with the terminal edge it converges (20 iterations).
-  for (std::uint32_t t : fallback) add(terminal_edge(t));
+  // 110 uncovered); with the terminal edge it converges (20 iterations). On
+  // planar regions the own longest edge is kept: there the path changed
+  // every surface (box_building_water 15 → 28 iterations) and single_building's
+  // Voronoi mesh got a face of skewness 4.45 (checkMesh's limit is 4; 3.59
+  // before).
+  for (std::uint32_t t : fallback)
+    add(in_.region_curved[mesh_.tri_region[t]] ? terminal_edge(t) : longest_edge(t));
   const double core = 1.0 - config_.deep_coverage_alpha;
   auto on_acute = [&](std::uint32_t v) {
     if (mesh_.kind[v] == Mesh::input_vertex) return in_.vertex_acute[mesh_.host[v]] != 0;
