@@ -1578,7 +1578,7 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
   // triangle's own longest edge, bisections along a row of vertices at one
   // height across the step (z = 37/64 of the wall) left a lens of needles
   // between two vertices 0.43 m apart that no split could enter (stagnation,
-  // 110 uncovered); with the terminal edge it converges (20 iterations). On
+  // 110 uncovered); with the terminal edge it converges (21 iterations). On
   // planar regions the own longest edge is kept: there the path changed
   // every surface (box_building_water 15 → 28 iterations) and single_building's
   // Voronoi mesh got a face of skewness 4.45 (checkMesh's limit is 4; 3.59

@@ -182,7 +182,7 @@ TEST_P(RefineCurved, SteppedDelftWallConvergesWithoutCoveredSeeds) {
   const Domain d = delft_step_domain();
   CaseConfig cfg;
   // With the cascade the refinement would run to this limit; converged it
-  // makes 11 122 triangles (19 iterations), halved sizing 17 306 (20).
+  // makes 10 640 triangles (19 iterations), halved sizing 15 780 (21).
   cfg.limits.max_triangles = 60000;
   cfg.patch_defaults.max_triangle_area =
       Refiner::automatic_max_triangle_area(d) * GetParam().factor;
