@@ -1149,7 +1149,11 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // only): 18 / 10 294, halved stagnation with 435 uncovered (a row of
 // vertices at one height across the step, whose needles' bisections tilted
 // 85°); at 75°: 18 / 10 294, 21 / 15 662; at 60° (kept): 18 / 10 320,
-// 21 / 15 790; at 45°: 19 / 10 600, 25 / 15 992.
+// 21 / 15 790; at 45°: 19 / 10 600, 25 / 15 992 (all without the
+// longest-edge path of split()). These outcomes are fragile: with the 60°
+// limit computed as cos²-based 2c² − 1 (a few ulps from 0.5) instead of read
+// as 0.5, halved sizing stagnated with 110 uncovered triangles; the
+// longest-edge path on curved regions (split) is what made it robust.
 bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
                                       std::uint32_t d, std::uint32_t region,
                                       std::uint32_t patch) const {
