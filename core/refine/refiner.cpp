@@ -111,7 +111,6 @@ struct InputPLC {
   std::vector<std::uint8_t> edge_acute, vertex_acute;
   bool any_acute = false;
   std::vector<std::vector<std::uint32_t>> vertex_regions;  // sorted
-  std::vector<std::uint8_t> region_curved;  // per region: not all its triangles coplanar
   // Unit normal per triangle and the triangles around each vertex (CSR): the
   // orientation of the surface that refined triangles are checked against
   // (RefinerState::surface_cos).
@@ -404,10 +403,6 @@ class RefinerState {
   bool covers(std::uint32_t q, const Vec3& s) const {
     return squared_distance(mesh_.pos[q], s) <= radius_[q] * radius_[q] * (1.0 + kCoverMargin);
   }
-  /// Half-edge of triangle t's longest edge (the first of equal ones).
-  std::uint32_t longest_edge(std::uint32_t t) const;
-  /// Rivara's longest-edge propagation path from triangle t (see split).
-  std::uint32_t terminal_edge(std::uint32_t t) const;
   std::size_t split(const std::vector<std::uint32_t>& bad_triangles,
                     const std::vector<std::uint32_t>& open_edges, std::size_t& split_protected);
   Vec3 project_to_region(const Vec3& p, std::uint32_t region,
@@ -590,26 +585,6 @@ void RefinerState::analyse_input(const Domain& domain) {
       in_.region_patch.push_back(in_.patch[t]);
     }
     in_.region[t] = root_region[r];
-  }
-  {
-    // A region is planar when every triangle has the first one's normal and
-    // lies in its plane (to rounding, relative to the domain's size).
-    std::vector<std::uint32_t> first(in_.region_count, kNone);
-    in_.region_curved.assign(in_.region_count, 0);
-    const double tol = 1e-12 * diagonal_;
-    for (std::size_t t = 0; t < nt; ++t) {
-      const std::uint32_t r = in_.region[t];
-      if (first[r] == kNone) {
-        first[r] = static_cast<std::uint32_t>(t);
-        continue;
-      }
-      const Vec3& n0 = fn[first[r]];
-      const Vec3& o = in_.points[in_.triangles[first[r]][0]];
-      bool planar = dot(fn[t], n0) > 1 - 1e-12;
-      for (std::uint32_t v : in_.triangles[t])
-        planar = planar && std::abs(dot(in_.points[v] - o, n0)) <= tol;
-      if (!planar) in_.region_curved[r] = 1;
-    }
   }
   in_.tri_edges.resize(nt);
   for (std::size_t t = 0; t < nt; ++t)
@@ -1149,11 +1124,11 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // only): 18 / 10 294, halved stagnation with 435 uncovered (a row of
 // vertices at one height across the step, whose needles' bisections tilted
 // 85°); at 75°: 18 / 10 294, 21 / 15 662; at 60° (kept): 18 / 10 320,
-// 21 / 15 790; at 45°: 19 / 10 600, 25 / 15 992 (all without the
-// longest-edge path of split()). These outcomes are fragile: with the 60°
-// limit computed as cos²-based 2c² − 1 (a few ulps from 0.5) instead of read
-// as 0.5, halved sizing stagnated with 110 uncovered triangles; the
-// longest-edge path on curved regions (split) is what made it robust.
+// 21 / 15 790; at 45°: 19 / 10 600, 25 / 15 992 (all with the old flatness
+// test of the insertion, see split). These outcomes were fragile: with the
+// 60° limit computed as 2c² − 1 (a few ulps from 0.5) instead of read as
+// 0.5, halved sizing stagnated with 110 uncovered triangles; without the
+// flatness test it converges (19 / 9 806, 19 / 14 402).
 bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
                                       std::uint32_t d, std::uint32_t region,
                                       std::uint32_t patch) const {
@@ -1376,34 +1351,6 @@ std::vector<std::uint32_t> RefinerState::shrink(const std::vector<CoverEvent>& e
   return changed;
 }
 
-std::uint32_t RefinerState::longest_edge(std::uint32_t t) const {
-  std::uint32_t best = t * 3;
-  double best_len = -1;
-  for (std::uint32_t e = 0; e < 3; ++e) {
-    const std::uint32_t h = t * 3 + e;
-    const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
-    if (l > best_len) {
-      best_len = l;
-      best = h;
-    }
-  }
-  return best;
-}
-
-std::uint32_t RefinerState::terminal_edge(std::uint32_t t) const {
-  std::uint32_t h = longest_edge(t);
-  for (int guard = 0; guard < 64 && !mesh_.prot[h]; ++guard) {
-    const std::uint32_t g = mesh_.adj[h];
-    const std::uint32_t h2 = longest_edge(g / 3);
-    if (h2 == g) break;
-    const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
-    const double l2 = squared_distance(mesh_.pos[mesh_.vertex(h2)], mesh_.pos[mesh_.vertex_to(h2)]);
-    if (!(l2 > l)) break;  // a tie: the shared edge is one of the neighbour's longest
-    h = h2;
-  }
-  return h;
-}
-
 std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
                                 const std::vector<std::uint32_t>& open_edges,
                                 std::size_t& split_protected) {
@@ -1553,11 +1500,19 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
         inside = dot(cross(d, p - p0), n) / std::max(length(d), 1e-300) > 0.05 * shortest;
       }
     }
-    // On a curved region the insertion is only meaningful where the surface
-    // is locally flat at the triangle's scale (measured on joint.off: power
-    // centres of triangles spanning a faceted cylinder, projected far, made
-    // the refinement explode); elsewhere bisection shortens the triangle first.
-    if (distance(p, c) > 0.1 * nearest) inside = false;
+    // On a curved region the insertion is only meaningful where its new
+    // triangles stay faithful to the surface (insertion_keeps_surface);
+    // elsewhere bisection shortens the triangle first. That check replaces
+    // a flatness test (projection distance |p − c| at most 0.1 × the nearest
+    // corner), added when power centres of triangles spanning joint.off's
+    // faceted cylinder, projected far, made the refinement explode: across a
+    // crease of angle θ inside a smooth region that test fails at every scale
+    // (|p − c| ≈ θ/4 of the triangle), so on Delft's stepped wall (16°
+    // creases) no triangle across the creases could take an insertion and
+    // their bisections made needles. Without it the stepped wall converges at
+    // halved sizing too (19 iterations, 14 402 triangles; with it, stagnation
+    // with 110 uncovered), joint.off still converges (17 iterations instead of
+    // 16) and its Voronoi mesh's max skewness is 3.60 instead of 3.99.
     if (!inside || !(nearest > 0.05 * shortest) || !insertion_keeps_surface(T, p, on_tri)) {
       fallback.push_back(t);
       continue;
@@ -1572,23 +1527,19 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
     mesh_.split_face(T, m);
     ++splits;
   }
-  // Bisection of the failing triangle's longest edge keeps the angles
-  // bounded only along Rivara's longest-edge propagation path: the edge is
-  // split where it is the longest edge of both its triangles (the path's
-  // terminal edge), else a needle beside it is cut into a worse one. On flat
-  // regions the power flips remove such needles; on curved ones the flips
-  // that would are not faithful (flip_keeps_surface). Measured on Delft's
-  // stepped wall at halved sizing (refine_curved_test): with the failing
-  // triangle's own longest edge, bisections along a row of vertices at one
-  // height across the step (z = 37/64 of the wall) left a lens of needles
-  // between two vertices 0.43 m apart that no split could enter (stagnation,
-  // 110 uncovered); with the terminal edge it converges (21 iterations). On
-  // planar regions the own longest edge is kept: there the path changed
-  // every surface (box_building_water 15 → 28 iterations) and single_building's
-  // Voronoi mesh got a face of skewness 4.45 (checkMesh's limit is 4; 3.59
-  // before).
-  for (std::uint32_t t : fallback)
-    add(in_.region_curved[mesh_.tri_region[t]] ? terminal_edge(t) : longest_edge(t));
+  for (std::uint32_t t : fallback) {
+    std::uint32_t best = t * 3;
+    double best_len = -1;
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      const std::uint32_t h = t * 3 + e;
+      const double l = squared_distance(mesh_.pos[mesh_.vertex(h)], mesh_.pos[mesh_.vertex_to(h)]);
+      if (l > best_len) {
+        best_len = l;
+        best = h;
+      }
+    }
+    add(best);
+  }
   const double core = 1.0 - config_.deep_coverage_alpha;
   auto on_acute = [&](std::uint32_t v) {
     if (mesh_.kind[v] == Mesh::input_vertex) return in_.vertex_acute[mesh_.host[v]] != 0;

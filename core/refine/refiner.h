@@ -71,23 +71,20 @@
 // - Faithfulness to the input surface (§4.2.3): a flip keeps both new
 //   triangles within the patch's sharp angle of the input triangles' normals
 //   at every corner (or makes them more faithful than before), a split keeps
-//   its new triangles within twice that and never folds one over, and on
-//   curved smooth regions the fallback bisection splits the terminal edge of
-//   Rivara's longest-edge propagation path. Without them refinement cascaded
-//   on Delft LoD1.2's stepped wall of 3 cm facets (the splits folded the
-//   refined surface over itself; refine_curved_test, figures in refiner.cpp,
-//   flip_keeps_surface). Elsewhere (iterations / triangles at default
-//   sizing, one thread, before → after): unchanged on cross, cube,
-//   cube-meshed and the three city4cfd/ domains (all planar regions);
-//   fandisk 20 / 13 558 → 13 / 13 528, joint 16 / 7 608 → 18 / 8 208, oblong
-//   15 / 12 198 → 22 / 12 434, part 16 / 4 624 → 17 / 4 896, sphere966
-//   9 / 3 802 → 8 / 3 722, u 36 / 5 234 → 33 / 4 982. The surface checks
-//   alone (measured with the no-fold limit for splits) change almost nothing
-//   there (joint 16 → 17 iterations, oblong 12 198 → 12 192 triangles); the
-//   longest-edge path makes the rest of the difference, and without it
-//   Delft's wall stalls at halved sizing. With the path on planar regions too,
-//   single_building's Voronoi mesh had a face of skewness 4.45 (checkMesh's
-//   limit is 4).
+//   its new triangles within twice that and never folds one over; that check
+//   replaces the flatness test of the power-centre insertion, which failed at
+//   every scale across a crease inside a smooth region. Without them
+//   refinement cascaded on Delft LoD1.2's stepped wall of 3 cm facets (the
+//   splits folded the refined surface over itself; refine_curved_test,
+//   figures in refiner.cpp, flip_keeps_surface). Elsewhere (iterations /
+//   triangles at default sizing, one thread, before → after): unchanged on
+//   cross, cube, cube-meshed and the three city4cfd/ domains; fandisk
+//   20 / 13 558 → 13 / 13 502, joint 16 / 7 608 → 17 / 7 650, oblong
+//   15 / 12 198 → 15 / 12 016, part 16 / 4 624 → 20 / 4 786, sphere966
+//   9 / 3 802 → 9 / 3 754, u 36 / 5 234 → 58 / 5 354. Measured and not kept:
+//   bisecting along Rivara's longest-edge propagation path (everywhere:
+//   single_building's Voronoi mesh got a face of skewness 4.45, checkMesh's
+//   limit is 4; on curved regions only: joint.off's got 4.09).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>

@@ -182,7 +182,7 @@ TEST_P(RefineCurved, SteppedDelftWallConvergesWithoutCoveredSeeds) {
   const Domain d = delft_step_domain();
   CaseConfig cfg;
   // With the cascade the refinement would run to this limit; converged it
-  // makes 10 640 triangles (19 iterations), halved sizing 15 780 (21).
+  // makes 9 806 triangles (19 iterations), halved sizing 14 402 (19).
   cfg.limits.max_triangles = 60000;
   cfg.patch_defaults.max_triangle_area =
       Refiner::automatic_max_triangle_area(d) * GetParam().factor;
