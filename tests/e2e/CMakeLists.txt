@@ -43,10 +43,10 @@ endforeach()
 # `mesh Delft_lod12.obj` (issue 5's acceptance): assembly succeeds (59 k
 # triangles with the default 0.1 m snap tolerance, which leaves 25 input
 # vertices with a first sphere below 5 cm instead of 948), but refinement
-# still diverges after ~13 iterations (with gaps between buildings closed
-# before the Boolean step: a 0.77 deg wedge where building 125's wall runs
-# past building 34's corner at (-10.5, 55.7), and a few other regions;
-# README "Status"), so it is DISABLED until refinement converges on it.
+# does not converge yet: no longer a cascade, it stops at iteration 84 with
+# 9 037 of 556 680 triangles uncovered, mostly C2 pinches between building
+# corners a few cm apart (the largest at (-17.0, 51.0, 3.8); README
+# "Status"), so it is DISABLED until refinement converges on it.
 add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
