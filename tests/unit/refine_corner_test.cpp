@@ -168,8 +168,9 @@ INSTANTIATE_TEST_SUITE_P(
 // along the edge): midpoints of unprotected edges landed in the (1 − α)
 // core of an edge sphere and C4 halved it, uncovering the row of face
 // vertices that had fitted it; those splits are now deferred.
-// With the faithfulness rules (refiner.cpp, flip_keeps_surface): stagnation
-// after 36 iterations with 10 910 triangles, 322 uncovered.
+// Unchanged by the faithfulness rules (refiner.cpp, flip_keeps_surface);
+// with the longest-edge bisection path that was measured and not kept it
+// stagnated after 36 iterations with 10 910 triangles, 322 uncovered.
 // Run with
 //   REFINE_VERBOSE=1 refine_corner_test --gtest_also_run_disabled_tests
 //   --gtest_filter='DISABLED_*'
