@@ -43,8 +43,7 @@ fs::path write_raw_domain(const fs::path& dir) {
 /// checkMesh's verdict: every check passes ("Mesh OK"), skewness included
 /// since the Voronoi stage's skewness repair.
 void expect_check_mesh_passes(const fs::path& out, const fs::path& scratch) {
-  const auto check =
-      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  const auto check = e2e::check_mesh(out, scratch);
   ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
 }
@@ -61,9 +60,7 @@ TEST(E2eAssemble, RawCity4cfdOutputIsAssembledInsideMesh) {
   const fs::path scratch = e2e::fresh_dir("assemble_raw");
   const fs::path raw = write_raw_domain(scratch);
   const fs::path out = scratch / "case";
-  const auto r =
-      e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(raw) + " -o " + e2e::quote(out), scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  const auto r = e2e::mesh(raw, out, scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   // Announced in the log ...
   EXPECT_NE(r.out.find("assembling the input first (raw City4CFD output: 4 faces coincide"),
@@ -96,9 +93,7 @@ TEST(E2eAssemble, CaseFileSwitchTurnsAssemblyOff) {
     f << R"({"input": "raw.obj", "assembly": {"mode": "off"}})";
   }
   const fs::path out = scratch / "case";
-  const auto r = e2e::run(
-      e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " + e2e::quote(out),
-      scratch);
+  const auto r = e2e::mesh(scratch / "case.json", out, scratch);
   EXPECT_EQ(r.exit_code, 3) << r.err << r.out;
   EXPECT_NE(r.err.find("coincident_faces"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("assembling"), std::string::npos) << r.out;
@@ -113,7 +108,6 @@ TEST(E2eAssemble, ValidInputIsNotAssembled) {
                               e2e::quote(fs::path(URBANVORO_DATA_DIR) / "plc/cube.off") + " -o " +
                               e2e::quote(out) + " --stop-after refine",
                           scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
   EXPECT_FALSE(report["assembly"]["ran"].get<bool>());
@@ -137,10 +131,7 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
     f << c.dump(2);
   }
   const fs::path out = scratch / "case";
-  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
-                              e2e::quote(out) + " --quiet",
-                          scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
   EXPECT_TRUE(report["assembly"]["ran"].get<bool>());

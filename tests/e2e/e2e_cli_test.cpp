@@ -116,7 +116,6 @@ TEST(E2eCli, StopAfterRefineWritesSurfaceSpheresSeedPairsAndReport) {
   const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(kData / "plc/cube.off") +
                               " -o " + e2e::quote(out) + " --stop-after refine",
                           scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"refined_surface.obj", "spheres.csv", "seed_pairs.csv", "report.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -35,6 +35,17 @@ fs::path resolve(const std::string& input) {
   return fs::path(URBANVORO_DATA_DIR) / input;
 }
 
+// The volume that OUT/refined_surface.obj encloses, in the user's coordinates
+// (as the polyMesh points are).
+double refined_surface_volume(const fs::path& out) {
+  ReadOptions raw;
+  raw.local_origin = false;
+  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
+  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
+                                                 refined.triangles.end());
+  return enclosed_volume(refined.points, tris);
+}
+
 class E2eMesh : public ::testing::TestWithParam<MeshCase> {};
 
 TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
@@ -44,10 +55,7 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   const fs::path scratch = e2e::fresh_dir(c.name);
   const fs::path out = scratch / "case";
 
-  const auto r = e2e::run(
-      e2e::urbanvoro() + " mesh " + e2e::quote(input) + " -o " + e2e::quote(out) + " --vtk --quiet",
-      scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  const auto r = e2e::mesh(input, out, scratch, "--vtk --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
 
@@ -58,8 +66,7 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
     EXPECT_TRUE(report.contains(key)) << key;
 
   // OpenFOAM's own verdict: every check passes, skewness included (issue 4).
-  const auto check =
-      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  const auto check = e2e::check_mesh(out, scratch);
   ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out << check.err;
   // The report's quality figures are checkMesh's (same definitions).
@@ -99,12 +106,7 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   for (std::size_t i = 0; i < volumes.size(); ++i)
     ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
   const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
-  ReadOptions raw;
-  raw.local_origin = false;
-  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
-  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
-                                                 refined.triangles.end());
-  const double refined_volume = enclosed_volume(refined.points, tris);
+  const double refined_volume = refined_surface_volume(out);
   EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9)
       << "mesh " << mesh_volume << " refined surface " << refined_volume;
 
@@ -157,10 +159,7 @@ TEST(E2eMeshShortEdges, GradedSingleBuildingHasNoNearZeroFaces) {
   const nlohmann::json config = {{"input", input.string()},
                                  {"interior", {{"grade_to_surface_cells", true}}}};
   std::ofstream(scratch / "case.json") << config.dump(1);
-  const auto r = e2e::run(e2e::urbanvoro() + " mesh " + e2e::quote(scratch / "case.json") + " -o " +
-                              e2e::quote(out) + " --quiet",
-                          scratch);
-  if (e2e::stage_missing(r)) GTEST_SKIP() << r.err;
+  const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
   EXPECT_GT(report["mesh"]["voronoi"]["interior_grading_builds"].get<double>(), 0);
@@ -170,8 +169,7 @@ TEST(E2eMeshShortEdges, GradedSingleBuildingHasNoNearZeroFaces) {
   EXPECT_GE(report["quality"]["min_face_area_relative"].get<double>(), 1e-12);
   EXPECT_GE(report["quality"]["min_edge_length_relative"].get<double>(), 1e-6);
 
-  const auto check =
-      e2e::run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + e2e::quote(out), scratch);
+  const auto check = e2e::check_mesh(out, scratch);
   ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("Mesh OK"), std::string::npos) << check.out;
   const auto at = check.out.find("Mesh non-orthogonality Max: ");
@@ -185,12 +183,7 @@ TEST(E2eMeshShortEdges, GradedSingleBuildingHasNoNearZeroFaces) {
   const PolyMesh mesh = read_polymesh(out);
   const auto volumes = polymesh_cell_volumes(mesh);
   const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
-  ReadOptions raw;
-  raw.local_origin = false;
-  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
-  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
-                                                 refined.triangles.end());
-  EXPECT_NEAR(mesh_volume / enclosed_volume(refined.points, tris), 1.0, 1e-9);
+  EXPECT_NEAR(mesh_volume / refined_surface_volume(out), 1.0, 1e-9);
   std::printf(
       "[ graded single_building ] short edges collapsed %zu, faces removed %zu, max "
       "non-orthogonality %.2f deg (checkMesh)\n",

@@ -42,18 +42,27 @@ inline RunResult run(const std::string& command, const std::filesystem::path& sc
   return r;
 }
 
-/// A build without a pipeline stage that has not been merged yet says so
-/// (core/pipeline/pipeline.cpp); tests that need the stage skip then.
-inline bool stage_missing(const RunResult& r) {
-  return r.exit_code == 1 && r.err.find("stage yet") != std::string::npos;
-}
-
 inline std::string urbanvoro() {
   return std::string(URBANVORO_BIN_DIR) + "/urbanvoro";
 }
 
 inline std::string quote(const std::filesystem::path& p) {
   return "'" + p.string() + "'";
+}
+
+/// `urbanvoro mesh INPUT -o OUT [FLAGS]`, run in `scratch`.
+inline RunResult mesh(const std::filesystem::path& input, const std::filesystem::path& out,
+                      const std::filesystem::path& scratch, const std::string& flags = "") {
+  return run(urbanvoro() + " mesh " + quote(input) + " -o " + quote(out) +
+                 (flags.empty() ? "" : " " + flags),
+             scratch);
+}
+
+/// OpenFOAM's checkMesh on the case folder `out` (its tools need
+/// WM_PROJECT_DIR).
+inline RunResult check_mesh(const std::filesystem::path& out,
+                            const std::filesystem::path& scratch) {
+  return run("WM_PROJECT_DIR=/usr/share/openfoam checkMesh -case " + quote(out), scratch);
 }
 
 }  // namespace urbanvoro::e2e

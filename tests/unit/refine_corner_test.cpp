@@ -97,18 +97,7 @@ TEST_P(RefineCorner, ConvergesWithoutCoveredSeeds) {
                   it.iteration, it.triangles, it.uncovered_triangles, it.covered_seeds,
                   it.open_protected_edges, it.min_radius, it.seconds);
   });
-  const auto snap = r.snapshot();
-  ASSERT_TRUE(r.converged()) << r.stop_reason() << " after " << r.history().size()
-                             << " iterations: " << snap->report.triangles << " triangles, "
-                             << snap->report.uncovered_triangles << " uncovered, "
-                             << snap->report.covered_seeds << " covered seeds";
-  const Verdict v = verify_brute_force(*snap);
-  EXPECT_TRUE(v.ok()) << "missing pairs " << v.missing_pairs << ", covered " << v.covered
-                      << ", misplaced " << v.bad_seed_position << ", wrong side " << v.wrong_side
-                      << ", non-finite " << v.non_finite;
-  const double D = d.bbox.diagonal();
-  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * D);
-  EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
+  expect_converged_on_the_input(r, d, cfg.patch_defaults.sharp_angle_deg);
 }
 
 // The ranked C3 envelope at acute features (refiner.cpp, compute_radii) is
@@ -117,16 +106,7 @@ TEST_P(RefineCorner, ConvergesWithoutCoveredSeeds) {
 // no acute feature).
 TEST(RefineCornerDeterminism, AcuteBuildingConvergesIdenticallyWithOneAndTwoThreads) {
   const Domain d = triangle_domain(Corner{"", Feature::building, {7, 4, 0}, apex_r(45), 1});
-  CaseConfig c1, c2;
-  c1.threads = 1;
-  c2.threads = 2;
-  Refiner a(d, c1), b(d, c2);
-  a.run();
-  b.run();
-  ASSERT_TRUE(a.converged());
-  ASSERT_TRUE(b.converged());
-  EXPECT_EQ(a.history().size(), b.history().size());
-  expect_identical_states(a, b);
+  expect_converges_identically_on_one_and_two_threads(d, CaseConfig{});
 }
 
 std::string corner_name(const ::testing::TestParamInfo<Corner>& info) {

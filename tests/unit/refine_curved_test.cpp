@@ -219,22 +219,11 @@ TEST_P(RefineCurved, SteppedDelftWallConvergesWithoutCoveredSeeds) {
     for (const auto& e : sn->protected_edges) std::fprintf(f, "p %u %u\n", e.first, e.second);
     std::fclose(f);
   });
-  const auto snap = r.snapshot();
   if (verbose)
-    for (const auto& reg : snap->non_converging)
+    for (const auto& reg : r.snapshot()->non_converging)
       std::printf("region %zu at (%.3f %.3f %.3f) %s\n", reg.triangles, reg.center.x, reg.center.y,
                   reg.center.z, to_string(reg.condition));
-  ASSERT_TRUE(r.converged()) << r.stop_reason() << " after " << r.history().size()
-                             << " iterations: " << snap->report.triangles << " triangles, "
-                             << snap->report.uncovered_triangles << " uncovered, "
-                             << snap->report.covered_seeds << " covered seeds";
-  const Verdict v = verify_brute_force(*snap);
-  EXPECT_TRUE(v.ok()) << "missing pairs " << v.missing_pairs << ", covered " << v.covered
-                      << ", misplaced " << v.bad_seed_position << ", wrong side " << v.wrong_side
-                      << ", non-finite " << v.non_finite;
-  const double D = d.bbox.diagonal();
-  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * D);
-  EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
+  expect_converged_on_the_input(r, d, cfg.patch_defaults.sharp_angle_deg);
 }
 
 std::string sizing_name(const ::testing::TestParamInfo<Sizing>& info) {
@@ -249,17 +238,9 @@ INSTANTIATE_TEST_SUITE_P(Delft, RefineCurved,
 // the result must still not depend on the thread count.
 TEST(RefineCurvedDeterminism, SteppedDelftWallConvergesIdenticallyWithOneAndTwoThreads) {
   const Domain d = delft_step_domain();
-  CaseConfig c1, c2;
-  c1.threads = 1;
-  c2.threads = 2;
-  c1.limits.max_triangles = c2.limits.max_triangles = 60000;  // the cascade fails fast
-  Refiner a(d, c1), b(d, c2);
-  a.run();
-  b.run();
-  ASSERT_TRUE(a.converged());
-  ASSERT_TRUE(b.converged());
-  EXPECT_EQ(a.history().size(), b.history().size());
-  expect_identical_states(a, b);
+  CaseConfig config;
+  config.limits.max_triangles = 60000;  // the cascade fails fast
+  expect_converges_identically_on_one_and_two_threads(d, config);
 }
 
 }  // namespace

@@ -65,18 +65,7 @@ TEST_P(RefineData, ConvergesWithoutCoveredSeeds) {
                   reg.triangles, reg.center.x, reg.center.y, reg.center.z,
                   snap->surface.patch_names[reg.patch].c_str(), to_string(reg.condition));
   }
-  const auto& rep = snap->report;
-  ASSERT_TRUE(r.converged()) << r.stop_reason() << " after " << r.history().size()
-                             << " iterations: " << rep.triangles << " triangles, "
-                             << rep.uncovered_triangles << " uncovered, " << rep.covered_seeds
-                             << " covered seeds";
-  const Verdict v = verify_brute_force(*snap);
-  EXPECT_TRUE(v.ok()) << "missing pairs " << v.missing_pairs << ", covered " << v.covered
-                      << ", misplaced " << v.bad_seed_position << ", wrong side " << v.wrong_side
-                      << ", non-finite " << v.non_finite;
-  const double D = d.bbox.diagonal();
-  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * D);
-  EXPECT_EQ(broken_feature_chains(*snap, d, cfg.patch_defaults.sharp_angle_deg, 1e-9 * D), 0u);
+  expect_converged_on_the_input(r, d, cfg.patch_defaults.sharp_angle_deg);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -122,16 +111,7 @@ TEST(RefineDataDeterminism, PartConvergesIdenticallyWithOneAndTwoThreads) {
   const std::filesystem::path p = data("plc/part.off");
   if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " not present";
   const Domain d = load_domain(p);
-  CaseConfig c1, c2;
-  c1.threads = 1;
-  c2.threads = 2;
-  Refiner a(d, c1), b(d, c2);
-  a.run();
-  b.run();
-  ASSERT_TRUE(a.converged());
-  ASSERT_TRUE(b.converged());
-  EXPECT_EQ(a.history().size(), b.history().size());
-  expect_identical_states(a, b);
+  expect_converges_identically_on_one_and_two_threads(d, CaseConfig{});
 }
 
 }  // namespace

@@ -351,4 +351,40 @@ inline void expect_identical_states(const Refiner& a, const Refiner& b) {
   }
 }
 
+/// Runs `d` to the end with `config` on 1 and on 2 threads; both must
+/// converge, in the same iterations, to identical states.
+inline void expect_converges_identically_on_one_and_two_threads(const Domain& d,
+                                                                CaseConfig config) {
+  CaseConfig c1 = config, c2 = config;
+  c1.threads = 1;
+  c2.threads = 2;
+  Refiner a(d, c1), b(d, c2);
+  a.run();
+  b.run();
+  ASSERT_TRUE(a.converged());
+  ASSERT_TRUE(b.converged());
+  EXPECT_EQ(a.history().size(), b.history().size());
+  expect_identical_states(a, b);
+}
+
+/// Issue 3's acceptance for one finished run: converged (no uncovered
+/// triangle, no covered seed), the seed pairs right by brute force, every
+/// vertex on the input within 1e-9 of its diagonal, every sharp or patch
+/// edge still a chain of refined edges.
+inline void expect_converged_on_the_input(const Refiner& r, const Domain& d,
+                                          double sharp_angle_deg) {
+  const auto snap = r.snapshot();
+  ASSERT_TRUE(r.converged()) << r.stop_reason() << " after " << r.history().size()
+                             << " iterations: " << snap->report.triangles << " triangles, "
+                             << snap->report.uncovered_triangles << " uncovered, "
+                             << snap->report.covered_seeds << " covered seeds";
+  const Verdict v = verify_brute_force(*snap);
+  EXPECT_TRUE(v.ok()) << "missing pairs " << v.missing_pairs << ", covered " << v.covered
+                      << ", misplaced " << v.bad_seed_position << ", wrong side " << v.wrong_side
+                      << ", non-finite " << v.non_finite;
+  const double D = d.bbox.diagonal();
+  EXPECT_LE(max_distance_to_input(*snap, d), 1e-9 * D);
+  EXPECT_EQ(broken_feature_chains(*snap, d, sharp_angle_deg, 1e-9 * D), 0u);
+}
+
 }  // namespace urbanvoro::testing
