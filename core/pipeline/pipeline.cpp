@@ -447,29 +447,15 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   {
     StageScope stage(job, timings, "quality");
     MeshGeometry geometry = compute_geometry(mesh);
-    const QualityReport quality = measure_quality(mesh, geometry);
-    const ConformityReport conformity = measure_conformity(mesh, surface, mesh_patch_of);
+    QualityReport quality = measure_quality(mesh, geometry);
+    data.conformity = measure_conformity(mesh, surface, mesh_patch_of);
     stage.done();
-    data.quality = ReportData::Quality{quality.max_non_orthogonality_deg,
-                                       quality.mean_non_orthogonality_deg,
-                                       quality.max_skewness,
-                                       quality.min_cell_volume,
-                                       quality.max_cell_volume,
-                                       quality.max_neighbour_volume_ratio,
-                                       quality.total_volume,
-                                       quality.max_neighbour_volume_ratio_surface_surface,
-                                       quality.max_neighbour_volume_ratio_surface_interior,
-                                       quality.max_neighbour_volume_ratio_interior_interior,
-                                       quality.faces_above_neighbour_volume_ratio_4,
-                                       quality.min_face_area_relative,
-                                       quality.min_edge_length_relative,
-                                       quality.tiny_faces};
-    data.conformity = ReportData::Conformity{
-        conformity.volume_relative_error, conformity.hausdorff_relative, conformity.mesh_volume,
-        conformity.surface_volume, conformity.patch_area_relative_error};
+    // The report keeps the scalars; the per-face arrays are not carried along.
+    face_non_orthogonality = std::move(quality.non_orthogonality_deg);
+    std::vector<double>().swap(quality.skewness);
+    data.quality = std::move(quality);
     cell_volume = std::move(geometry.cell_volume);
     cell_centre = std::move(geometry.cell_centre);
-    face_non_orthogonality = quality.non_orthogonality_deg;
   }
 
   // See refuse_unconverged above.

@@ -12,6 +12,7 @@
 #include "core/config/case_config.h"
 #include "core/domain/domain.h"
 #include "core/geometry/vec3.h"
+#include "core/quality/quality.h"
 #include "core/voronoi/polymesh.h"
 
 namespace urbanvoro {
@@ -52,26 +53,10 @@ struct ReportData {
   /// Extra figures of the Voronoi stage (VoronoiStats), by name.
   std::map<std::string, double> voronoi_stats;
 
-  struct Quality {
-    double max_non_orthogonality_deg = 0, mean_non_orthogonality_deg = 0, max_skewness = 0;
-    double min_cell_volume = 0, max_cell_volume = 0, max_neighbour_volume_ratio = 0;
-    double total_volume = 0;
-    /// By kind of face-neighbour pair, and the internal faces above 4.
-    double max_neighbour_volume_ratio_surface_surface = 0;
-    double max_neighbour_volume_ratio_surface_interior = 0;
-    double max_neighbour_volume_ratio_interior_interior = 0;
-    std::size_t faces_above_neighbour_volume_ratio_4 = 0;
-    /// Near-zero faces and edges (issue 4), relative to the cell size.
-    double min_face_area_relative = 0, min_edge_length_relative = 0;
-    std::size_t tiny_faces = 0;
-  };
-  std::optional<Quality> quality;
-  struct Conformity {
-    double volume_relative_error = 0, hausdorff_relative = 0;
-    double mesh_volume = 0, surface_volume = 0;
-    std::map<std::string, double> patch_area_relative_error;
-  };
-  std::optional<Conformity> conformity;
+  /// The quality and conformity figures (core/quality/quality.h) as
+  /// measured; the report writes their scalars (not the per-face arrays).
+  std::optional<QualityReport> quality;
+  std::optional<ConformityReport> conformity;
 
   std::map<std::string, double> timings;  // seconds per stage and "total"
   double peak_memory_mb = 0;

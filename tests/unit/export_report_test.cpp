@@ -39,8 +39,21 @@ TEST(ExportReport, HasIssueFourKeysWithTheirNames) {
   d.seeds_surface = 80;
   d.seeds_interior = 3;
   d.mesh = &mesh;
-  d.quality = ReportData::Quality{12.5, 4.0, 0.3, 0.9, 1.1, 1.2, 8};
-  d.conformity = ReportData::Conformity{1e-12, 1e-10, 8, 8, {{"Terrain", 1e-13}}};
+  QualityReport q;
+  q.max_non_orthogonality_deg = 12.5;
+  q.mean_non_orthogonality_deg = 4.0;
+  q.max_skewness = 0.3;
+  q.min_cell_volume = 0.9;
+  q.max_cell_volume = 1.1;
+  q.max_neighbour_volume_ratio = 1.2;
+  q.total_volume = 8;
+  d.quality = q;
+  ConformityReport c;
+  c.volume_relative_error = 1e-12;
+  c.hausdorff_relative = 1e-10;
+  c.mesh_volume = c.surface_volume = 8;
+  c.patch_area_relative_error = {{"Terrain", 1e-13}};
+  d.conformity = c;
   d.timings = {{"load", 0.1},    {"refine", 1},   {"seeds", 0.2},
                {"voronoi", 0.3}, {"export", 0.1}, {"total", 2}};
   d.peak_memory_mb = 42;
