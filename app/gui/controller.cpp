@@ -382,6 +382,7 @@ void Controller::poll() {
       state_.status = st.ok ? "exported " + st.summary : "export failed: " + st.error;
     }
   }
+  adopt_slice_results();
   if (mesh_job_ && state_.mesh.running) {
     const auto st = mesh_job_->status();
     auto& m = state_.mesh;
@@ -850,13 +851,32 @@ double Controller::cell_measure(std::size_t c) const {
 void Controller::recompute_slice() {
   SliceView& sl = state_.slice;
   ++sl.version;
+  MeshSlice previous = std::move(sl.polygons);
   sl.polygons = MeshSlice{};
   sl.cells_behind.clear();
   const BuiltMesh* m = state_.mesh.built.get();
+  const bool async =
+      sl.enabled && m && sl.mode == SliceMode::polygons && m->mesh.cell_count >= async_slice_cells_;
+  if (!async) {
+    if (slice_worker_) slice_worker_->drop_pending();
+    slice_request_ = slice_shown_ = 0;
+  }
   if (!sl.enabled || !m) return;
   const SlicePlane plane{sl.normal, sl.offset - dot(sl.normal, m->mesh.origin)};
-  if (sl.mode == SliceMode::polygons) {
+  if (async) {
+    // Off the UI thread; the section drawn stays until this one is done,
+    // unless it was cut from another mesh.
+    if (!slice_worker_) slice_worker_ = std::make_unique<SliceWorker>();
+    if (requested_mesh_version_ != state_.mesh.version) {
+      slice_worker_->drop_pending();  // a section in progress is of the old mesh
+      slice_shown_ = slice_request_;
+      requested_mesh_version_ = state_.mesh.version;
+    }
+    if (polygons_mesh_version_ == state_.mesh.version) sl.polygons = std::move(previous);
+    slice_request_ = slice_worker_->request(state_.mesh.built, plane);
+  } else if (sl.mode == SliceMode::polygons) {
     sl.polygons = m->slice_index ? m->slice_index->slice(plane) : slice_mesh(m->mesh, plane);
+    polygons_mesh_version_ = state_.mesh.version;
   } else {
     // A cell is behind when its centroid is (what one sees looking along the normal).
     for (std::size_t c = 0; c < m->mesh.cell_count; ++c)
@@ -882,6 +902,29 @@ void Controller::recompute_slice() {
   if (sl.measure != CellMeasure::volume) lo = 0;  // angles and skewness: 0 is perfect
   sl.measure_lo = std::isfinite(lo) ? lo : 0;
   sl.measure_hi = std::isfinite(hi) && hi > sl.measure_lo ? hi : sl.measure_lo + 1;
+}
+
+void Controller::adopt_slice_results() {
+  if (!slice_worker_ || slice_request_ == slice_shown_) return;
+  std::optional<SliceWorker::Result> r = slice_worker_->take();
+  // Requests are numbered in order and dropped when the mesh or the mode
+  // changes (recompute_slice), so any section still arriving is of the shown
+  // mesh and newer than the one drawn.
+  if (!r || r->request <= slice_shown_ || r->request > slice_request_) return;
+  state_.slice.polygons = std::move(r->polygons);
+  polygons_mesh_version_ = state_.mesh.version;
+  slice_shown_ = r->request;
+  ++state_.slice.version;
+}
+
+void Controller::wait_for_slice() {
+  if (!slice_worker_) return;
+  while (slicing()) {
+    slice_worker_->wait_idle();
+    const std::uint64_t before = slice_shown_;
+    adopt_slice_results();
+    if (slice_shown_ == before && !slice_worker_->busy()) break;  // dropped meanwhile
+  }
 }
 
 // --- Camera views ------------------------------------------------------------

@@ -10,6 +10,7 @@
 
 #include "app/gui/export_job.h"
 #include "app/gui/refine_session.h"
+#include "app/gui/slice_worker.h"
 #include "app/gui/state.h"
 #include "app/gui/step_worker.h"
 #include "render/palette.h"
@@ -110,6 +111,14 @@ class Controller {
   /// normal's direction on screen.
   void drag_slice(float dx_px, float dy_px, int width, int height);
   void set_slice_mode(SliceMode mode);
+  /// A cut-polygon section of a large mesh is still being computed (the one
+  /// drawn is for an earlier plane position); poll() adopts it when done.
+  bool slicing() const { return slice_request_ != slice_shown_; }
+  /// Blocks until the section for the current plane is drawn (scripts,
+  /// screenshots and tests that must see exactly the current plane).
+  void wait_for_slice();
+  /// Meshes with at least `cells` cells are sliced off the UI thread (tests).
+  void set_async_slice_cells(std::size_t cells) { async_slice_cells_ = cells; }
   void set_cell_measure(CellMeasure measure);
   /// Cells mode: only cells whose measure is >= `value` (0 or less: all).
   void set_cell_threshold(double value);
@@ -187,6 +196,16 @@ class Controller {
   std::vector<std::string> view_names_;
   void read_view_names();
   void recompute_slice();
+  /// Meshes with at least this many cells are sliced on slice_worker_; smaller
+  /// ones on the UI thread, where a section takes under a few milliseconds and
+  /// is drawn in the same frame.
+  std::size_t async_slice_cells_ = 100000;
+  std::unique_ptr<SliceWorker> slice_worker_;
+  std::uint64_t slice_request_ = 0;           // the last request posted; 0: none
+  std::uint64_t slice_shown_ = 0;             // the request whose section is shown
+  std::uint64_t polygons_mesh_version_ = 0;   // MeshView::version the drawn section is of
+  std::uint64_t requested_mesh_version_ = 0;  // and the one slice_request_ is of
+  void adopt_slice_results();
   // The slice colour scale was computed for this mesh and measure.
   bool scale_valid_ = false;
   std::uint64_t scale_mesh_version_ = 0;

@@ -138,8 +138,9 @@ class App : public ScriptHost {
         glfwPollEvents();
         if (controller_.refining()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       } else {
-        // Idle without spinning; wake often while the engine publishes iterations.
-        glfwWaitEventsTimeout(controller_.refining() ? 0.02 : 0.1);
+        // Idle without spinning; wake often while the engine publishes
+        // iterations or a cross-section is being cut.
+        glfwWaitEventsTimeout(controller_.refining() || controller_.slicing() ? 0.02 : 0.1);
         controller_.poll();
       }
       handle_mouse_and_keys();

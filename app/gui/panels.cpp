@@ -188,7 +188,8 @@ void slice_panel(Controller& ctl, const AppState& st) {
   }
   if (sl.enabled) {
     if (sl.mode == SliceMode::polygons)
-      ImGui::Text("%zu cut polygons", sl.polygons.size());
+      ImGui::Text("%zu cut polygons%s", sl.polygons.size(),
+                  ctl.slicing() ? " (cutting at the new offset...)" : "");
     else
       ImGui::Text("%zu cells behind the plane", sl.cells_behind.size());
   }

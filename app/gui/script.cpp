@@ -207,6 +207,7 @@ bool ScriptRunner::step() {
     }
   } else if (c.verb == "screenshot") {
     if (a.size() == 2 && a[1] != "ui") fail(c, "expected screenshot PNG [ui]");
+    controller_.wait_for_slice();  // a script sees the section of the plane it set
     host_.screenshot(resolve(a[0]), width_, height_, a.size() == 2);
   } else if (c.verb == "step") {
     long n = 1;
@@ -319,6 +320,7 @@ bool ScriptRunner::step() {
     if (!ok || !ok2) fail(c, "expected slice_drag DX DY in pixels");
     controller_.drag_slice(dx, dy, width_, height_);
   } else if (c.verb == "slice_dump") {
+    controller_.wait_for_slice();
     const std::string err = write_slice_csv(controller_.state(), resolve(a[0]));
     if (!err.empty()) fail(c, err);
   } else if (c.verb == "view") {
@@ -335,6 +337,7 @@ bool ScriptRunner::step() {
     bool ok2 = true;
     const float x = parse_float(a[0], ok), y = parse_float(a[1], ok2);
     if (!ok || !ok2) fail(c, "expected pick X Y in pixels");
+    controller_.wait_for_slice();
     controller_.pick(x, y, width_, height_);
     picks_.push_back(controller_.state().pick.describe());
   } else if (c.verb == "show_invalid") {

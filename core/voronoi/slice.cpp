@@ -273,7 +273,7 @@ MeshSlice SliceIndex::slice(const SlicePlane& plane) const {
   }
   // Ascending face order: the same polygons in the same order as slice_mesh.
   std::sort(candidates.begin(), candidates.end());
-  last_candidates_ = candidates.size();
+  last_candidates_.store(candidates.size(), std::memory_order_relaxed);
   return slice_faces(*mesh_, plane, &candidates);
 }
 

@@ -2,6 +2,7 @@
 // Cross-sections of a polyhedral mesh (issue 6, "Voronoi cross-sections"):
 // the polygon each cell leaves on a plane. Used by the GUI's slice layer and
 // usable by any tool that wants to look inside a mesh without a renderer.
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -49,8 +50,9 @@ class SliceIndex {
   explicit SliceIndex(const PolyMesh& mesh);
   /// Exactly slice_mesh(mesh, plane): the same polygons in the same order.
   MeshSlice slice(const SlicePlane& plane) const;
-  /// Faces the last slice() examined (for benchmarks and tests).
-  std::size_t last_candidates() const { return last_candidates_; }
+  /// Faces the last slice() examined (for benchmarks and tests). slice() is
+  /// const and may run on several threads at once (the GUI slices on a worker).
+  std::size_t last_candidates() const { return last_candidates_.load(std::memory_order_relaxed); }
 
  private:
   static constexpr std::uint32_t kNoChild = ~0u;
@@ -64,7 +66,7 @@ class SliceIndex {
   std::vector<Node> nodes_;  // leaves first, the root last
   std::uint32_t root_ = 0;
   std::vector<std::uint32_t> faces_;  // face ids, grouped by node
-  mutable std::size_t last_candidates_ = 0;
+  mutable std::atomic<std::size_t> last_candidates_{0};
 };
 
 }  // namespace urbanvoro

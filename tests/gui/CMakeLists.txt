@@ -3,12 +3,7 @@
 file(GLOB URBANVORO_GUI_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/unit/gui_*_test.cpp)
 if(NOT TARGET urbanvoro_gui_state)
   # GUI build switched off: the state library is plain C++, build it for the tests anyway.
-  add_library(urbanvoro_gui_state STATIC
-    ${CMAKE_SOURCE_DIR}/app/gui/camera.cpp ${CMAKE_SOURCE_DIR}/app/gui/controller.cpp
-    ${CMAKE_SOURCE_DIR}/app/gui/load.cpp ${CMAKE_SOURCE_DIR}/app/gui/script.cpp
-    ${CMAKE_SOURCE_DIR}/app/gui/export_job.cpp ${CMAKE_SOURCE_DIR}/app/gui/mesh_job.cpp)
-  target_include_directories(urbanvoro_gui_state PUBLIC ${CMAKE_SOURCE_DIR})
-  target_link_libraries(urbanvoro_gui_state PUBLIC urbanvoro_core)
+  include(${CMAKE_SOURCE_DIR}/app/gui/state_library.cmake)
 endif()
 foreach(src ${URBANVORO_GUI_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)

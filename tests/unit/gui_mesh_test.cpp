@@ -68,6 +68,14 @@ class GuiMesh : public ::testing::Test {
 AppState* GuiMesh::state_ = nullptr;
 Controller* GuiMesh::controller_ = nullptr;
 
+// Cut polygons on the plane z = `z` (user coordinates).
+void show_horizontal_cut(Controller& c, double z) {
+  c.set_slice_mode(SliceMode::polygons);
+  c.set_slice_axis(2);
+  c.set_slice_offset(z);
+  c.set_slice_enabled(true);
+}
+
 double total_area(const MeshSlice& s) {
   double a = 0;
   for (std::size_t i = 0; i < s.size(); ++i) a += s.area(i);
@@ -146,6 +154,51 @@ TEST_F(GuiMesh, AHorizontalSliceThroughTheBuildingIsTheDomainMinusItsFootprint) 
   // Off: nothing drawn.
   c.set_slice_enabled(false);
   EXPECT_EQ(state_->slice.polygons.size(), 0u);
+}
+
+// On a large mesh the section is cut on a worker thread (dragging the plane
+// froze the window beyond ~300 000 cells): the UI keeps drawing the previous
+// section until the newest one is done, and what it then shows is exactly the
+// section of the plane last set, however many positions were asked for.
+TEST_F(GuiMesh, ALargeMeshIsSlicedOffTheUiThreadAndEndsOnTheLastPlane) {
+  Controller& c = *controller_;
+  show_horizontal_cut(c, 2.0);
+  const std::vector<std::uint32_t> at2 = state_->slice.polygons.cell;
+  ASSERT_FALSE(at2.empty());
+  c.set_async_slice_cells(0);  // treat the sample as large
+  c.set_slice_offset(6.0);
+  EXPECT_TRUE(c.slicing());
+  EXPECT_EQ(state_->slice.polygons.cell, at2);  // the section drawn stays until the new one is cut
+  wait_while(c, [&] { return c.slicing(); });
+  const PolyMesh& m = state_->mesh.built->mesh;
+  const MeshSlice at6 = slice_mesh(m, {{0, 0, 1}, 6.0 - m.origin.z});
+  ASSERT_GT(at6.size(), 20u);
+  EXPECT_EQ(state_->slice.polygons.cell, at6.cell);
+  // A drag: many positions in a row; until polled, the section at 6 m stays.
+  for (int i = 0; i <= 100; ++i) c.set_slice_offset(1.0 + 0.2 * i);
+  c.set_slice_offset(20.0);
+  EXPECT_TRUE(c.slicing());
+  EXPECT_EQ(state_->slice.polygons.cell, at6.cell);
+  wait_while(c, [&] { return c.slicing(); });
+  const MeshSlice at20 = slice_mesh(m, {{0, 0, 1}, 20.0 - m.origin.z});
+  EXPECT_EQ(state_->slice.polygons.cell, at20.cell);
+  EXPECT_EQ(state_->slice.polygons.offsets, at20.offsets);
+  ASSERT_EQ(state_->slice.polygons.points.size(), at20.points.size());
+  for (std::size_t k = 0; k < at20.points.size(); ++k)
+    EXPECT_EQ(state_->slice.polygons.points[k], at20.points[k]);
+  // Turning the slice off while a section is being cut drops it.
+  c.set_slice_offset(6.0);
+  c.set_slice_enabled(false);
+  EXPECT_FALSE(c.slicing());
+  c.wait_for_slice();
+  c.poll();
+  EXPECT_EQ(state_->slice.polygons.size(), 0u);
+  // Back to the UI thread: the section is there at once.
+  c.set_async_slice_cells(std::size_t(1) << 40);
+  c.set_slice_enabled(true);
+  EXPECT_FALSE(c.slicing());
+  EXPECT_EQ(state_->slice.polygons.cell, at6.cell);
+  c.set_slice_enabled(false);
 }
 
 TEST_F(GuiMesh, AFreePlaneIsNormalisedAndItsSectionCrossesTheBox) {
@@ -231,10 +284,7 @@ TEST_F(GuiMesh, FrameSelectionFramesThePickThenTheSlice) {
 
 TEST_F(GuiMesh, PickingACutPolygonShowsItsCellAndMeasures) {
   Controller& c = *controller_;
-  c.set_slice_mode(SliceMode::polygons);
-  c.set_slice_axis(2);
-  c.set_slice_offset(6.0);
-  c.set_slice_enabled(true);
+  show_horizontal_cut(c, 6.0);
   c.fit();
   c.set_view_angles(-90, 89);  // from above: the Top is cut away, the slice is the first hit
   c.set_layer("spheres", false);
