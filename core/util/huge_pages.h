@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <mutex>
 #include <new>
 #include <vector>
 
@@ -81,6 +82,127 @@ struct HugePageAllocator {
 /// A vector on huge pages from its first element (HugePageAllocator).
 template <class T>
 using HugePageVector = std::vector<T, HugePageAllocator<T>>;
+
+/// Many small blocks on huge pages: CGAL's Compact_container (the Delaunay
+/// triangulation's cells and vertices) allocates blocks that grow by a
+/// constant number of items (~1.4 MB at a million cells), each from
+/// operator new on small pages; their page faults and TLB misses were a
+/// fifth of the insertion's CPU time (README, "Voronoi stage":
+/// GLIBC_TUNABLES=glibc.malloc.hugetlb=1 took 22 to 17 s per million cells).
+/// The arena hands out consecutive pieces of 32 MiB chunks that are
+/// 32 MiB-aligned and advised for huge pages; a chunk is unmapped when the
+/// last piece in it is freed (Compact_container frees its blocks all at
+/// once, in clear() and its destructor), so memory returns as with operator
+/// new. Pieces above a quarter chunk get a mapping of their own. Thread-safe
+/// (one mutex; CGAL allocates a block per thousands of items).
+class HugePageArena {
+ public:
+  static constexpr std::size_t kChunk = std::size_t{32} << 20, kAlign = 64;
+  static constexpr std::size_t kLarge = kChunk / 4;
+  /// The process's arena (never destroyed: blocks may outlive statics).
+  static HugePageArena& instance() {
+    static HugePageArena* arena = new HugePageArena;
+    return *arena;
+  }
+  void* allocate(std::size_t bytes) {
+    bytes = round_up(bytes == 0 ? 1 : bytes, kAlign);
+    if (bytes > kLarge) return map(round_up(bytes, kHuge), kHuge);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!current_ || used_ + bytes > kChunk) {
+      if (current_ && header(current_)->live == 0) unmap(current_, kChunk);
+      current_ = static_cast<char*>(map(kChunk, kChunk));
+      header(current_)->live = 0;
+      used_ = kAlign;  // the chunk's header
+    }
+    void* p = current_ + used_;
+    used_ += bytes;
+    ++header(current_)->live;
+    return p;
+  }
+  /// `bytes` as given to allocate().
+  void deallocate(void* p, std::size_t bytes) noexcept {
+    bytes = round_up(bytes == 0 ? 1 : bytes, kAlign);
+    if (bytes > kLarge) {
+      unmap(p, round_up(bytes, kHuge));
+      return;
+    }
+    char* base = reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(p) & ~(kChunk - 1));
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--header(base)->live != 0) return;
+    if (base == current_)
+      used_ = kAlign;  // empty again: reuse from its start
+    else
+      unmap(base, kChunk);
+  }
+
+ private:
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+  struct Header {
+    std::size_t live;  // pieces handed out and not yet freed
+  };
+  static_assert(sizeof(Header) <= kAlign);
+  HugePageArena() = default;
+  static std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) & ~(a - 1); }
+  static Header* header(char* chunk) { return reinterpret_cast<Header*>(chunk); }
+  /// `bytes` (a multiple of `align`, a power of two) at an `align` boundary.
+  static void* map(std::size_t bytes, std::size_t align) {
+#if defined(__linux__)
+    if (bytes > static_cast<std::size_t>(-1) - align) throw std::bad_alloc();
+    void* m =
+        mmap(nullptr, bytes + align, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) throw std::bad_alloc();
+    // Trim to the aligned part (what a mapping of bytes + align always holds).
+    const auto a = reinterpret_cast<std::uintptr_t>(m);
+    const std::uintptr_t b = (a + align - 1) & ~(align - 1);
+    if (b > a) munmap(m, b - a);
+    if (align - (b - a) > 0) munmap(reinterpret_cast<void*>(b + bytes), align - (b - a));
+    void* p = reinterpret_cast<void*>(b);
+    advise_huge_pages(p, bytes);
+    return p;
+#else
+    void* p = std::aligned_alloc(align, bytes);
+    if (!p) throw std::bad_alloc();
+    return p;
+#endif
+  }
+  static void unmap(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__)
+    munmap(p, bytes);
+#else
+    (void)bytes;
+    std::free(p);
+#endif
+  }
+  std::mutex mutex_;
+  char* current_ = nullptr;  // the chunk new pieces come from
+  std::size_t used_ = 0;     // bytes of it handed out (header included)
+};
+
+/// A stateless allocator on HugePageArena (for containers that allocate
+/// many small blocks: CGAL's Compact_container).
+template <class T>
+struct HugePageArenaAllocator {
+  using value_type = T;
+  HugePageArenaAllocator() = default;
+  template <class U>
+  HugePageArenaAllocator(const HugePageArenaAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    static_assert(alignof(T) <= HugePageArena::kAlign, "over-aligned type");
+    if (n > static_cast<std::size_t>(-1) / (2 * sizeof(T))) throw std::bad_array_new_length();
+    return static_cast<T*>(HugePageArena::instance().allocate(n * sizeof(T)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    HugePageArena::instance().deallocate(p, n * sizeof(T));
+  }
+  template <class U>
+  bool operator==(const HugePageArenaAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const HugePageArenaAllocator<U>&) const noexcept {
+    return false;
+  }
+};
 
 /// A vector of n copies of `value` on huge pages (see reserve_huge_pages).
 template <class T>

@@ -46,7 +46,42 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K>;
 using Cbb = CGAL::Delaunay_triangulation_cell_base_3<K>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<std::uint32_t, K, Cbb>;
 
-using SeqTds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Sequential_tag>;
+/// CGAL's cell or vertex type, unchanged but for its name: the sequential
+/// triangulation's Compact_containers of these types take their blocks from
+/// the huge-page arena (the specialization of CGAL::Default::Get below;
+/// core/util/huge_pages.h says why). A wrapper, because the TDS only names
+/// the allocator through that default.
+template <class Base>
+struct OnHugePages : Base {
+  using Base::Base;
+  template <class Tds2>
+  struct Rebind_TDS {
+    using Other = OnHugePages<typename Base::template Rebind_TDS<Tds2>::Other>;
+  };
+};
+
+}  // namespace
+}  // namespace urbanvoro
+
+namespace CGAL {
+// Compact_container<T> picks its allocator as Default::Get<Default,
+// CGAL_ALLOCATOR(T)>; for the wrapped types (and only those, all of this
+// file) that is the arena.
+template <class Base>
+struct Default::Get<Default, std::allocator<urbanvoro::OnHugePages<Base>>> {
+  using type = urbanvoro::HugePageArenaAllocator<urbanvoro::OnHugePages<Base>>;
+};
+}  // namespace CGAL
+
+namespace urbanvoro {
+namespace {
+
+using SeqTds =
+    CGAL::Triangulation_data_structure_3<OnHugePages<Vb>, OnHugePages<Cb>, CGAL::Sequential_tag>;
+static_assert(
+    std::is_same_v<SeqTds::Cell_range::allocator_type, HugePageArenaAllocator<SeqTds::Cell>>);
+static_assert(
+    std::is_same_v<SeqTds::Vertex_range::allocator_type, HugePageArenaAllocator<SeqTds::Vertex>>);
 using SeqDT = CGAL::Delaunay_triangulation_3<K, SeqTds>;
 
 using ParTds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
