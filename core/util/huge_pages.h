@@ -92,8 +92,8 @@ using HugePageVector = std::vector<T, HugePageAllocator<T>>;
 /// The arena hands out consecutive pieces of 32 MiB chunks that are
 /// 32 MiB-aligned and advised for huge pages; a chunk is unmapped when the
 /// last piece in it is freed (Compact_container frees its blocks all at
-/// once, in clear() and its destructor), so memory returns as with operator
-/// new. Pieces above a quarter chunk get a mapping of their own. Thread-safe
+/// once, in clear() and its destructor), so the memory goes back to the
+/// system at once. Pieces above a quarter chunk get a mapping of their own. Thread-safe
 /// (one mutex; CGAL allocates a block per thousands of items).
 class HugePageArena {
  public:
@@ -129,10 +129,10 @@ class HugePageArena {
     char* base = reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(p) & ~(kChunk - 1));
     std::lock_guard<std::mutex> lock(mutex_);
     if (--header(base)->live != 0) return;
-    if (base == current_)
-      used_ = kAlign;  // empty again: reuse from its start
-    else
-      unmap(base, kChunk);
+    // The current chunk too: its touched pages would stay resident (up to
+    // 32 MiB that later arrays could not use).
+    if (base == current_) current_ = nullptr;
+    unmap(base, kChunk);
   }
 
  private:

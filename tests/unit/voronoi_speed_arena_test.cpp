@@ -4,8 +4,11 @@
 // a chunk is freed, and (where the kernel offers transparent huge pages on
 // request) the pieces lie on huge pages.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <list>
@@ -67,18 +70,27 @@ TEST(VoronoiSpeedArena, PiecesAreDisjointAlignedAndKeepTheirContents) {
   }
 }
 
-// After every piece of the current chunk is freed, the next piece starts at
-// the chunk's beginning again (no growth across repeated builds, as in the
-// skewness repair's rounds).
-TEST(VoronoiSpeedArena, AnEmptyChunkIsReused) {
+// When the last piece of a chunk is freed, the chunk goes back to the system,
+// the one new pieces come from included: a freed triangulation's pages must
+// not stay resident while the dual's arrays are filled (peak memory).
+TEST(VoronoiSpeedArena, AnEmptyChunkIsUnmapped) {
   HugePageArenaAllocator<double> alloc;
   double* a = alloc.allocate(1000);
   double* b = alloc.allocate(1000);
+  std::fill(a, a + 1000, 1.0);
+  std::fill(b, b + 1000, 2.0);
+  const long page = sysconf(_SC_PAGESIZE);
+  auto mapped = [&](const void* p) {
+    unsigned char v = 0;
+    void* start = reinterpret_cast<void*>(reinterpret_cast<std::uintptr_t>(p) & ~(page - 1));
+    return mincore(start, static_cast<std::size_t>(page), &v) == 0;
+  };
+  EXPECT_TRUE(mapped(a));
   alloc.deallocate(a, 1000);
+  EXPECT_TRUE(mapped(b));  // b still lives in that chunk
   alloc.deallocate(b, 1000);
-  double* c = alloc.allocate(1000);
-  EXPECT_EQ(c, std::min(a, b));
-  alloc.deallocate(c, 1000);
+  EXPECT_FALSE(mapped(b));
+  EXPECT_EQ(errno, ENOMEM);
 }
 
 // A node container on the allocator (rebinding, equality), as CGAL uses it.
