@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/util/huge_pages.h"
 #include "core/util/topology.h"
 
 namespace urbanvoro {
@@ -224,7 +225,10 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   // every point, identity for points not involved or in kept classes.
   std::vector<std::vector<std::uint32_t>> members(nv);
   for (std::size_t i = 0; i < nv; ++i) members[root[i]].push_back(static_cast<std::uint32_t>(i));
-  std::vector<std::uint32_t> to(np);
+  // Per-point arrays (the mesh's size) on huge pages: on this project's
+  // virtual machine their page faults and TLB misses were a large part of
+  // the pass (README, "Voronoi stage").
+  std::vector<std::uint32_t> to = huge_page_vector<std::uint32_t>(np);
   for (std::size_t p = 0; p < np; ++p) to[p] = static_cast<std::uint32_t>(p);
   std::vector<std::uint8_t> kept(nv, 0);  // per class root: not collapsed
   for (std::size_t r = 0; r < nv; ++r) {
@@ -350,9 +354,9 @@ ShortEdgeCleanup collapse_short_dual_edges(PolyMesh& mesh, double relative) {
   // at or before its read): faces in their order, those left with fewer
   // than three points dropped, points renumbered by first use.
   if (out.edges_collapsed > 0) {
-    std::vector<std::uint32_t> number(np, kNone);
+    std::vector<std::uint32_t> number = huge_page_vector<std::uint32_t>(np, kNone);
     std::vector<Vec3> points;
-    points.reserve(np);
+    reserve_huge_pages(points, np);
     std::vector<std::size_t> patch_size(mesh.patches.size(), 0);
     std::size_t patch = 0, wf = 0, internal = 0;
     std::uint32_t wp = 0, begin = 0;

@@ -5,10 +5,13 @@
 // step alone. CPU seconds are those of the measured step (all threads): on
 // a shared, loaded machine they move less than wall seconds.
 //
-//   build/bench/voronoi_bench [million_cells=1] [threads=1] [keep_dir]
+//   build/bench/voronoi_bench [million_cells=1] [threads=1] [keep_dir|-]
+//                             [parallel_insertion_threads=4]
 //
 // With keep_dir the meshes stay in keep_dir/random and keep_dir/lattice, so
-// two builds' outputs can be compared byte for byte.
+// two builds' outputs can be compared byte for byte. The last argument is
+// VoronoiOptions::parallel_insertion_threads: from that many threads on the
+// insertion uses CGAL's Parallel_tag triangulation (2: try it on two).
 //
 // Reference (issue 4): the VoroCrust prototype needed ~110 s and 3.7 GB per
 // million cells for its cell extraction alone.
@@ -116,6 +119,7 @@ double now() {
 }
 
 const char* g_keep_dir = nullptr;
+int g_parallel_insertion_threads = urbanvoro::VoronoiOptions().parallel_insertion_threads;
 
 void run(const char* name, const DualSites& s, int threads) {
   std::size_t cells = 0;
@@ -137,6 +141,7 @@ void run(const char* name, const DualSites& s, int threads) {
                               static_cast<std::size_t>(threads));
     urbanvoro::VoronoiOptions o;
     o.threads = threads;
+    o.parallel_insertion_threads = g_parallel_insertion_threads;
     urbanvoro::VoronoiStats st;
     const double t0 = now(), c0 = cpu_now();
     const urbanvoro::PolyMesh m = urbanvoro::build_voronoi_dual(s, {"boundary"}, nullptr, o, &st);
@@ -153,9 +158,11 @@ void run(const char* name, const DualSites& s, int threads) {
     if (!g_keep_dir) std::filesystem::remove_all(dir);
     std::printf(
         "  %s: %zu cells, %zu faces, %zu points; delaunay %.2f s, dual %.2f s, "
-        "short edges %zu, tiny faces %zu\n",
+        "short edges %zu, tiny faces %zu; short-edge pass: %zu below threshold, %zu collapsed, "
+        "%zu points merged\n",
         name, m.cell_count, m.face_count(), m.points.size(), st.delaunay_seconds, st.dual_seconds,
-        st.short_edges, st.tiny_faces);
+        st.short_edges, st.tiny_faces, st.short_edge_cleanup.edges_below_threshold,
+        st.short_edge_cleanup.edges_collapsed, st.short_edge_cleanup.points_merged);
     std::printf("  %s phases (wall s):", name);
     for (const auto& [phase, seconds] : st.phase_seconds)
       std::printf(" %s %.3f", phase.c_str(), seconds);
@@ -167,7 +174,8 @@ void run(const char* name, const DualSites& s, int threads) {
     std::fflush(stdout);
     return std::make_pair(total, st.delaunay_seconds);
   });
-  std::printf("%s (%zu sites, %zu cells, threads %d)\n", name, s.points.size(), cells, threads);
+  std::printf("%s (%zu sites, %zu cells, threads %d, parallel insertion from %d threads)\n", name,
+              s.points.size(), cells, threads, g_parallel_insertion_threads);
   // Wall and CPU time of the measured step; CPU counts every thread.
   std::printf(
       "  bare CGAL Delaunay:      %7.2f s wall %7.2f s cpu  %7.0f MB peak   (per 1M cells: "
@@ -191,9 +199,12 @@ void run(const char* name, const DualSites& s, int threads) {
 int main(int argc, char** argv) {
   const double millions = argc > 1 ? std::atof(argv[1]) : 1.0;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
-  if (argc > 3) g_keep_dir = argv[3];
+  if (argc > 3 && std::string(argv[3]) != "-") g_keep_dir = argv[3];
+  if (argc > 4) g_parallel_insertion_threads = std::atoi(argv[4]);
   if (!(millions > 0) || millions > 50) {
-    std::fprintf(stderr, "usage: voronoi_bench [million_cells in (0, 50]] [threads] [keep_dir]\n");
+    std::fprintf(stderr,
+                 "usage: voronoi_bench [million_cells in (0, 50]] [threads] [keep_dir|-] "
+                 "[parallel_insertion_threads]\n");
     return 2;
   }
   const auto cells = static_cast<std::size_t>(millions * 1e6);
