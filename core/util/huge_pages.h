@@ -99,7 +99,10 @@ class HugePageArena {
  public:
   static constexpr std::size_t kChunk = std::size_t{32} << 20, kAlign = 64;
   static constexpr std::size_t kLarge = kChunk / 4;
-  /// The process's arena (never destroyed: blocks may outlive statics).
+  /// The process's arena for `Tag` (never destroyed: blocks may outlive
+  /// statics). Arrays freed at different times take different tags, so one
+  /// kind's live pieces never hold a chunk of another kind's freed ones.
+  template <class Tag = void>
   static HugePageArena& instance() {
     static HugePageArena* arena = new HugePageArena;
     return *arena;
@@ -178,31 +181,40 @@ class HugePageArena {
   std::size_t used_ = 0;     // bytes of it handed out (header included)
 };
 
-/// A stateless allocator on HugePageArena (for containers that allocate
-/// many small blocks: CGAL's Compact_container).
-template <class T>
+/// A stateless allocator on HugePageArena::instance<Tag>() (for containers
+/// that allocate many small blocks: CGAL's Compact_container, the Voronoi
+/// walk's per-block buffers).
+template <class T, class Tag = void>
 struct HugePageArenaAllocator {
   using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = HugePageArenaAllocator<U, Tag>;
+  };
   HugePageArenaAllocator() = default;
   template <class U>
-  HugePageArenaAllocator(const HugePageArenaAllocator<U>&) noexcept {}
+  HugePageArenaAllocator(const HugePageArenaAllocator<U, Tag>&) noexcept {}
   T* allocate(std::size_t n) {
     static_assert(alignof(T) <= HugePageArena::kAlign, "over-aligned type");
     if (n > static_cast<std::size_t>(-1) / (2 * sizeof(T))) throw std::bad_array_new_length();
-    return static_cast<T*>(HugePageArena::instance().allocate(n * sizeof(T)));
+    return static_cast<T*>(HugePageArena::instance<Tag>().allocate(n * sizeof(T)));
   }
   void deallocate(T* p, std::size_t n) noexcept {
-    HugePageArena::instance().deallocate(p, n * sizeof(T));
+    HugePageArena::instance<Tag>().deallocate(p, n * sizeof(T));
   }
   template <class U>
-  bool operator==(const HugePageArenaAllocator<U>&) const noexcept {
+  bool operator==(const HugePageArenaAllocator<U, Tag>&) const noexcept {
     return true;
   }
   template <class U>
-  bool operator!=(const HugePageArenaAllocator<U>&) const noexcept {
+  bool operator!=(const HugePageArenaAllocator<U, Tag>&) const noexcept {
     return false;
   }
 };
+
+/// A vector on an arena of its own kind (HugePageArenaAllocator).
+template <class T, class Tag>
+using ArenaVector = std::vector<T, HugePageArenaAllocator<T, Tag>>;
 
 /// A vector of n copies of `value` on huge pages (see reserve_huge_pages).
 template <class T>

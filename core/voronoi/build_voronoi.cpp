@@ -170,14 +170,29 @@ PatchMap map_patches(const std::vector<std::string>& names, const VoronoiOptions
   return m;
 }
 
+/// The walk's per-block results (about 0.8 MB each per block at a million
+/// cells), each kind on an arena of its own. On small pages their page
+/// faults (~10 µs each on this project's virtual machine) and TLB misses
+/// were a large part of the walk (README, "Voronoi stage": with every
+/// allocation on huge pages the walk took a third less CPU time). A block
+/// fills per-thread buffers and copies them here at their exact size: on
+/// huge pages, reserved but unused capacity is resident (consecutive pieces
+/// share pages) and a buffer that grew would leave its old copy behind.
+/// Separate arenas, so the faces' chunks go back when the faces are sorted,
+/// as their memory did before (peak memory).
+struct BlockFacesArena;
+struct BlockLoopsArena;
+using BlockFaces = ArenaVector<RawFace, BlockFacesArena>;
+using BlockLoops = ArenaVector<std::uint32_t, BlockLoopsArena>;
+
 /// What the dual walk produces while the triangulation is alive. Faces are
 /// made per block of vertices (blocks run in parallel); each block keeps its
 /// own loop buffer so no block waits for another.
 struct DualParts {
-  PolyMesh mesh;                                  // cells, cell sites and patches filled in
-  std::vector<std::vector<RawFace>> faces;        // per block, in walk order
-  std::vector<std::vector<std::uint32_t>> loops;  // per block: class roots of its faces
-  HugePageVector<Vec3> centre;                    // per tet; class roots carry the class point
+  PolyMesh mesh;                  // cells, cell sites and patches filled in
+  std::vector<BlockFaces> faces;  // per block, in walk order
+  std::vector<BlockLoops> loops;  // per block: class roots of its faces
+  HugePageVector<Vec3> centre;    // per tet; class roots carry the class point
 };
 
 /// Lexicographic order of sorted tet vertex (site) indices: a tet's name that
@@ -632,7 +647,8 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   HugePageVector<std::uint32_t>().swap(snap);
 
   // Cells: inside sites in site order.
-  std::vector<std::int32_t> cell_of(n, -1);
+  // Read per Delaunay edge at its far end (random order): on huge pages.
+  std::vector<std::int32_t> cell_of = huge_page_vector<std::int32_t>(n, -1);
   PolyMesh mesh;
   reserve_huge_pages(mesh.cell_site, static_cast<std::size_t>(
                                          std::count(sites.inside.begin(), sites.inside.end(), 1)));
@@ -657,11 +673,15 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
     HugePageVector<std::uint32_t> cell_mark, site_mark;  // stamp: vertex's site + 1
     std::vector<std::uint32_t> incident, stack;
     std::vector<std::uint32_t> around;
+    // The block's faces and loops as they are made; copied to the block's
+    // arena buffers at their exact size when it is done (see BlockFaces).
+    std::vector<RawFace> faces;
+    std::vector<std::uint32_t> loop;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   struct Block {
-    std::vector<RawFace> faces;
-    std::vector<std::uint32_t> loop;
+    BlockFaces faces;
+    BlockLoops loop;
     std::size_t vanished = 0, vanished_foreign = 0, foreign = 0, pinched = 0;
     std::string error;
   };
@@ -670,17 +690,14 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
   const std::size_t nblocks = std::min<std::size_t>(256, std::max<std::size_t>(1, nv / 2048));
   if (nblocks > 0xffff) throw VoronoiError("build_voronoi: too many blocks");
   std::vector<Block> blocks(nblocks);
-  // About 8 faces of 5-6 points per inside site (random sites: 8.0 and 5.2).
-  const double inside_share = double(mesh.cell_count) / double(std::max<std::size_t>(1, n));
   auto walk_block = [&](std::size_t bi) {
     Block& out = blocks[bi];
     Scratch& sc = scratch.local();
     if (sc.cell_mark.size() != nc) sc.cell_mark.assign(nc, 0);
     if (sc.site_mark.size() != n) sc.site_mark.assign(n, 0);
     const std::size_t v0 = nv * bi / nblocks, v1 = nv * (bi + 1) / nblocks;
-    const auto expected = static_cast<std::size_t>(double(v1 - v0) * inside_share * 8.5) + 16;
-    out.faces.reserve(expected);
-    out.loop.reserve(expected * 6);
+    sc.faces.clear();
+    sc.loop.clear();
     for (std::size_t vi = v0; vi < v1; ++vi) {
       const std::uint32_t a = order[vi];
       if (!sites.inside[a]) continue;
@@ -792,16 +809,18 @@ DualParts dual_of(FlatTriangulation& ft, const DualSites& sites,
           }
           f.outside_site = b;
           f.block = static_cast<std::uint16_t>(bi);
-          f.first = static_cast<std::uint32_t>(out.loop.size());
+          f.first = static_cast<std::uint32_t>(sc.loop.size());
           f.size = static_cast<std::uint32_t>(m);
           // The loop in its final rotation now, while its tets are in cache.
           const auto start = loop_start(around.data(), f.size, centre);
-          out.loop.insert(out.loop.end(), around.begin() + start, around.end());
-          out.loop.insert(out.loop.end(), around.begin(), around.begin() + start);
-          out.faces.push_back(f);
+          sc.loop.insert(sc.loop.end(), around.begin() + start, around.end());
+          sc.loop.insert(sc.loop.end(), around.begin(), around.begin() + start);
+          sc.faces.push_back(f);
         }
       }
     }
+    out.faces.assign(sc.faces.begin(), sc.faces.end());
+    out.loop.assign(sc.loop.begin(), sc.loop.end());
   };
   // Waves of blocks, so progress (which may throw Cancelled) is reported
   // from this thread only.
@@ -880,7 +899,7 @@ PolyMesh assemble(DualParts&& parts, const VoronoiOptions& options, VoronoiStats
           else
             faces[bnext++] = f;
         }
-        std::vector<RawFace>().swap(parts.faces[bi]);
+        BlockFaces().swap(parts.faces[bi]);
       }
     });
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ncells, 4096), [&](const auto& range) {
@@ -895,7 +914,7 @@ PolyMesh assemble(DualParts&& parts, const VoronoiOptions& options, VoronoiStats
                          return p.outside_site < q.outside_site;
                        });
   }
-  std::vector<std::vector<RawFace>>().swap(parts.faces);
+  std::vector<BlockFaces>().swap(parts.faces);
 
   mesh.face_offsets = huge_page_vector<std::uint32_t>(nf + 1, 0);
   for (std::size_t f = 0; f < nf; ++f)
@@ -920,7 +939,7 @@ PolyMesh assemble(DualParts&& parts, const VoronoiOptions& options, VoronoiStats
       if (fi < internal) mesh.neighbour[fi] = f.neighbour;
     }
   });
-  std::vector<std::vector<std::uint32_t>>().swap(parts.loops);
+  std::vector<BlockLoops>().swap(parts.loops);
   clock.next("number");
   // Points numbered by first use in that face order, as a sequential walk
   // would: the first position of each class (an atomic minimum, whatever
