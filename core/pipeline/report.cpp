@@ -107,7 +107,14 @@ json make_report(const ReportData& d) {
                      {{"surface_surface", q.max_neighbour_volume_ratio_surface_surface},
                       {"surface_interior", q.max_neighbour_volume_ratio_surface_interior},
                       {"interior_interior", q.max_neighbour_volume_ratio_interior_interior},
-                      {"faces_above_4", q.faces_above_neighbour_volume_ratio_4}}},
+                      {"faces_above_4", q.faces_above_neighbour_volume_ratio_4},
+                      {"faces_above_4_by_kind",
+                       {{"surface_surface", q.faces_above_4_surface_surface},
+                        {"surface_larger", q.faces_above_4_surface_larger},
+                        {"interior_larger", q.faces_above_4_interior_larger},
+                        {"interior_interior", q.faces_above_4_interior_interior}}},
+                      {"max_at", vec(q.max_neighbour_volume_ratio_at +
+                                     (d.mesh ? d.mesh->origin : Vec3{0, 0, 0}))}}},
                     {"min_face_area_relative", q.min_face_area_relative},
                     {"min_edge_length_relative", q.min_edge_length_relative},
                     {"tiny_faces", q.tiny_faces}};

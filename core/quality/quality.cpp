@@ -167,13 +167,27 @@ QualityReport measure_quality(const PolyMesh& mesh, const MeshGeometry& g) {
     const double a = g.cell_volume[mesh.owner[f]], b = g.cell_volume[mesh.neighbour[f]];
     if (!(a > 0 && b > 0)) continue;
     const double r = std::max(a / b, b / a);
-    q.max_neighbour_volume_ratio = std::max(q.max_neighbour_volume_ratio, r);
-    const int surface = surface_cell[mesh.owner[f]] + surface_cell[mesh.neighbour[f]];
+    if (r > q.max_neighbour_volume_ratio) {
+      q.max_neighbour_volume_ratio = r;
+      q.max_neighbour_volume_ratio_at = g.face_centre[f];
+    }
+    const bool so = surface_cell[mesh.owner[f]], sn = surface_cell[mesh.neighbour[f]];
+    const int surface = int(so) + int(sn);
     double& kind = surface == 2   ? q.max_neighbour_volume_ratio_surface_surface
                    : surface == 1 ? q.max_neighbour_volume_ratio_surface_interior
                                   : q.max_neighbour_volume_ratio_interior_interior;
     kind = std::max(kind, r);
-    if (r > 4) ++q.faces_above_neighbour_volume_ratio_4;
+    if (r > 4) {
+      ++q.faces_above_neighbour_volume_ratio_4;
+      if (surface == 2)
+        ++q.faces_above_4_surface_surface;
+      else if (surface == 0)
+        ++q.faces_above_4_interior_interior;
+      else if ((so && a > b) || (sn && b > a))
+        ++q.faces_above_4_surface_larger;
+      else
+        ++q.faces_above_4_interior_larger;
+    }
   }
   q.min_face_area_relative = q.min_edge_length_relative = std::numeric_limits<double>::infinity();
   for (std::size_t f = 0; f < nf; ++f) {

@@ -41,6 +41,17 @@ struct QualityReport {
   double max_neighbour_volume_ratio_surface_interior = 1;
   double max_neighbour_volume_ratio_interior_interior = 1;
   std::size_t faces_above_neighbour_volume_ratio_4 = 0;
+  /// Those faces by kind, the surface–interior ones by which cell is the
+  /// larger: the kind says what to change (issue 4, measured on main
+  /// 2026-12-13: "interior larger" was the most frequent on every sample —
+  /// the interior sizing field, core/seeds/interior.h; surface–surface the
+  /// next — refinement's triangle sizes and seed heights).
+  std::size_t faces_above_4_surface_surface = 0;
+  std::size_t faces_above_4_surface_larger = 0;   // surface cell larger than its interior neighbour
+  std::size_t faces_above_4_interior_larger = 0;  // interior cell larger than its surface neighbour
+  std::size_t faces_above_4_interior_interior = 0;
+  /// Centre of the internal face with the largest ratio (local coordinates).
+  Vec3 max_neighbour_volume_ratio_at{0, 0, 0};
   /// Face area over the local cell size squared, h = cbrt(min(V_owner,
   /// V_neighbour)), and edge length over h; the smallest of each, and the
   /// faces below kTinyFaceAreaRelative (issue 4: no near-zero-area face).
