@@ -5,6 +5,7 @@
 
 #include "core/quality/quality.h"
 #include "core/voronoi/build_voronoi.h"
+#include "export_test_meshes.h"
 #include "tests/unit/voronoi_fixtures.h"
 #include "tests/unit/voronoi_foam.h"
 #include "tests/unit/voronoi_mesh_checks.h"
@@ -47,6 +48,30 @@ TEST(VoronoiQuality, VolumesMatchDivergenceTheoremOnJitteredLattice) {
   EXPECT_GT(q.max_non_orthogonality_deg, 1.0);  // jitter makes faces non-orthogonal
   EXPECT_LT(q.max_non_orthogonality_deg, 90.0);
   EXPECT_GT(q.max_neighbour_volume_ratio, 1.0);
+}
+
+// The faces above a volume ratio of 4, by kind, on a 4 x 3 x 3 block whose
+// columns are 6, 1, 6, 1 wide: the middle row's two cells (1,1,1), (2,1,1)
+// are the only interior ones (no boundary face). Along that row the faces are
+// surface 6 | interior 1 (surface larger), interior 1 | interior 6, interior
+// 6 | surface 1 (interior larger); the other eight rows are all surface cells,
+// 3 faces of ratio 6 each.
+TEST(VoronoiQuality, FacesAboveRatio4AreCountedByKindAndTheWorstIsLocated) {
+  PolyMesh m = test::hex_block(4, 3, 3);
+  const double x_of[] = {0, 6, 7, 13, 14};
+  for (Vec3& p : m.points) p.x = x_of[static_cast<int>(std::lround(p.x))];
+  const QualityReport q = measure_quality(m);
+  EXPECT_NEAR(q.max_neighbour_volume_ratio, 6.0, 1e-12);
+  EXPECT_EQ(q.faces_above_neighbour_volume_ratio_4, 27u);
+  EXPECT_EQ(q.faces_above_4_surface_surface, 24u);
+  EXPECT_EQ(q.faces_above_4_surface_larger, 1u);
+  EXPECT_EQ(q.faces_above_4_interior_larger, 1u);
+  EXPECT_EQ(q.faces_above_4_interior_interior, 1u);
+  // The worst face (a tie of ratio 6) is one of the x-faces between columns.
+  const Vec3 at = q.max_neighbour_volume_ratio_at;
+  EXPECT_TRUE(at.x == 6 || at.x == 7 || at.x == 13) << at.x;
+  EXPECT_DOUBLE_EQ(at.y - std::floor(at.y), 0.5);
+  EXPECT_DOUBLE_EQ(at.z - std::floor(at.z), 0.5);
 }
 
 // The figures a user compares: ours must be checkMesh's on the same mesh.
