@@ -997,15 +997,16 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
                                  options.validation, &snapped);
     if (rep.snap.applied) result.validation = std::move(snapped);
     if (!rep.snap.note.empty()) rep.notes.push_back(rep.snap.note);
-    char buf[320];
+    char buf[400];
     std::snprintf(buf, sizeof buf,
                   "snapped to tolerance %.3g: %zu vertices merged (%zu groups), %zu inserted "
                   "into edges, %zu faces removed, %zu vertices kept in place (%zu sharp folds "
-                  "avoided); max displacement %.3g, fluid volume %.8g -> %.8g",
+                  "and %zu sharp edges meeting at under 10 degrees avoided); max displacement "
+                  "%.3g, fluid volume %.8g -> %.8g",
                   rep.snap.tolerance, rep.snap.vertices_merged, rep.snap.clusters,
                   rep.snap.vertices_onto_edges, rep.snap.faces_removed, rep.snap.vertices_kept,
-                  rep.snap.folds_prevented, rep.snap.max_displacement, rep.snap.volume_before,
-                  rep.snap.volume_after);
+                  rep.snap.folds_prevented, rep.snap.narrow_angles_prevented,
+                  rep.snap.max_displacement, rep.snap.volume_before, rep.snap.volume_after);
     if (rep.snap.applied) rep.notes.push_back(buf);
   }
   if (!rep.holes.empty()) {

@@ -136,7 +136,11 @@ struct SnapReport {
   std::size_t rounds = 0;               // snapping attempts (one more per round of kept vertices)
   std::size_t folds_prevented = 0;      // sharp folds a snap made, undone by keeping vertices
   std::size_t folds_left = 0;           // such folds that could not be undone (0 normally)
-  double max_displacement = 0;          // farthest any input vertex moved
+  /// Sharp edges a snap made meet at under 10 degrees at a vertex (a corner
+  /// snapped onto the next building's: a pinch), undone by keeping the
+  /// vertex that moved farthest; and those left (0 normally).
+  std::size_t narrow_angles_prevented = 0, narrow_angles_left = 0;
+  double max_displacement = 0;                 // farthest any input vertex moved
   double volume_before = 0, volume_after = 0;  // enclosed fluid volume
   std::string note;
 };
@@ -262,7 +266,7 @@ CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
 /// a repeated vertex and coincident pairs (the sides of a closed slot) are
 /// removed. No vertex moves farther than the tolerance; every face keeps its
 /// patch. The result is validated; where it is not valid, the vertices of
-/// the faces validation names stay put and snapping is redone (at most 8
+/// the faces validation names stay put and snapping is redone (at most 12
 /// rounds), else the surface is left unchanged (report.reverted). When it
 /// is kept and `validated` is given, it receives that validation. Throws
 /// CaseError (/assembly/snap_tolerance) for a negative or non-finite

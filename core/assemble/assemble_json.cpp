@@ -90,6 +90,8 @@ nlohmann::json assembly_report_json(const AssembleResult& r) {
                {"rounds", sn.rounds},
                {"folds_prevented", sn.folds_prevented},
                {"folds_left", sn.folds_left},
+               {"narrow_angles_prevented", sn.narrow_angles_prevented},
+               {"narrow_angles_left", sn.narrow_angles_left},
                {"max_displacement", sn.max_displacement},
                {"volume_before", sn.volume_before},
                {"volume_after", sn.volume_after},

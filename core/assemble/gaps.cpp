@@ -157,7 +157,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return S[a]->box.max.z < S[b]->box.max.z; });
-  std::map<std::array<double, 3>, Vec3> moved_to;
+  std::map<std::array<double, 3>, std::pair<Vec3, std::size_t>> moved_to;  // to, into
   auto key = [](const Vec3& p) { return std::array<double, 3>{p.x, p.y, p.z}; };
 
   for (std::size_t b : order) {
@@ -181,6 +181,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
     PatchedMesh moved = B;
     std::vector<char> is_moved(B.points.size(), 0);
     std::vector<Vec3> approach_of(B.points.size(), Vec3{0, 0, 0});  // unit, towards the neighbour
+    std::vector<std::size_t> owner_of(B.points.size(), n);          // the solid it moves into
     std::size_t count = 0, lowered = 0, unplaced = 0, kept = 0, in_contact = 0, kept_tilting = 0;
     double farthest = 0;
     for (std::size_t v = 0; v < B.points.size(); ++v) {
@@ -188,7 +189,8 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
       Vec3 target{};
       bool placed = false;
       if (auto it = moved_to.find(key(p)); it != moved_to.end()) {
-        target = it->second;  // moved with a touching neighbour
+        target = it->second.first;  // moved with a touching neighbour
+        owner_of[v] = it->second.second;
         placed = true;
       }
       double best = tolerance;
@@ -237,6 +239,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
         const Vec3 lift{0, 0, bottom[v] ? tolerance : 0.0};
         const Vec3 approach = (closest - p) / best;
         approach_of[v] = approach;
+        owner_of[v] = owner;
         for (double depth : {1.0, 2.0, 4.0}) {
           const Vec3 q = closest + depth * margin * approach;
           const Point x = P(q + lift);
@@ -286,6 +289,44 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
     // Measured against translating the whole plane instead: that left the
     // wedge at 1.33 degrees and gave LoD2.2 177 folds.
     const double facing = std::cos(20.0 * M_PI / 180);
+    // Only where the moved face leaves the neighbour through a face nearly
+    // parallel to it is there a wedge: a wall whose end stands within the
+    // tolerance of the neighbour's corner, in line with the neighbour's
+    // wall (Delft LoD1.2 at (-17.0, 51.0): two buildings' corners 2.6 cm
+    // apart, their walls 7.7 mm out of line), tilts by a fraction of a
+    // degree and leaves the neighbour through its other wall, at a right
+    // angle: no wedge, and kept as it was the pinch between the corners
+    // stays (snapping merges them into an edge of zero thickness).
+    auto leaves_in_a_wedge = [&](std::uint32_t t) {
+      const auto& tr = B.triangles[t];
+      const Vec3 nm = unit_normal(moved, t);
+      for (auto m : tr) {
+        if (!is_moved[m]) continue;
+        if (owner_of[m] == n) return true;  // moved with a touching neighbour: unknown
+        Solid& A = current(owner_of[m]);
+        for (auto u : tr) {
+          if (is_moved[u]) continue;
+          // A bottom vertex went below the terrain, and so below A's
+          // bottom: tested a tolerance higher, as where it was placed.
+          const Vec3 lift{0, 0, bottom[m] || bottom[u] ? tolerance : 0.0};
+          Vec3 in = moved.points[m] + lift, out_p = moved.points[u] + lift;
+          if ((*A.side)(P(out_p)) != CGAL::ON_UNBOUNDED_SIDE) continue;
+          for (int k = 0; k < 48; ++k) {  // the point where the edge leaves A
+            const Vec3 mid = 0.5 * (in + out_p);
+            ((*A.side)(P(mid)) == CGAL::ON_BOUNDED_SIDE ? in : out_p) = mid;
+          }
+          const auto f = A.tree->closest_point_and_primitive(P(0.5 * (in + out_p))).second;
+          std::array<Vec3, 3> q;
+          int k = 0;
+          for (auto h : CGAL::halfedges_around_face(A.mesh.halfedge(f), A.mesh))
+            q[k++] = V(A.mesh.point(A.mesh.target(h)));
+          Vec3 na = cross(q[1] - q[0], q[2] - q[0]);
+          const double l = length(na);
+          if (!(l > 0) || std::abs(dot(nm, na / l)) > facing) return true;
+        }
+      }
+      return false;
+    };
     for (bool again = count > 0; again;) {
       again = false;
       for (std::uint32_t t = 0; t < B.triangles.size(); ++t) {
@@ -296,7 +337,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
         bool towards = false;
         for (auto v : tr)
           if (is_moved[v] && std::abs(dot(nb, approach_of[v])) > facing) towards = true;
-        if (!towards) continue;
+        if (!towards || !leaves_in_a_wedge(t)) continue;
         for (auto v : tr)
           if (is_moved[v]) {
             is_moved[v] = 0;
@@ -325,7 +366,7 @@ GapOutcome close_gaps_between_solids(std::vector<PatchedMesh>& solids, double to
       continue;
     }
     for (std::size_t v = 0; v < B.points.size(); ++v)
-      if (is_moved[v]) moved_to.emplace(key(B.points[v]), moved.points[v]);
+      if (is_moved[v]) moved_to.emplace(key(B.points[v]), std::pair{moved.points[v], owner_of[v]});
     M[b] = make(moved);
     solids[b] = std::move(moved);
     out.changed.push_back(b);

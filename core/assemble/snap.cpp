@@ -33,7 +33,7 @@
 //    (remove_coincident_faces: the two sides of a closed slot), and the
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
-//    them; after 8 rounds without success the input is kept. The same is
+//    them; after 12 rounds without success the input is kept. The same is
 //    done for the faces of every fold sharper than 20 degrees that the
 //    snapped surface has and its input had not (valid, yet unmeshable).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
@@ -274,6 +274,56 @@ std::vector<Fold> sharp_folds(const TriangleSoup& s, double min_deg) {
     Vec3 b = s.points[static_cast<std::uint32_t>(key)];
     if (pos_less(b, a)) std::swap(a, b);
     out.push_back({{a, b}, {faces[0], faces[1]}});
+  }
+  return out;
+}
+
+/// Pairs of sharp edges (their faces' normals further apart than the sharp
+/// angle) at one vertex that make an angle below `min_deg` with each other,
+/// each as the vertex and the two other ends (positions, the two ends
+/// sorted) and their vertex indices. Snapping a building corner's roof
+/// vertex onto the next building's corner 2.6 cm away tilts its vertical
+/// edge by 5° towards the other corner's (Delft LoD1.2 at (-17.0, 51.0,
+/// 3.98)): the two edges meet there in a wedge, a pinch between two fluid
+/// regions where C1 (thesis §3.2.3) drives the spheres towards zero.
+struct NarrowAngle {
+  std::array<Vec3, 3> at;  // vertex, then the two other ends sorted
+  std::array<std::uint32_t, 3> vertices;
+};
+bool triple_less(const std::array<Vec3, 3>& a, const std::array<Vec3, 3>& b) {
+  for (int k = 0; k < 3; ++k) {
+    if (pos_less(a[k], b[k])) return true;
+    if (pos_less(b[k], a[k])) return false;
+  }
+  return false;
+}
+std::vector<NarrowAngle> narrow_feature_angles(const TriangleSoup& s, double cos_sharp,
+                                               double min_deg) {
+  const double cos_limit = std::cos(min_deg * kPi / 180);
+  std::vector<std::vector<std::uint32_t>> ends(s.points.size());
+  for (const auto& [key, faces] : edge_faces(s.triangles)) {
+    if (faces.size() != 2 || !(dot(unit_normal(s.points, s.triangles[faces[0]]),
+                                   unit_normal(s.points, s.triangles[faces[1]])) < cos_sharp))
+      continue;
+    const auto a = static_cast<std::uint32_t>(key >> 32), b = static_cast<std::uint32_t>(key);
+    ends[a].push_back(b);
+    ends[b].push_back(a);
+  }
+  std::vector<NarrowAngle> out;
+  for (std::uint32_t v = 0; v < ends.size(); ++v) {
+    const auto& e = ends[v];
+    for (std::size_t i = 0; i < e.size(); ++i)
+      for (std::size_t j = i + 1; j < e.size(); ++j) {
+        const Vec3 u = s.points[e[i]] - s.points[v], w = s.points[e[j]] - s.points[v];
+        const double lu = length(u), lw = length(w);
+        if (!(lu > 0 && lw > 0) || dot(u, w) / (lu * lw) < cos_limit) continue;
+        NarrowAngle n{{s.points[v], s.points[e[i]], s.points[e[j]]}, {v, e[i], e[j]}};
+        if (pos_less(n.at[2], n.at[1])) {
+          std::swap(n.at[1], n.at[2]);
+          std::swap(n.vertices[1], n.vertices[2]);
+        }
+        out.push_back(n);
+      }
   }
   return out;
 }
@@ -631,7 +681,14 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
     return pos_less(a[0], b[0]) || (!pos_less(b[0], a[0]) && pos_less(a[1], b[1]));
   };
   std::sort(input_folds.begin(), input_folds.end(), ends_less);
-  constexpr int kRounds = 8;
+  // The same for feature edges meeting at a narrow angle (see
+  // narrow_feature_angles), a pinch where a fold is a wedge.
+  std::vector<std::array<Vec3, 3>> input_narrow;
+  constexpr double kMinEdgeAngleDeg = 10;
+  for (const NarrowAngle& a : narrow_feature_angles(surface, cos_sharp, kMinEdgeAngleDeg))
+    input_narrow.push_back(a.at);
+  std::sort(input_narrow.begin(), input_narrow.end(), triple_less);
+  constexpr int kRounds = 12;
   std::vector<char> frozen(surface.points.size(), 0);
   const std::vector<double> moved(surface.points.size(), 0.0);
   for (int round = 0; round < kRounds; ++round) {
@@ -668,16 +725,48 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
           }
       }
     };
-    std::size_t new_folds = 0;
+    std::size_t new_folds = 0, new_narrow = 0;
     if (v.valid()) {
       for (const Fold& f : sharp_folds(v.domain.surface, kMinFoldDeg)) {
         if (std::binary_search(input_folds.begin(), input_folds.end(), f.ends, ends_less)) continue;
         ++new_folds;
         for (auto face : f.faces) freeze_face(v.domain.surface, face);
       }
-      if (newly > 0 && round + 1 < kRounds) rep.folds_prevented += new_folds;
+      // A narrow angle: of the input vertices that went into its three
+      // points, the one that moved farthest stays (the corner snapped
+      // across to the other building's), the rest may still snap.
+      // Folds first (as before narrow angles were looked at), then these.
+      for (const NarrowAngle& a :
+           new_folds > 0 ? std::vector<NarrowAngle>{}
+                         : narrow_feature_angles(v.domain.surface, cos_sharp, kMinEdgeAngleDeg)) {
+        if (std::binary_search(input_narrow.begin(), input_narrow.end(), a.at, triple_less))
+          continue;
+        ++new_narrow;
+        std::uint32_t farthest = 0;
+        double far_d = 0;
+        for (const Vec3& q : a.at) {
+          auto it = at.find(q);
+          if (it == at.end()) continue;
+          for (auto o : origin_of[it->second]) {
+            const double d = distance(surface.points[o], q);
+            if (!frozen[o] && d > far_d) {
+              far_d = d;
+              farthest = o;
+            }
+          }
+        }
+        if (far_d > 0) {
+          frozen[farthest] = 1;
+          ++newly;
+        }
+      }
+      if (newly > 0 && round + 1 < kRounds) {
+        rep.folds_prevented += new_folds;
+        rep.narrow_angles_prevented += new_narrow;
+      }
     }
-    if (v.valid() && (new_folds == 0 || newly == 0 || round + 1 == kRounds)) {
+    if (v.valid() && (new_folds + new_narrow == 0 || newly == 0 || round + 1 == kRounds)) {
+      rep.narrow_angles_left = new_narrow;
       if (new_folds > 0) {
         rep.folds_left = new_folds;
         rep.note = std::to_string(new_folds) + " edges sharper than " +
