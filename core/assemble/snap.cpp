@@ -34,7 +34,7 @@
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
 //    them; after 12 rounds without success the input is kept. The same is
-//    done for the faces of every fold sharper than 20 degrees that the
+//    done for the faces of every fold sharper than 30 degrees that the
 //    snapped surface has and its input had not (valid, yet unmeshable).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
@@ -674,7 +674,10 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
   // zero and refinement cannot converge. Where the snapped surface has a
   // fold sharper than this that the input did not have, the vertices of its
   // faces stay in place and snapping is redone, like a validation error.
-  constexpr double kMinFoldDeg = 20;
+  // 30 degrees, not 20: a high roof's corner snapped 9.7 cm down onto the
+  // roof step below it (Delft LoD1.2 at (-54.1, 34.5, 6.48)) folds the roof
+  // against its own facade at 28 degrees, and refinement stalled there.
+  constexpr double kMinFoldDeg = 30;
   std::vector<std::array<Vec3, 2>> input_folds;
   for (const Fold& f : sharp_folds(surface, kMinFoldDeg)) input_folds.push_back(f.ends);
   auto ends_less = [](const std::array<Vec3, 2>& a, const std::array<Vec3, 2>& b) {

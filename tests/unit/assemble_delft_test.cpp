@@ -65,9 +65,16 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
   // wedge between the walls at (-13.9, 53.3)); their vertices stay in
   // place, and the domain has none. (The gap closing left two of 0.77
   // degrees at (-10.6, 55.6) while it still moved walls in part.)
+  // Nor any sharper than 30 (a roof corner snapped 9.7 cm down onto the
+  // step below at (-54.1, 34.5, 6.48) folded the roof at 28.7 degrees, and
+  // refinement stalled there), and no two sharp edges that snapping made
+  // meet at under 10 degrees (corners of two buildings snapped together at
+  // (-17.0, 51.0, 3.7): a pinch).
   EXPECT_GT(sn.folds_prevented, 0u);
   EXPECT_EQ(sn.folds_left, 0u);
-  EXPECT_EQ(test::folds_sharper_than(r.validation.domain.surface, 20), 0u);
+  EXPECT_EQ(test::folds_sharper_than(r.validation.domain.surface, 30), 0u);
+  EXPECT_GT(sn.narrow_angles_prevented, 0u);
+  EXPECT_EQ(sn.narrow_angles_left, 0u);
   // Needles: edges far below the feature size collapse without moving a
   // feature; the volume stays (planar faces) and nothing gets shorter.
   const CollapseReport& c = rep.collapse;

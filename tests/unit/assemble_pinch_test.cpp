@@ -132,7 +132,7 @@ TEST(AssemblePinch, CornerToCornerBuildingsRefineToConvergence) {
   EXPECT_EQ(rep.snap.narrow_angles_left, 0u);
   const Domain& d = r.validation.domain;
   EXPECT_EQ(narrow_sharp_edge_angles(d.surface, 10), 0u);
-  EXPECT_EQ(test::folds_sharper_than(d.surface, 20), 0u);
+  EXPECT_EQ(test::folds_sharper_than(d.surface, 30), 0u);
   // The fluid lost is below the buildings' accuracy: the slots' and the
   // corners' volume (M's slot: 1.3 cm mean × 1.5 m × 1.2 m).
   const double solids = 1.5 * 1.5 * 3.0 + (kBx - 1.2) * (kBy - 1.8) * 1.47 +
