@@ -140,11 +140,16 @@ TEST(AssemblePinch, CornerToCornerBuildingsRefineToConvergence) {
   EXPECT_LT(rep.volume_after, 6 * 6 * 4 - solids);
   EXPECT_GT(rep.volume_after, 6 * 6 * 4 - solids - 0.05);
 
-  CaseConfig cfg;
-  cfg.limits.max_triangles = 200000;
-  Refiner ref(d, cfg);
-  ref.run(-1, nullptr, {});
-  testing::expect_converged_on_the_input(ref, d, cfg.patch_defaults.sharp_angle_deg);
+  // Default sizing, then halved (issue 3: it stays converged).
+  for (double factor : {1.0, 0.5}) {
+    SCOPED_TRACE(factor);
+    CaseConfig cfg;
+    cfg.limits.max_triangles = 200000;
+    cfg.patch_defaults.max_triangle_area = Refiner::automatic_max_triangle_area(d) * factor;
+    Refiner ref(d, cfg);
+    ref.run(-1, nullptr, {});
+    testing::expect_converged_on_the_input(ref, d, cfg.patch_defaults.sharp_angle_deg);
+  }
 }
 
 }  // namespace
