@@ -5,6 +5,8 @@
 // intersection sweep is validation's (core/domain/self_intersections.cpp).
 #include "core/assemble/assemble.h"
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cctype>
 #include <map>
@@ -708,7 +710,27 @@ TriangleSoup remove_coincident_faces(TriangleSoup soup, const std::vector<char>&
   return remove_coincident(std::move(soup), is_building_patch, report, kept);
 }
 
+namespace {
+AssembleResult assemble_in_this_thread(TriangleSoup input, const AssembleOptions& options);
+}  // namespace
+
+// One thread for the whole assembly. CGAL 5.5's corefinement breaks ties
+// between its face and edge boxes by their memory addresses (ID_FROM_BOX_ADDRESS
+// in Corefinement/intersection_impl.h), so its triangulation of the Boolean
+// result follows the heap's allocation history; the validations inside
+// assembly sort and search for intersections on TBB's threads, whose work
+// stealing (and so which thread allocated what) depends on the machine's
+// load. LoD2.2 came out in one of several variants, and with the snapping
+// rules one of them did not validate (AssembleDelft.LoD22 failed under
+// `ctest -j2` and passed alone). In one thread the allocation history, and so
+// the result, is the same on every run.
 AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
+  tbb::task_arena one_thread(1);
+  return one_thread.execute([&] { return assemble_in_this_thread(std::move(input), options); });
+}
+
+namespace {
+AssembleResult assemble_in_this_thread(TriangleSoup input, const AssembleOptions& options) {
   AssembleResult result;
   AssembleReport& rep = result.report;
   rep.triangles_in = input.triangles.size();
@@ -1049,5 +1071,6 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
                : ""));
   return result;
 }
+}  // namespace
 
 }  // namespace urbanvoro

@@ -266,7 +266,7 @@ CollapseReport collapse_short_edges(TriangleSoup& surface, double max_length,
 /// a repeated vertex and coincident pairs (the sides of a closed slot) are
 /// removed. No vertex moves farther than the tolerance; every face keeps its
 /// patch. The result is validated; where it is not valid, the vertices of
-/// the faces validation names stay put and snapping is redone (at most 12
+/// the faces validation names stay put and snapping is redone (at most 24
 /// rounds), else the surface is left unchanged (report.reverted). When it
 /// is kept and `validated` is given, it receives that validation. Throws
 /// CaseError (/assembly/snap_tolerance) for a negative or non-finite

@@ -33,7 +33,7 @@
 //    (remove_coincident_faces: the two sides of a closed slot), and the
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
-//    them; after 12 rounds without success the input is kept. The same is
+//    them; after 24 rounds without success the input is kept. The same is
 //    done for the faces of every fold sharper than 30 degrees that the
 //    snapped surface has and its input had not (valid, yet unmeshable).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
@@ -691,7 +691,7 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
   for (const NarrowAngle& a : narrow_feature_angles(surface, cos_sharp, kMinEdgeAngleDeg))
     input_narrow.push_back(a.at);
   std::sort(input_narrow.begin(), input_narrow.end(), triple_less);
-  constexpr int kRounds = 12;
+  constexpr int kRounds = 24;
   std::vector<char> frozen(surface.points.size(), 0);
   const std::vector<double> moved(surface.points.size(), 0.0);
   for (int round = 0; round < kRounds; ++round) {
