@@ -17,6 +17,7 @@
 #include <cmath>
 #include <string>
 
+#include "assemble_fixtures.h"
 #include "core/assemble/assemble.h"
 #include "domain_shapes.h"
 #include "refine_fixtures.h"
@@ -26,34 +27,8 @@ namespace {
 
 using test::add_point;
 using test::add_triangle;
-
-std::string notes(const AssembleReport& r) {
-  std::string s;
-  for (const auto& n : r.notes) s += n + "\n";
-  return s;
-}
-
-/// A prism building standing on z = 0 over the quadrilateral a b c d
-/// (counter-clockwise seen from above), roof at `h`: a closed solid whose
-/// bottom lies on no terrain triangle (the Boolean step cuts it out).
-void prism(TriangleSoup& s, Vec3 a, Vec3 b, Vec3 c, Vec3 d, double h) {
-  const Vec3 up{0, 0, h};
-  const Vec3 q[4] = {a, b, c, d};
-  std::uint32_t lo[4], hi[4];
-  for (int k = 0; k < 4; ++k) {
-    lo[k] = add_point(s, q[k]);
-    hi[k] = add_point(s, q[k] + up);
-  }
-  add_triangle(s, lo[0], lo[2], lo[1], "Buildings");
-  add_triangle(s, lo[0], lo[3], lo[2], "Buildings");
-  add_triangle(s, hi[0], hi[1], hi[2], "Buildings");
-  add_triangle(s, hi[0], hi[2], hi[3], "Buildings");
-  for (int k = 0; k < 4; ++k) {
-    const int l = (k + 1) % 4;
-    add_triangle(s, lo[k], lo[l], hi[l], "Buildings");
-    add_triangle(s, lo[k], hi[l], hi[k], "Buildings");
-  }
-}
+using test::notes;
+using test::prism;
 
 /// City4CFD-like raw box [0, 6]² × [0, 4] (normals into the fluid),
 /// patches Terrain, Top and Sides, 4 × 4 cells per side (grid lines at
@@ -88,23 +63,13 @@ TriangleSoup corner_pinch() {
 /// the assembled domain making less than `deg` degrees with each other: at
 /// such a wedge two corner edges meet (the pinch).
 std::size_t narrow_sharp_edge_angles(const TriangleSoup& s, double deg) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> faces_of;
-  for (std::size_t f = 0; f < s.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = s.triangles[f][k], b = s.triangles[f][(k + 1) % 3];
-      faces_of[{std::min(a, b), std::max(a, b)}].push_back(f);
-    }
-  auto normal = [&](std::size_t f) {
-    const auto& t = s.triangles[f];
-    const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
-    return n / length(n);
-  };
   std::vector<std::vector<std::uint32_t>> ends(s.points.size());
-  for (const auto& [e, fs] : faces_of)
-    if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < std::cos(30 * M_PI / 180)) {
-      ends[e.first].push_back(e.second);
-      ends[e.second].push_back(e.first);
+  test::for_each_edge_dihedral(s, [&](std::uint32_t a, std::uint32_t b, double c) {
+    if (c < std::cos(30 * M_PI / 180)) {
+      ends[a].push_back(b);
+      ends[b].push_back(a);
     }
+  });
   std::size_t n = 0;
   for (std::size_t v = 0; v < ends.size(); ++v)
     for (std::size_t i = 0; i < ends[v].size(); ++i)

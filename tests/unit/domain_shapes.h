@@ -100,11 +100,11 @@ inline TriangleSoup city_box(bool patch_per_side = true) {
   return out;
 }
 
-/// Edges of an oriented closed surface whose two faces close up to less than
-/// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
-/// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
-/// assembly must not make any.
-inline std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
+/// For each manifold edge (a, b) with a < b of a closed surface, calls
+/// `visit(a, b, cos)` with the cosine between its two faces' unit normals
+/// (1 on a flat surface, -1 where it folds back on itself).
+template <class Visit>
+void for_each_edge_dihedral(const TriangleSoup& s, Visit&& visit) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> faces_of;
   for (std::size_t f = 0; f < s.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
@@ -116,10 +116,18 @@ inline std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
     const Vec3 n = cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]);
     return n / length(n);
   };
+  for (const auto& [e, fs] : faces_of)
+    if (fs.size() == 2) visit(e.first, e.second, dot(normal(fs[0]), normal(fs[1])));
+}
+
+/// Edges of an oriented closed surface whose two faces close up to less than
+/// `deg` degrees (180 on a flat surface, 0 where it folds back on itself):
+/// refinement cannot converge at such a fold (C1, thesis §3.2.3), so
+/// assembly must not make any.
+inline std::size_t folds_sharper_than(const TriangleSoup& s, double deg) {
   const double limit = std::cos((180 - deg) * M_PI / 180);
   std::size_t n = 0;
-  for (const auto& [e, fs] : faces_of)
-    if (fs.size() == 2 && dot(normal(fs[0]), normal(fs[1])) < limit) ++n;
+  for_each_edge_dihedral(s, [&](std::uint32_t, std::uint32_t, double c) { n += c < limit; });
   return n;
 }
 
