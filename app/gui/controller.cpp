@@ -910,7 +910,7 @@ void Controller::adopt_slice_results() {
   // Requests are numbered in order and dropped when the mesh or the mode
   // changes (recompute_slice), so any section still arriving is of the shown
   // mesh and newer than the one drawn.
-  if (!r || r->request <= slice_shown_ || r->request > slice_request_) return;
+  if (!r || r->request <= slice_shown_) return;
   state_.slice.polygons = std::move(r->polygons);
   polygons_mesh_version_ = state_.mesh.version;
   slice_shown_ = r->request;

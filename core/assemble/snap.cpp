@@ -281,14 +281,13 @@ std::vector<Fold> sharp_folds(const TriangleSoup& s, double min_deg) {
 /// Pairs of sharp edges (their faces' normals further apart than the sharp
 /// angle) at one vertex that make an angle below `min_deg` with each other,
 /// each as the vertex and the two other ends (positions, the two ends
-/// sorted) and their vertex indices. Snapping a building corner's roof
+/// sorted). Snapping a building corner's roof
 /// vertex onto the next building's corner 2.6 cm away tilts its vertical
 /// edge by 5° towards the other corner's (Delft LoD1.2 at (-17.0, 51.0,
 /// 3.98)): the two edges meet there in a wedge, a pinch between two fluid
 /// regions where C1 (thesis §3.2.3) drives the spheres towards zero.
 struct NarrowAngle {
   std::array<Vec3, 3> at;  // vertex, then the two other ends sorted
-  std::array<std::uint32_t, 3> vertices;
 };
 bool triple_less(const std::array<Vec3, 3>& a, const std::array<Vec3, 3>& b) {
   for (int k = 0; k < 3; ++k) {
@@ -317,11 +316,8 @@ std::vector<NarrowAngle> narrow_feature_angles(const TriangleSoup& s, double cos
         const Vec3 u = s.points[e[i]] - s.points[v], w = s.points[e[j]] - s.points[v];
         const double lu = length(u), lw = length(w);
         if (!(lu > 0 && lw > 0) || dot(u, w) / (lu * lw) < cos_limit) continue;
-        NarrowAngle n{{s.points[v], s.points[e[i]], s.points[e[j]]}, {v, e[i], e[j]}};
-        if (pos_less(n.at[2], n.at[1])) {
-          std::swap(n.at[1], n.at[2]);
-          std::swap(n.vertices[1], n.vertices[2]);
-        }
+        NarrowAngle n{{s.points[v], s.points[e[i]], s.points[e[j]]}};
+        if (pos_less(n.at[2], n.at[1])) std::swap(n.at[1], n.at[2]);
         out.push_back(n);
       }
   }

@@ -112,7 +112,8 @@ class HugePageArena {
     if (bytes > kLarge) return map(round_up(bytes, kHuge), kHuge);
     std::lock_guard<std::mutex> lock(mutex_);
     if (!current_ || used_ + bytes > kChunk) {
-      if (current_ && header(current_)->live == 0) unmap(current_, kChunk);
+      // A full chunk is left to its pieces: deallocate() unmaps it with the
+      // last one (a chunk with none live is never current).
       current_ = static_cast<char*>(map(kChunk, kChunk));
       header(current_)->live = 0;
       used_ = kAlign;  // the chunk's header
