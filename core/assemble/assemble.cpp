@@ -11,12 +11,14 @@
 #include <cctype>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
 #include "core/assemble/boolean.h"
 #include "core/domain/geometry_tests.h"
 #include "core/io/read.h"
+#include "core/util/deterministic_heap.h"
 #include "core/util/topology.h"
 
 namespace urbanvoro {
@@ -722,11 +724,22 @@ AssembleResult assemble_in_this_thread(TriangleSoup input, const AssembleOptions
 // stealing (and so which thread allocated what) depends on the machine's
 // load. LoD2.2 came out in one of several variants, and with the snapping
 // rules one of them did not validate (AssembleDelft.LoD22 failed under
-// `ctest -j2` and passed alone). In one thread the allocation history, and so
-// the result, is the same on every run.
+// `ctest -j2` and passed alone). In one thread the allocation history is the
+// same on every run; on a heap of its own (DeterministicHeapScope) it no
+// longer depends on what the process allocated before either — the path of
+// the input file gave three different domains for three spellings of it.
 AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
   tbb::task_arena one_thread(1);
-  return one_thread.execute([&] { return assemble_in_this_thread(std::move(input), options); });
+  return one_thread.execute([&] {
+    std::optional<AssembleResult> on_own_heap;
+    {
+      DeterministicHeapScope heap;
+      on_own_heap.emplace(assemble_in_this_thread(std::move(input), options));
+    }
+    // Copied out to the ordinary heap, so the private one is given back now
+    // rather than when the caller drops the result.
+    return AssembleResult(*on_own_heap);
+  });
 }
 
 namespace {

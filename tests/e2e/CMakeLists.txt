@@ -42,7 +42,8 @@ set_tests_properties(e2e_mesh.graded_single_building_short_edges PROPERTIES LABE
 # Issue 5: assembly inside `mesh` (e2e_assemble_test.cpp); checkMesh must
 # print "Mesh OK" as for e2e_mesh above.
 foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyOff
-        ValidInputIsNotAssembled DelftLoD22AssemblesIntoADomainCheckAccepts)
+        ValidInputIsNotAssembled DelftLoD22AssemblesIntoADomainCheckAccepts
+        DelftLoD12DomainDoesNotDependOnTheInputPath)
   add_test(NAME e2e_assemble.${test} COMMAND e2e_assemble_test --gtest_filter=E2eAssemble.${test})
   set_tests_properties(e2e_assemble.${test} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()

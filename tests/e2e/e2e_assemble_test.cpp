@@ -143,6 +143,36 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
   fs::remove_all(scratch);
 }
 
+// The same input gives the same domain whatever its path is spelled as:
+// CGAL's corefinement breaks ties by memory address, and before assembly
+// ran on a heap of its own (core/util/deterministic_heap.h) the length of
+// the path (which malloc's layout follows) gave three different Delft
+// LoD1.2 domains for three spellings, so a mesh made here could differ from
+// one made in another folder, and this test's scratch folder (named by the
+// process id) could change the result from run to run.
+TEST(E2eAssemble, DelftLoD12DomainDoesNotDependOnTheInputPath) {
+  const fs::path scratch = e2e::fresh_dir("assemble_path");
+  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path deep = scratch / "a_folder_with_a_much_longer_name/and_one_more_level";
+  fs::create_directories(deep);
+  fs::create_symlink(fs::absolute(input), scratch / "d.obj");
+  fs::create_symlink(fs::absolute(input), deep / "Delft_lod12_raw_city4cfd_output.obj");
+  std::string domains[2];
+  const fs::path inputs[2] = {scratch / "d.obj", deep / "Delft_lod12_raw_city4cfd_output.obj"};
+  for (int i = 0; i < 2; ++i) {
+    const fs::path out = scratch / ("domain" + std::to_string(i) + ".obj");
+    const auto a =
+        e2e::run(e2e::urbanvoro() + " assemble " + e2e::quote(inputs[i]) + " -o " + e2e::quote(out),
+                 scratch);
+    ASSERT_EQ(a.exit_code, 0) << a.err << a.out;
+    domains[i] = e2e::slurp(out);
+  }
+  EXPECT_GT(domains[0].size(), 1000000u);
+  EXPECT_TRUE(domains[0] == domains[1]) << "the two spellings gave different domains";
+  fs::remove_all(scratch);
+}
+
 // Issue 5's acceptance for LoD2.2: `urbanvoro assemble Delft_lod22.obj`
 // writes a domain that `urbanvoro check` accepts, one fluid region with all
 // nine patches of the input, every building kept (the 1 mm offset of
