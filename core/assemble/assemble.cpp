@@ -734,7 +734,15 @@ AssembleResult assemble(TriangleSoup input, const AssembleOptions& options) {
     std::optional<AssembleResult> on_own_heap;
     {
       DeterministicHeapScope heap;
-      on_own_heap.emplace(assemble_in_this_thread(std::move(input), options));
+      // The arrays copied onto the private heap, so that how the caller's
+      // vectors grew (their spare capacity decides which later push_back
+      // allocates) does not matter either; the file names stay where they
+      // are, their lengths being what must not matter.
+      std::vector<std::string> files = std::move(input.source_files);
+      TriangleSoup own = input;
+      own.source_files = std::move(files);
+      input = TriangleSoup();
+      on_own_heap.emplace(assemble_in_this_thread(std::move(own), options));
     }
     // Copied out to the ordinary heap, so the private one is given back now
     // rather than when the caller drops the result.
