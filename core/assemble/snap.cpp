@@ -34,8 +34,11 @@
 //    result validated. Where it is not valid, the vertices of the faces
 //    validation names stay where they were and snapping is redone without
 //    them; after 24 rounds without success the input is kept. The same is
-//    done for the faces of every fold sharper than 30 degrees that the
-//    snapped surface has and its input had not (valid, yet unmeshable).
+//    done for every fold sharper than 30 degrees that the snapped surface
+//    has and its input had not (valid, yet unmeshable), with the vertices
+//    whose move tilted one of its two faces (a move within a face's plane
+//    did not make the fold; only where no move tilted a face do all of
+//    their vertices stay).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
 // Delft LoD1.2 (tolerance 0.1 m): 1 010 vertices merged, 704 inserted into
@@ -50,6 +53,7 @@
 #include <unordered_map>
 
 #include "core/assemble/assemble.h"
+#include "core/domain/geometry_tests.h"
 #include "core/util/errors.h"
 #include "core/util/topology.h"
 
@@ -724,12 +728,96 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
           }
       }
     };
+    // A new fold: of the input vertices that went into its two faces'
+    // points, those whose move tilted a face stay (put back where it was
+    // alone, the vertex turns that face by more than kTiltDeg, or makes it
+    // degenerate); a move within the face's plane did not make the fold and
+    // may still snap. Keeping every vertex of both faces instead kept such
+    // bystanders: at Delft LoD1.2's (-9.49, 56.40, 3.39) a 2.5 cm slot closed
+    // at its foot only and folded its far wall onto a facade face whose apex
+    // was a roof-step corner, into which the touch offset's corner 1 mm away
+    // along the facade/roof line had merged; that 1 mm edge then stayed and
+    // the refinement's spheres could not grade away from it (thesis §3.2.3
+    // C2/C3: 21 triangles never covered). Only where no single move tilted
+    // a face (vertices that slid across each other within one plane: a face
+    // turned over) does every vertex of both faces stay, as before.
+    constexpr double kTiltDeg = 0.05;
+    const double cos_tilt = std::cos(kTiltDeg * kPi / 180);
+    auto freeze_fold = [&](const TriangleSoup& s, const Fold& fold) {
+      std::vector<std::uint32_t> culprits;
+      for (auto face : fold.faces) {
+        const Triangle& t = s.triangles[face];
+        const Vec3 n = unit_normal(s.points, t);
+        for (int k = 0; k < 3; ++k) {
+          auto it = at.find(s.points[t[k]]);
+          if (it == at.end()) continue;
+          for (auto o : origin_of[it->second]) {
+            if (PosEq{}(surface.points[o], s.points[t[k]])) continue;  // did not move
+            std::array<Vec3, 3> q{s.points[t[0]], s.points[t[1]], s.points[t[2]]};
+            q[k] = surface.points[o];
+            const Vec3 m = cross(q[1] - q[0], q[2] - q[0]);
+            const double lm = length(m);
+            if (!(lm > 0) || dot(m / lm, n) < cos_tilt) culprits.push_back(o);
+          }
+        }
+      }
+      if (culprits.empty()) {
+        for (auto face : fold.faces) freeze_face(s, face);
+        return;
+      }
+      for (auto o : culprits)
+        if (!frozen[o]) {
+          frozen[o] = 1;
+          ++newly;
+        }
+    };
+    // The same for a pair of faces that intersect: the input vertices whose
+    // move, undone alone, separates the pair stay; a big roof face whose far
+    // corner took in the touch offset's corner 1 mm away is not kept from
+    // snapping there by a crossing 4 m away at its other end (Delft LoD1.2
+    // at (-12.66, 50.18, 3.37)). False where no single move separates them.
+    auto freeze_crossing = [&](const TriangleSoup& s, std::int64_t f, std::int64_t g) {
+      const std::int64_t nt = static_cast<std::int64_t>(s.triangles.size());
+      if (f < 0 || g < 0 || f >= nt || g >= nt) return false;
+      std::vector<std::uint32_t> ids;
+      std::vector<Vec3> pts;
+      std::vector<Triangle> pair(2);
+      for (int i = 0; i < 2; ++i)
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t x = s.triangles[i == 0 ? f : g][k];
+          auto it = std::find(ids.begin(), ids.end(), x);
+          if (it == ids.end()) {
+            ids.push_back(x);
+            pts.push_back(s.points[x]);
+            it = ids.end() - 1;
+          }
+          pair[i][k] = static_cast<std::uint32_t>(it - ids.begin());
+        }
+      if (detail::find_intersecting_pairs(pts, pair, false).empty()) return false;
+      std::vector<std::uint32_t> culprits;
+      for (std::size_t j = 0; j < pts.size(); ++j) {
+        auto it = at.find(pts[j]);
+        if (it == at.end()) continue;
+        for (auto o : origin_of[it->second]) {
+          if (PosEq{}(surface.points[o], pts[j])) continue;  // did not move
+          std::vector<Vec3> undone = pts;
+          undone[j] = surface.points[o];
+          if (detail::find_intersecting_pairs(undone, pair, false).empty()) culprits.push_back(o);
+        }
+      }
+      for (auto o : culprits)
+        if (!frozen[o]) {
+          frozen[o] = 1;
+          ++newly;
+        }
+      return !culprits.empty();
+    };
     std::size_t new_folds = 0, new_narrow = 0;
     if (v.valid()) {
       for (const Fold& f : sharp_folds(v.domain.surface, kMinFoldDeg)) {
         if (std::binary_search(input_folds.begin(), input_folds.end(), f.ends, ends_less)) continue;
         ++new_folds;
-        for (auto face : f.faces) freeze_face(v.domain.surface, face);
+        freeze_fold(v.domain.surface, f);
       }
       // A narrow angle: of the input vertices that went into its three
       // points, the one that moved farthest stays (the corner snapped
@@ -792,6 +880,8 @@ SnapReport snap_to_tolerance(TriangleSoup& surface, double tolerance, double sha
       if (d.severity != Severity::error) continue;
       if (why.empty()) why = d.kind + ": " + d.message;
       for (const auto& w : d.where) {
+        if (d.kind == "self_intersection" && freeze_crossing(joined, w.face, w.other_face))
+          continue;
         freeze_face(joined, w.face);
         freeze_face(joined, w.other_face);
       }

@@ -92,7 +92,10 @@ double assemble_write_check(const std::vector<std::filesystem::path>& inputs,
     for (const auto& t : out.triangles)
       for (int k = 0; k < 3; ++k)
         shortest = std::min(shortest, distance(out.points[t[k]], out.points[t[(k + 1) % 3]]));
-    EXPECT_GT(shortest, 5e-4);  // measured 0.68 mm (3.2 cm before the tilt rule)
+    // Measured 1.98 mm (3.2 cm before the tilt rule; 0.68 mm before a
+    // fold or crossing that snapping made kept only the moves that made it:
+    // a 1 mm edge at (-9.49, 56.40, 3.39) stayed, where refinement stalled).
+    EXPECT_GT(shortest, 1.5e-3);
   }
   // Gaps between buildings narrower than the tolerance are closed before
   // the Boolean step (the 2-3 cm slot at (-13.9, 53.3) of issue 3): the
