@@ -41,8 +41,9 @@
 //    their vertices stay).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
-// Delft LoD1.2 (tolerance 0.1 m): 1 010 vertices merged, 704 inserted into
-// edges, 51 left in place (7 folds avoided); the whole assembly ~5 s CPU.
+// Delft LoD1.2 (tolerance 0.1 m): 1 084 vertices merged, 729 inserted into
+// edges, 55 left in place (9 folds and 17 narrow angles avoided); the whole
+// assembly 24 s CPU (`urbanvoro assemble`, 2026-12-14).
 #include <algorithm>
 #include <array>
 #include <cmath>
