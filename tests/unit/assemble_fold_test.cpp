@@ -107,6 +107,8 @@ double shortest_edge(const TriangleSoup& s) {
 // corner merges into it, the slot's floor stays (closing it would fold the
 // far wall onto the near one), the domain is valid, without new folds, its
 // volume unchanged, and it refines to convergence with default parameters.
+// (Before, nothing snapped and the 1 mm edge stayed; this small domain
+// refines even so, Delft's 345 m one stalled at it.)
 TEST(AssembleFold, RimVertexBesideAFoldSnapsAndRefinesToConvergence) {
   const ValidationResult in = validate(slot_beside_rim_vertex());
   ASSERT_TRUE(in.valid()) << (in.diagnostics.items.empty() ? "" : in.diagnostics.items[0].message);
@@ -120,7 +122,10 @@ TEST(AssembleFold, RimVertexBesideAFoldSnapsAndRefinesToConvergence) {
   for (std::size_t p = 0; p < s.patch_names.size(); ++p)
     building[p] = s.patch_names[p] == "Buildings";
   ValidationResult snapped;
-  const SnapReport r = snap_to_tolerance(s, 0.1, 30.0, building, {}, &snapped);
+  const AssembleOptions defaults;
+  ASSERT_EQ(defaults.snap_tolerance, 0.1);
+  const SnapReport r = snap_to_tolerance(s, defaults.snap_tolerance, defaults.sharp_angle_deg,
+                                         building, defaults.validation, &snapped);
   EXPECT_TRUE(r.applied) << r.note;
   const ValidationResult out = r.applied ? std::move(snapped) : validate(s);
   ASSERT_TRUE(out.valid());
