@@ -1565,6 +1565,108 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
   // water_5deg_halved (nothing left to split); moving the point along its
   // edge out of the core helped less (19 420 triangles, 1 518 uncovered).
   const bool defer_on = in_.any_acute;
+  // Bisection across a strip of needles (§4.2.3, issue 3). A needle that
+  // spans a curved region — its long edges are chords across it, its short
+  // edge runs along it — cannot be bisected alone: the projected midpoint of
+  // one long edge lies off the chord by the sagitta, so the new triangle
+  // between that midpoint and the needle's other long edge lies across the
+  // surface (measured on the assembled Delft LoD1.2 domain's rounded step at
+  // (49.7, −57.75, 4.8): a fan of 0.4 m needles from one vertex of the flat
+  // wall to a column of vertices 5 mm apart on the 3 cm facets; every
+  // bisection of a fan edge would have made a triangle 60–85° off the wall,
+  // bisection_keeps_surface refused each one, and the region stagnated with
+  // 112 uncovered triangles while the column kept being refined). Cutting
+  // the strip across, i.e. bisecting the long edges of all its needles in one
+  // step, keeps every new triangle along the surface. So when a bisection is
+  // refused, the chain of edges is followed through each adjacent triangle
+  // whose own single split would be unfaithful, into that triangle's longer
+  // other edge, until a triangle takes the single split faithfully; the
+  // final triangles are checked against the same limit (the patch's split
+  // limit, or the replaced triangle's own faithfulness when that was worse)
+  // before anything is changed, and the edges are bisected in chain order
+  // (so the diagonals are those that were checked).
+  struct ChainEdge {
+    std::uint32_t u, v;
+    Vec3 p;
+    std::uint32_t f;
+  };
+  // A corner of a checked triangle: an existing vertex, or chain edge k's point (kNone - 1 - k).
+  auto corner_pos = [&](std::uint32_t x, const std::vector<ChainEdge>& ce) -> const Vec3& {
+    return x < mesh_.pos.size() ? mesh_.pos[x] : ce[kNone - 1 - x].p;
+  };
+  auto piece_cos = [&](const std::array<std::uint32_t, 3>& t, const std::vector<ChainEdge>& ce,
+                       std::uint32_t region) {
+    auto corner = [&](std::uint32_t x) {
+      return x < mesh_.pos.size() ? std::make_pair(x, kNone)
+                                  : std::make_pair(kNone, ce[kNone - 1 - x].f);
+    };
+    return surface_cos(corner_pos(t[0], ce), corner_pos(t[1], ce), corner_pos(t[2], ce),
+                       {corner(t[0]), corner(t[1]), corner(t[2])}, region);
+  };
+  // The two children of oriented triangle t when its edge from corner e is split at point x.
+  auto children = [](const std::array<std::uint32_t, 3>& t, int e, std::uint32_t x) {
+    const std::uint32_t a = t[e], b = t[(e + 1) % 3], c = t[(e + 2) % 3];
+    return std::array<std::array<std::uint32_t, 3>, 2>{{{a, x, c}, {x, b, c}}};
+  };
+  constexpr int kMaxChain = 64;
+  auto bisect_across = [&](std::uint32_t h0, const Vec3& p0, std::uint32_t f0) -> std::size_t {
+    const std::uint32_t region = mesh_.tri_region[h0 / 3];
+    const double split_limit = split_cos_limit(mesh_.tri_patch[h0 / 3]);
+    std::vector<ChainEdge> ce = {{mesh_.vertex(h0), mesh_.vertex_to(h0), p0, f0}};
+    std::vector<std::uint32_t> visited;
+    for (const std::uint32_t start : {h0, mesh_.adj[h0]}) {
+      std::uint32_t h = start, k_in = 0;
+      for (int len = 0;; ++len) {
+        const std::uint32_t T = h / 3;
+        if (std::find(visited.begin(), visited.end(), T) != visited.end()) return 0;
+        visited.push_back(T);
+        const auto& tr = mesh_.tris[T];
+        const double limit = std::min(split_limit, surface_cos(tr[0], tr[1], tr[2], region));
+        const int e = static_cast<int>(h % 3);
+        const auto two = children(tr, e, kNone - 1 - k_in);
+        if (piece_cos(two[0], ce, region) >= limit && piece_cos(two[1], ce, region) >= limit)
+          break;  // this side ends with a single split
+        if (len >= kMaxChain) return 0;
+        const std::uint32_t e1 = T * 3 + (e + 1) % 3, e2 = T * 3 + (e + 2) % 3;
+        auto len2 = [&](std::uint32_t g) {
+          return squared_distance(mesh_.pos[mesh_.vertex(g)], mesh_.pos[mesh_.vertex_to(g)]);
+        };
+        const std::uint32_t out = len2(e1) >= len2(e2) ? e1 : e2;
+        if (mesh_.prot[out]) return 0;
+        const std::uint32_t u = mesh_.vertex(out), v = mesh_.vertex_to(out);
+        if (distance(mesh_.pos[u], mesh_.pos[v]) < min_edge) return 0;
+        const Vec3 mid = (mesh_.pos[u] + mesh_.pos[v]) * 0.5;
+        std::uint32_t f = kNone;
+        const Vec3 p = project_to_region(mid, region, &f);
+        if (encroached(mid, u, v) != kNone || encroached(p, u, v) != kNone) return 0;
+        if (nearest_old(p) < 0.25 * distance(mid, mesh_.pos[u])) return 0;
+        if (defer_on && in_acute_core(p)) return 0;
+        ce.push_back({u, v, p, f});
+        const auto k_out = static_cast<std::uint32_t>(ce.size() - 1);
+        // Both splits of T, in chain order: the child that holds the out edge splits again.
+        const int child = out == e1 ? 1 : 0;
+        const auto& c = two[child];
+        int ce_idx = 0;
+        for (int i = 0; i < 3; ++i)
+          if ((c[i] == u && c[(i + 1) % 3] == v) || (c[i] == v && c[(i + 1) % 3] == u)) ce_idx = i;
+        const auto more = children(c, ce_idx, kNone - 1 - k_out);
+        if (piece_cos(two[1 - child], ce, region) < limit ||
+            piece_cos(more[0], ce, region) < limit || piece_cos(more[1], ce, region) < limit)
+          return 0;
+        h = mesh_.adj[out];
+        k_in = k_out;
+      }
+    }
+    if (ce.size() < 2) return 0;
+    for (const ChainEdge& c : ce) {
+      const std::uint32_t h = mesh_.find_halfedge(c.u, c.v);
+      if (h == kNone) return 0;  // cannot happen: splits keep the other edges
+      const std::uint32_t m = mesh_.add_vertex(c.p, Mesh::face_vertex, region, 0.0, {region});
+      mesh_.on_tri[m] = c.f;
+      mesh_.split_edge(h, m);
+    }
+    return ce.size();
+  };
   std::vector<std::pair<std::uint32_t, std::uint32_t>> deferred;
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
@@ -1601,7 +1703,10 @@ std::size_t RefinerState::split(const std::vector<std::uint32_t>& bad_triangles,
           deferred.push_back({u, v});
           continue;
         }
-        if (!bisection_keeps_surface(h, face_point, face_tri)) continue;
+        if (!bisection_keeps_surface(h, face_point, face_tri)) {
+          splits += bisect_across(h, face_point, face_tri);
+          continue;
+        }
       }
       std::uint32_t m;
       if (mesh_.prot[h]) {
