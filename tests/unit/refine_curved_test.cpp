@@ -234,6 +234,52 @@ INSTANTIATE_TEST_SUITE_P(Delft, RefineCurved,
                          ::testing::Values(Sizing{"default", 1.0}, Sizing{"halved", 0.5}),
                          sizing_name);
 
+// The tie-break perturbation of the radii (CaseConfig::random_seed,
+// refiner.cpp compute_radii) changes the refinement path on the step. With
+// these seeds a fan of needles from a vertex of the flat wall across the
+// rounded step to a column of vertices on its 3 cm facets formed, as on the
+// assembled Delft domain at (49.72, −57.75, 4.84); every single bisection of
+// a fan edge would have laid a triangle across the wall, so each was refused
+// and refinement stagnated (default sizing, seeds 3 / 4 / 6: 206 / 201 / 4
+// uncovered triangles; halved sizing, seed 6: 4). Bisecting across the
+// strip (refiner.cpp, bisect_across) converges on all of them.
+struct SeededSizing {
+  std::string name;
+  double factor;  // of the automatic max_triangle_area
+  std::uint64_t seed;
+};
+
+void PrintTo(const SeededSizing& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class RefineCurvedSeeded : public ::testing::TestWithParam<SeededSizing> {};
+
+TEST_P(RefineCurvedSeeded, NeedleFanAcrossTheSteppedWallIsCutAcross) {
+  const Domain d = delft_step_domain();
+  CaseConfig cfg;
+  cfg.limits.max_triangles = 60000;
+  cfg.random_seed = GetParam().seed;
+  cfg.patch_defaults.max_triangle_area =
+      Refiner::automatic_max_triangle_area(d) * GetParam().factor;
+  Refiner r(d, cfg);
+  r.run();
+  EXPECT_EQ(r.stop_reason(), "converged");
+  EXPECT_LE(r.history().size(), 30u);  // 22 / 22 / 22 / 20 iterations
+  expect_converged_on_the_input(r, d, cfg.patch_defaults.sharp_angle_deg);
+}
+
+std::string seeded_name(const ::testing::TestParamInfo<SeededSizing>& info) {
+  return info.param.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Delft, RefineCurvedSeeded,
+                         ::testing::Values(SeededSizing{"default_seed3", 1.0, 3},
+                                           SeededSizing{"default_seed4", 1.0, 4},
+                                           SeededSizing{"default_seed6", 1.0, 6},
+                                           SeededSizing{"halved_seed6", 0.5, 6}),
+                         seeded_name);
+
 // The faithfulness rules read the input triangle each face vertex lies on;
 // the result must still not depend on the thread count.
 TEST(RefineCurvedDeterminism, SteppedDelftWallConvergesIdenticallyWithOneAndTwoThreads) {
