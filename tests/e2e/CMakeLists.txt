@@ -15,6 +15,12 @@ foreach(name e2e_cli_test e2e_mesh_test e2e_assemble_test)
   add_dependencies(${name} urbanvoro)
 endforeach()
 
+# urbanvoro-crop: a box cut out of an assembled domain (real Delft geometry
+# at CI size for e2e_delft_crop_test; e2e_crop_domain.cpp).
+add_executable(urbanvoro-crop e2e_crop_domain.cpp)
+target_link_libraries(urbanvoro-crop PRIVATE urbanvoro_core CGAL::CGAL)
+set_target_properties(urbanvoro-crop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 gtest_discover_tests(e2e_cli_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 120)
 
 # One ctest test per meshed surface (see e2e_mesh_test.cpp for the list);
