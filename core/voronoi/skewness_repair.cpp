@@ -29,6 +29,25 @@ Measured faces_above(const PolyMesh& mesh, const MeshGeometry& g, double target)
   return m;
 }
 
+/// Of the vertices of triangles `ta` and `tb`, the one whose sphere holds
+/// `x` deepest (smallest |x − p_v| / r_v, below 1 + margin); −1 when none.
+std::int32_t deepest_sphere(const RefinedSurface& surface, std::uint32_t ta, std::uint32_t tb,
+                            const Vec3& x, double margin) {
+  std::int32_t best = -1;
+  double best_depth = 1.0 + margin;
+  for (std::uint32_t t : {ta, tb})
+    for (std::uint32_t v : surface.triangles[t]) {
+      const double r = surface.radius[v];
+      if (!(r > 0)) continue;
+      const double depth = distance(x, surface.vertices[v]) / r;
+      if (depth < best_depth) {
+        best_depth = depth;
+        best = static_cast<std::int32_t>(v);
+      }
+    }
+  return best;
+}
+
 }  // namespace
 
 PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
@@ -118,10 +137,27 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       }
       // Cells are numbered seeds first, then interior sites (build_voronoi).
       const std::size_t cb = static_cast<std::size_t>(b), ca = static_cast<std::size_t>(a);
-      if (cb >= ns)
+      if (cb >= ns) {
         removed.push_back(cb - ns);
-      else if (ca >= ns)
+        continue;
+      }
+      if (ca >= ns) {
         removed.push_back(ca - ns);
+        continue;
+      }
+      // Two seed cells meeting inside a sphere of one of their triangles'
+      // vertices, across a concave corner (a building wall's foot on the
+      // terrain, Delft): their triangles share no vertex, so this is no cap
+      // diagonal, and no site may enter the sphere. A site on that sphere
+      // (on, not in, its ball) splits the region as it fans a cap; tilted
+      // towards the two seeds once its normal position is used.
+      if (!repair.corner_end_vertex_sites) continue;
+      const std::int32_t v =
+          deepest_sphere(surface, sites.seed_pairs[a].triangle, sites.seed_pairs[b].triangle,
+                         centres[i], repair.sphere_margin);
+      if (v < 0) continue;
+      want_vertex.push_back(static_cast<std::uint32_t>(v));
+      diagonals.push_back({static_cast<std::uint32_t>(v), mesh.cell_site[a], mesh.cell_site[b]});
     }
     std::sort(want_vertex.begin(), want_vertex.end());
     want_vertex.erase(std::unique(want_vertex.begin(), want_vertex.end()), want_vertex.end());

@@ -22,6 +22,14 @@
 //   every site); it must lie outside every sphere (else a sphere would no
 //   longer be empty and conformity would break): where it does not, the
 //   sampled or vertex site of the two cells is removed instead.
+// - Corner ends (measured on Delft LoD1.2 crops, tests/e2e/
+//   e2e_delft_crop_test.cpp): two seed cells whose triangles share no
+//   vertex, across the concave corner where a building wall stands on the
+//   terrain, meet in a small face inside the sphere of one of their
+//   vertices (skewness 4.5). No site may enter that sphere and neither cell
+//   is a removable site, so the repair stalled. Fix: a vertex site of the
+//   vertex whose sphere holds the face centre deepest (on, not in, its ball),
+//   tilted towards the two seeds once its normal position is used.
 //
 // Seeds are never touched, so the boundary stays the refined surface. Tried
 // and rejected (measured): merging near-coincident Voronoi vertices (1e-4 to
@@ -46,6 +54,9 @@ struct SkewnessRepairOptions {
   /// Delaunay triangulation instead of tetrahedralizing again (same mesh,
   /// bit for bit; false: a fresh build per round, for comparison).
   bool reuse_triangulation = true;
+  /// Repair "corner ends" (above) with vertex sites; false: leave them, as
+  /// before (for the test that shows the difference).
+  bool corner_end_vertex_sites = true;
 };
 
 struct SkewnessRepairStats {
