@@ -29,22 +29,20 @@ Measured faces_above(const PolyMesh& mesh, const MeshGeometry& g, double target)
   return m;
 }
 
-/// Of the vertices of triangles `ta` and `tb`, the one whose sphere holds
-/// `x` deepest (smallest |x − p_v| / r_v, below 1 + margin); −1 when none.
-std::int32_t deepest_sphere(const RefinedSurface& surface, std::uint32_t ta, std::uint32_t tb,
-                            const Vec3& x, double margin) {
+/// The vertex whose sphere holds `x` deepest (smallest |x − p_v| / r_v,
+/// below 1 + margin); −1 when none. A linear scan: it runs only for the few
+/// faces no other repair applies to.
+std::int32_t deepest_sphere(const RefinedSurface& surface, const Vec3& x, double margin) {
   std::int32_t best = -1;
   double best_depth = 1.0 + margin;
-  for (std::uint32_t t : {ta, tb})
-    for (std::uint32_t v : surface.triangles[t]) {
-      const double r = surface.radius[v];
-      if (!(r > 0)) continue;
-      const double depth = distance(x, surface.vertices[v]) / r;
-      if (depth < best_depth) {
-        best_depth = depth;
-        best = static_cast<std::int32_t>(v);
-      }
-    }
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v) {
+    const double r = surface.radius[v];
+    if (!(r > 0)) continue;
+    const double d2 = squared_distance(x, surface.vertices[v]);
+    if (d2 >= best_depth * best_depth * r * r) continue;
+    best_depth = std::sqrt(d2) / r;
+    best = static_cast<std::int32_t>(v);
+  }
   return best;
 }
 
@@ -103,6 +101,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       Vec3 a, b;  // the two seeds the diagonal joins
     };
     std::vector<Diagonal> diagonals;
+    std::vector<VertexSiteRequest> toward_face;  // corner ends: on a sphere, nearest the face
     for (std::size_t i = 0; i < m.faces.size(); ++i) {
       const std::size_t f = m.faces[i];
       const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
@@ -145,18 +144,19 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
         removed.push_back(ca - ns);
         continue;
       }
-      // Two seed cells meeting inside a sphere of one of their triangles'
-      // vertices, across a concave corner (a building wall's foot on the
-      // terrain, Delft): their triangles share no vertex, so this is no cap
-      // diagonal, and no site may enter the sphere. A site on that sphere
-      // (on, not in, its ball) splits the region as it fans a cap; tilted
-      // towards the two seeds once its normal position is used.
+      // Two seed cells meeting inside a sphere, across a concave corner (a
+      // building wall's foot on the terrain, Delft) or near one: their
+      // triangles share no vertex, so this is no cap diagonal, and no site
+      // may enter the sphere. A site on that sphere (on, not in, its ball),
+      // at the point nearest the face, claims the region where the two
+      // cells meet; when that point is not admissible, sites tilted towards
+      // the two seeds as for a diagonal.
       if (!repair.corner_end_vertex_sites) continue;
-      const std::int32_t v =
-          deepest_sphere(surface, sites.seed_pairs[a].triangle, sites.seed_pairs[b].triangle,
-                         centres[i], repair.sphere_margin);
+      const std::int32_t v = deepest_sphere(surface, centres[i], repair.sphere_margin);
       if (v < 0) continue;
-      want_vertex.push_back(static_cast<std::uint32_t>(v));
+      const Vec3 towards = centres[i] - surface.vertices[v];
+      if (length(towards) > 0)
+        toward_face.push_back({static_cast<std::uint32_t>(v), normalized(towards)});
       diagonals.push_back({static_cast<std::uint32_t>(v), mesh.cell_site[a], mesh.cell_site[b]});
     }
     std::sort(want_vertex.begin(), want_vertex.end());
@@ -183,7 +183,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     {
       std::vector<std::uint32_t> has_new;
       for (const VertexSite& vs : new_vertex_sites) has_new.push_back(vs.vertex);
-      std::vector<VertexSiteRequest> tilted;
+      std::vector<VertexSiteRequest> tilted = toward_face;
       for (const Diagonal& d : diagonals) {
         if (std::find(has_new.begin(), has_new.end(), d.vertex) != has_new.end()) continue;
         const Vec3 n = vertex_normal[d.vertex];

@@ -24,12 +24,15 @@
 //   sampled or vertex site of the two cells is removed instead.
 // - Corner ends (measured on Delft LoD1.2 crops, tests/e2e/
 //   e2e_delft_crop_test.cpp): two seed cells whose triangles share no
-//   vertex, across the concave corner where a building wall stands on the
-//   terrain, meet in a small face inside the sphere of one of their
-//   vertices (skewness 4.5). No site may enter that sphere and neither cell
-//   is a removable site, so the repair stalled. Fix: a vertex site of the
-//   vertex whose sphere holds the face centre deepest (on, not in, its ball),
-//   tilted towards the two seeds once its normal position is used.
+//   vertex meet in a small face inside a sphere — across the concave corner
+//   where a building wall stands on the terrain (skewness 4.53, inside the
+//   sphere of a vertex of one of the triangles), or next to a crop's side
+//   (4.006, inside a third vertex's sphere). No site may enter that sphere
+//   and neither cell is a removable site, so the repair stalled. Fix: a
+//   vertex site of the vertex whose sphere holds the face centre deepest, at
+//   the point of its sphere nearest the face (on, not in, its ball; it
+//   claims the region where the two cells meet), else tilted towards the
+//   two seeds as for a cap diagonal.
 //
 // Seeds are never touched, so the boundary stays the refined surface. Tried
 // and rejected (measured): merging near-coincident Voronoi vertices (1e-4 to

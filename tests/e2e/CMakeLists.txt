@@ -4,7 +4,7 @@ if(NOT URBANVORO_BUILD_TESTS)
   return()
 endif()
 
-foreach(name e2e_cli_test e2e_mesh_test e2e_assemble_test)
+foreach(name e2e_cli_test e2e_mesh_test e2e_assemble_test e2e_delft_crop_test)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE urbanvoro_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -18,7 +18,7 @@ endforeach()
 # urbanvoro-crop: a box cut out of an assembled domain (real Delft geometry
 # at CI size for e2e_delft_crop_test; e2e_crop_domain.cpp).
 add_executable(urbanvoro-crop e2e_crop_domain.cpp)
-target_link_libraries(urbanvoro-crop PRIVATE urbanvoro_core CGAL::CGAL)
+target_link_libraries(urbanvoro-crop PRIVATE urbanvoro_core CGAL::CGAL TBB::tbb)
 set_target_properties(urbanvoro-crop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 gtest_discover_tests(e2e_cli_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 120)
@@ -63,5 +63,13 @@ add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_te
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
   LABELS e2e TIMEOUT 900 DISABLED TRUE)
+
+# Real Delft geometry after refinement, at CI size (e2e_delft_crop_test.cpp):
+# crops of the assembled LoD1.2 domain through mesh and checkMesh, and the
+# corner-end skewness repair on a 7 m crop. One process, so the assembly
+# (~20 s) runs once; ~2 min on 2 cores.
+add_dependencies(e2e_delft_crop_test urbanvoro-crop)
+add_test(NAME e2e_delft_crop COMMAND e2e_delft_crop_test)
+set_tests_properties(e2e_delft_crop PROPERTIES LABELS e2e TIMEOUT 600)
 
 add_subdirectory(wind)

@@ -21,6 +21,7 @@
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Surface_mesh.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
@@ -94,10 +95,7 @@ std::string box_side(const Vec3& c, const Vec3& n, const double* box, double eps
   return {};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) try {
-  const Args args = parse(argc, argv);
+int run(const Args& args) {
   const TriangleSoup in = read_surface({args.input});
   // The box in the soup's local coordinates.
   double box[6];
@@ -215,6 +213,18 @@ int main(int argc, char** argv) try {
     std::printf("  %s %zu\n", out.patch_names[p].c_str(), n);
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Args args = parse(argc, argv);
+  // One thread, as assembly (core/assemble/assemble.cpp): the validations
+  // inside snapping search on TBB's threads, and CGAL breaks ties by memory
+  // address, so with several threads the crop came out differently from
+  // run to run (2 484 or 2 486 triangles for the same box).
+  tbb::task_arena one_thread(1);
+  return one_thread.execute([&] { return run(args); });
 } catch (const std::exception& e) {
   std::fprintf(stderr, "urbanvoro-crop: %s\n", e.what());
   return 1;

@@ -118,12 +118,15 @@ std::string gradation_name(const ::testing::TestParamInfo<GradationCase>& info) 
 // two_buildings 1 141 faces above 4 (1 426), 3 330 cells (2 506) — its max
 // rose to 29.6 (26.3): an interior cell next to a 75 m² Top triangle, whose
 // neighbours' small surface cells pull the sizing field down (not asserted).
+// The ungraded counts are one cell more since the skewness repair's corner
+// ends (core/voronoi/skewness_repair.h): one vertex site each on
+// box_building_water (5 974) and two_buildings (2 507).
 INSTANTIATE_TEST_SUITE_P(
     Samples, VoronoiGradationSample,
     ::testing::Values(
         GradationCase{"single_block", "assets/samples/single_block/case.json", 15.0, 170, 913},
-        GradationCase{"box_building_water", "city4cfd/box_building_water.obj", 20.0, 1400, 5973},
-        GradationCase{"two_buildings", "assets/samples/two_buildings/case.json", 0.0, 1300, 2506}),
+        GradationCase{"box_building_water", "city4cfd/box_building_water.obj", 20.0, 1400, 5974},
+        GradationCase{"two_buildings", "assets/samples/two_buildings/case.json", 0.0, 1300, 2507}),
     gradation_name);
 
 // Area balance by splitting (each triangle at most β times the smallest one
