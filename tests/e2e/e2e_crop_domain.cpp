@@ -13,6 +13,10 @@
 // nearest input vertex; like assembly (core/assemble), the result is cleaned
 // by collapsing short edges and snapping to the tolerance (default 0.1 m,
 // assembly's), so it is the kind of surface `mesh` sees on the full domain.
+// Keep the box planes some decimetres off building walls: a plane that
+// grazes a wall (centimetres off it, nearly parallel) leaves a sliver of
+// fluid that refinement does not cover (measured: crop [-100,-20]x[-20,60]
+// stalled with 50 uncovered triangles, 25 of them at x = -100, y = 24.6).
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
