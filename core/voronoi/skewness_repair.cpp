@@ -29,6 +29,23 @@ Measured faces_above(const PolyMesh& mesh, const MeshGeometry& g, double target)
   return m;
 }
 
+/// The vertex whose sphere holds `x` deepest (smallest |x − p_v| / r_v,
+/// below 1 + margin); −1 when none. A linear scan: it runs only for the few
+/// faces no other repair applies to.
+std::int32_t deepest_sphere(const RefinedSurface& surface, const Vec3& x, double margin) {
+  std::int32_t best = -1;
+  double best_depth = 1.0 + margin;
+  for (std::size_t v = 0; v < surface.vertices.size(); ++v) {
+    const double r = surface.radius[v];
+    if (!(r > 0)) continue;
+    const double d2 = squared_distance(x, surface.vertices[v]);
+    if (d2 >= best_depth * best_depth * r * r) continue;
+    best_depth = std::sqrt(d2) / r;
+    best = static_cast<std::int32_t>(v);
+  }
+  return best;
+}
+
 }  // namespace
 
 PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
@@ -84,6 +101,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       Vec3 a, b;  // the two seeds the diagonal joins
     };
     std::vector<Diagonal> diagonals;
+    std::vector<VertexSiteRequest> toward_face;  // corner ends: on a sphere, nearest the face
     for (std::size_t i = 0; i < m.faces.size(); ++i) {
       const std::size_t f = m.faces[i];
       const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
@@ -118,10 +136,28 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       }
       // Cells are numbered seeds first, then interior sites (build_voronoi).
       const std::size_t cb = static_cast<std::size_t>(b), ca = static_cast<std::size_t>(a);
-      if (cb >= ns)
+      if (cb >= ns) {
         removed.push_back(cb - ns);
-      else if (ca >= ns)
+        continue;
+      }
+      if (ca >= ns) {
         removed.push_back(ca - ns);
+        continue;
+      }
+      // Two seed cells meeting inside a sphere, across a concave corner (a
+      // building wall's foot on the terrain, Delft) or near one: their
+      // triangles share no vertex, so this is no cap diagonal, and no site
+      // may enter the sphere. A site on that sphere (on, not in, its ball),
+      // at the point nearest the face, claims the region where the two
+      // cells meet; when that point is not admissible, sites tilted towards
+      // the two seeds as for a diagonal.
+      if (!repair.corner_end_vertex_sites) continue;
+      const std::int32_t v = deepest_sphere(surface, centres[i], repair.sphere_margin);
+      if (v < 0) continue;
+      const Vec3 towards = centres[i] - surface.vertices[v];
+      if (length(towards) > 0)
+        toward_face.push_back({static_cast<std::uint32_t>(v), normalized(towards)});
+      diagonals.push_back({static_cast<std::uint32_t>(v), mesh.cell_site[a], mesh.cell_site[b]});
     }
     std::sort(want_vertex.begin(), want_vertex.end());
     want_vertex.erase(std::unique(want_vertex.begin(), want_vertex.end()), want_vertex.end());
@@ -147,7 +183,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     {
       std::vector<std::uint32_t> has_new;
       for (const VertexSite& vs : new_vertex_sites) has_new.push_back(vs.vertex);
-      std::vector<VertexSiteRequest> tilted;
+      std::vector<VertexSiteRequest> tilted = toward_face;
       for (const Diagonal& d : diagonals) {
         if (std::find(has_new.begin(), has_new.end(), d.vertex) != has_new.end()) continue;
         const Vec3 n = vertex_normal[d.vertex];
