@@ -41,8 +41,8 @@
 //    their vertices stay).
 // Vertex clusters from a hash grid with cells of the tolerance (O(n)
 // expected), edges near a vertex from a bounding-volume tree (O(log n)).
-// Delft LoD1.2 (tolerance 0.1 m): 1 084 vertices merged, 729 inserted into
-// edges, 55 left in place (9 folds and 17 narrow angles avoided); the whole
+// Delft LoD1.2 (tolerance 0.1 m): 1 085 vertices merged, 729 inserted into
+// edges, 54 left in place (9 folds and 17 narrow angles avoided); the whole
 // assembly 24 s CPU (`urbanvoro assemble`, 2026-12-14).
 #include <algorithm>
 #include <array>
