@@ -63,9 +63,6 @@ constexpr double kTieBreak = 1e-4;
 constexpr double kAcuteDeg = 55.0;
 // C3 slope of the cones of lower-ranked spheres at an acute feature.
 constexpr double kAcuteLipschitz = 0.9;
-// A split keeps its new triangles within this multiple of the patch's sharp
-// angle of the input surface (RefinerState::flip_keeps_surface, the figures there).
-constexpr double kSplitSharpFactor = 1.25;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -380,8 +377,11 @@ class RefinerState {
   bool flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d,
                           std::uint32_t region, std::uint32_t patch) const;
   bool insertion_keeps_surface(std::uint32_t T, const Vec3& p, std::uint32_t f) const;
-  /// cos(1.25 θ) for the patch's sharp angle θ, at least 0 (see flip_keeps_surface).
-  double split_cos_limit(std::uint32_t patch) const { return patch_split_cos_[patch]; }
+  /// cos(2θ) for the patch's sharp angle θ, at least 0 (see flip_keeps_surface).
+  double split_cos_limit(std::uint32_t patch) const {
+    const double c = patch_cos_sharp_[patch];
+    return std::max(0.0, 2 * c * c - 1);
+  }
   bool bisection_keeps_surface(std::uint32_t h, const Vec3& p, std::uint32_t f) const;
   /// Recomputes Mesh::on_tri of the face vertices (after smoothing moved them).
   void locate_face_vertices();
@@ -434,7 +434,7 @@ class RefinerState {
   double diagonal_ = 1;
   InputPLC in_;
   Mesh mesh_;
-  std::vector<double> patch_max_area_, patch_sizing_, patch_cos_sharp_, patch_split_cos_;
+  std::vector<double> patch_max_area_, patch_sizing_, patch_cos_sharp_;
   std::vector<double> radius_;
   std::vector<LimitingCondition> condition_;
   PointTree tree_;
@@ -477,7 +477,6 @@ RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
   patch_max_area_.resize(np);
   patch_sizing_.resize(np);
   patch_cos_sharp_.resize(np);
-  patch_split_cos_.resize(np);
   for (std::size_t p = 0; p < np; ++p) {
     const std::string name = p < patch_names_.size() ? patch_names_[p] : std::string();
     const PatchParams& pp = config.params_for(name);
@@ -492,8 +491,6 @@ RefinerState::RefinerState(const Domain& domain, const CaseConfig& config)
     // over well-shaped triangles of that area always meet (A).
     patch_sizing_[p] = std::sqrt(4.0 * area / std::sqrt(3.0));
     patch_cos_sharp_[p] = std::cos(pp.sharp_angle_deg * kPi / 180.0);
-    patch_split_cos_[p] = std::max(
-        0.0, std::cos(std::min(90.0, kSplitSharpFactor * pp.sharp_angle_deg) * kPi / 180.0));
   }
   analyse_input(domain);
   build_mesh();
@@ -1113,12 +1110,11 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // - a flip keeps both new triangles within the patch's sharp angle of the
 //   input surface at every corner, or at least makes them more faithful than
 //   the two it replaces (so that it can still repair them);
-// - a split (insertion or bisection) keeps every new triangle within 1.25 ×
+// - a split (insertion or bisection) keeps every new triangle within twice
 //   the sharp angle of the input surface at its corners (and never lets it
 //   fold over: at most 90°), unless the triangle it replaces was already
 //   further off; a refused insertion falls back to bisection, a refused
-//   bisection is tried across its strip of needles (bisect_across, in split)
-//   and else left for the neighbours' splits and the flips. A split may
+//   bisection is left for the neighbours' splits and the flips. A split may
 //   go beyond the sharp angle because inserting into a fan of needles must
 //   make needles that the flips then remove.
 // Both rules are needed. Measured on the step (iterations / triangles at
@@ -1133,28 +1129,23 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // 60° limit computed as 2c² − 1 (a few ulps from 0.5) instead of read as
 // 0.5, halved sizing stagnated with 110 uncovered triangles; without the
 // flatness test it converges (19 / 9 806, 19 / 14 402).
-// They stayed fragile: the tie-break seed (CaseConfig::random_seed) alone
-// decided convergence. Over seeds 1–9 at 1, 0.5, 0.25 and 14.7 × the
-// automatic area (14.7: Delft's own sizing, 82.3 m²) the 60° limit stalled
-// in 4 of the 36 runs with bisect_across (see split; halved seeds 5 and 9,
-// quarter seed 1, 14.7 × seed 5), and without it also at default seeds 3, 4,
-// 6 and halved seed 6. Halved seed 5: a tent of two 43° triangles across the
-// step, over a 0.46 m chord, that one bisection within 60° had made; the
-// wall's vertices lay behind the chord, so every later bisection there
-// projected next to one of them and was skipped. With bisect_across all 36
-// converge at 30°, 37.5° (kept, 1.25 × the sharp angle) and 45°, on average
-// in 21.3 / 21.0 / 21.1 iterations with 15 730 / 14 848 / 14 249 triangles
-// (60°: 20.5 / 13 578 over the 32 that converged). 45° is not kept because
-// joint.off's Voronoi mesh then has a face of skewness 4.07 (checkMesh's
-// limit is 4; e2e_mesh.plc_joint), as at 30° and 52.5°; at 37.5° 3.77, at
-// 60° 3.60. Elsewhere (iterations / triangles, default and halved sizing,
-// one thread, 60° → 37.5°): fandisk 13 / 13 502 → 20 / 13 558 (halved
-// 13 / 13 508 → 20 / 13 564), joint 17 / 7 650 → 17 / 7 778 (17 / 13 894 →
-// 19 / 14 294), oblong 15 / 12 016 → 15 / 12 150 (18 / 17 624 →
-// 21 / 17 690), part 20 / 4 786 → 20 / 4 728 (14 / 6 588 → 15 / 6 780),
-// sphere966 9 / 3 754 → 9 / 3 748 (14 / 7 920 → 11 / 7 420), u 58 / 5 354 →
-// 45 / 5 254 (37 / 8 524 → 39 / 8 752); unchanged on cross, cube,
-// cube-meshed, the three city4cfd/ domains and both samples.
+// They stay fragile: the tie-break seed (CaseConfig::random_seed) alone
+// decides convergence. Over seeds 1–9 at 1, 0.5, 0.25 and 14.7 × the
+// automatic area (14.7: about the assembled Delft domain's 82.3 m²) the 60°
+// limit stalls in 4 of the 36 runs with bisect_across (see split; halved
+// seeds 5 and 9, quarter seed 1, 14.7 × seed 5; without it also default
+// seeds 3, 4, 6 and halved seed 6). Halved seed 5: a tent of two 43°
+// triangles across the step over a 0.46 m chord, made by one bisection
+// within 60°, with the wall's vertices behind the chord, so every later
+// bisection there projected next to one of them and was skipped. Measured
+// and not kept: a limit of 30°, 37.5° or 45° (with bisect_across) converges
+// in all 36 runs (on average 21.3 / 21.0 / 21.1 iterations, 15 730 /
+// 14 848 / 14 249 triangles; 60°: 20.5 / 13 578 over the 32 that converge),
+// but at 30° and 45° joint.off's Voronoi mesh gets a face of skewness 4.07
+// (checkMesh's limit is 4, e2e_mesh.plc_joint; 3.60 at 60°, 3.77 at 37.5°),
+// and at 37.5° the assembled Delft LoD1.2 domain stalls on the step again
+// (15 uncovered triangles in 6 regions around (49.74, −57.77, 5.2); at 45°
+// and 60° none).
 bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
                                       std::uint32_t d, std::uint32_t region,
                                       std::uint32_t patch) const {

@@ -71,7 +71,7 @@
 // - Faithfulness to the input surface (§4.2.3): a flip keeps both new
 //   triangles within the patch's sharp angle of the input triangles' normals
 //   at every corner (or makes them more faithful than before), a split keeps
-//   its new triangles within 1.25 × that and never folds one over; that check
+//   its new triangles within twice that and never folds one over; that check
 //   replaces the flatness test of the power-centre insertion, which failed at
 //   every scale across a crease inside a smooth region. Without them
 //   refinement cascaded on Delft LoD1.2's stepped wall of 3 cm facets (the
@@ -85,14 +85,6 @@
 //   bisecting along Rivara's longest-edge propagation path (everywhere:
 //   single_building's Voronoi mesh got a face of skewness 4.45, checkMesh's
 //   limit is 4; on curved regions only: joint.off's got 4.09).
-// - A bisection refused for faithfulness is retried across the strip of
-//   needles it belongs to (all their long edges bisected in one step), and
-//   the split limit is 1.25 × the sharp angle (37.5° by default), not 2 ×:
-//   Delft LoD1.2's rounded step at (49.72, −57.75, 4.84) stagnated on a fan
-//   of 0.4 m needles across it, and the stepped-wall reproduction stalled
-//   for 4 / 8 of 36 tie-break seeds and sizings (with / without the strip
-//   bisection) at 60°, for none at 37.5° (refiner.cpp, split and
-//   flip_keeps_surface; refine_curved_test).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>

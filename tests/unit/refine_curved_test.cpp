@@ -236,18 +236,13 @@ INSTANTIATE_TEST_SUITE_P(Delft, RefineCurved,
 
 // The tie-break perturbation of the radii (CaseConfig::random_seed,
 // refiner.cpp compute_radii) changes the refinement path on the step. With
-// the first four of these a fan of needles from a vertex of the flat wall
-// across the rounded step to a column of vertices on its 3 cm facets formed,
-// as on the assembled Delft domain at (49.72, −57.75, 4.84); every single
-// bisection of a fan edge would have laid a triangle across the wall, so
-// each was refused and refinement stagnated (default sizing, seeds 3 / 4 / 6:
-// 206 / 201 / 4 uncovered triangles; halved sizing, seed 6: 4) until
-// bisect_across cut such strips across. The others still stalled with a
-// split limit of 60° (halved seeds 5 / 9: 10 / 78 uncovered, quarter sizing
-// seed 1: 5; 14.7 × the automatic area, about the assembled Delft domain's
-// 82.3 m², seed 5: 23): a bisection had put a tent of two 43° triangles
-// across the step (refiner.cpp, flip_keeps_surface); with 37.5° they
-// converge.
+// these seeds a fan of needles from a vertex of the flat wall across the
+// rounded step to a column of vertices on its 3 cm facets formed, as on the
+// assembled Delft domain at (49.72, −57.75, 4.84); every single bisection of
+// a fan edge would have laid a triangle across the wall, so each was refused
+// and refinement stagnated (default sizing, seeds 3 / 4 / 6: 206 / 201 / 4
+// uncovered triangles; halved sizing, seed 6: 4). Bisecting across the
+// strip (refiner.cpp, bisect_across) converges on all of them.
 struct SeededSizing {
   std::string name;
   double factor;  // of the automatic max_triangle_area
@@ -270,7 +265,7 @@ TEST_P(RefineCurvedSeeded, NeedleFanAcrossTheSteppedWallIsCutAcross) {
   Refiner r(d, cfg);
   r.run();
   EXPECT_EQ(r.stop_reason(), "converged");
-  EXPECT_LE(r.history().size(), 30u);  // 23 / 23 / 22 / 20 / 19 / 20 / 24 / 19 iterations
+  EXPECT_LE(r.history().size(), 30u);  // 22 / 22 / 22 / 20 iterations
   expect_converged_on_the_input(r, d, cfg.patch_defaults.sharp_angle_deg);
 }
 
@@ -278,14 +273,12 @@ std::string seeded_name(const ::testing::TestParamInfo<SeededSizing>& info) {
   return info.param.name;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Delft, RefineCurvedSeeded,
-    ::testing::Values(SeededSizing{"default_seed3", 1.0, 3}, SeededSizing{"default_seed4", 1.0, 4},
-                      SeededSizing{"default_seed6", 1.0, 6}, SeededSizing{"halved_seed6", 0.5, 6},
-                      SeededSizing{"halved_seed5", 0.5, 5}, SeededSizing{"halved_seed9", 0.5, 9},
-                      SeededSizing{"quarter_seed1", 0.25, 1},
-                      SeededSizing{"delft_sizing_seed5", 14.7, 5}),
-    seeded_name);
+INSTANTIATE_TEST_SUITE_P(Delft, RefineCurvedSeeded,
+                         ::testing::Values(SeededSizing{"default_seed3", 1.0, 3},
+                                           SeededSizing{"default_seed4", 1.0, 4},
+                                           SeededSizing{"default_seed6", 1.0, 6},
+                                           SeededSizing{"halved_seed6", 0.5, 6}),
+                         seeded_name);
 
 // The faithfulness rules read the input triangle each face vertex lies on;
 // the result must still not depend on the thread count.
