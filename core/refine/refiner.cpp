@@ -1114,7 +1114,8 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 //   the sharp angle of the input surface at its corners (and never lets it
 //   fold over: at most 90°), unless the triangle it replaces was already
 //   further off; a refused insertion falls back to bisection, a refused
-//   bisection is left for the neighbours' splits and the flips. A split may
+//   bisection is tried across its strip of needles (bisect_across, in split)
+//   and else left for the neighbours' splits and the flips. A split may
 //   go beyond the sharp angle because inserting into a fan of needles must
 //   make needles that the flips then remove.
 // Both rules are needed. Measured on the step (iterations / triangles at

@@ -85,6 +85,13 @@
 //   bisecting along Rivara's longest-edge propagation path (everywhere:
 //   single_building's Voronoi mesh got a face of skewness 4.45, checkMesh's
 //   limit is 4; on curved regions only: joint.off's got 4.09).
+// - A bisection refused for faithfulness is retried across the strip of
+//   needles it belongs to (the long edges of all its needles bisected in one
+//   step, checked before anything changes): Delft LoD1.2's rounded step at
+//   (49.72, −57.75, 4.84) stagnated on a fan of 0.4 m needles across it with
+//   112 + 2 uncovered triangles, and the stepped-wall reproduction did with
+//   tie-break seeds 3, 4, 6 (refiner.cpp, split; refine_curved_test). On
+//   plc/, city4cfd/ and the samples it never fires (identical results).
 // - Radii get a deterministic relative perturbation < 1e-4 so co-circular
 //   grids do not produce seeds exactly on a fourth sphere (see compute_radii).
 #include <atomic>
