@@ -1114,7 +1114,8 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 //   the sharp angle of the input surface at its corners (and never lets it
 //   fold over: at most 90°), unless the triangle it replaces was already
 //   further off; a refused insertion falls back to bisection, a refused
-//   bisection is left for the neighbours' splits and the flips. A split may
+//   bisection is tried across its strip of needles (bisect_across, in split)
+//   and else left for the neighbours' splits and the flips. A split may
 //   go beyond the sharp angle because inserting into a fan of needles must
 //   make needles that the flips then remove.
 // Both rules are needed. Measured on the step (iterations / triangles at
@@ -1129,6 +1130,23 @@ double RefinerState::surface_cos(std::uint32_t a, std::uint32_t b, std::uint32_t
 // 60° limit computed as 2c² − 1 (a few ulps from 0.5) instead of read as
 // 0.5, halved sizing stagnated with 110 uncovered triangles; without the
 // flatness test it converges (19 / 9 806, 19 / 14 402).
+// They stay fragile: the tie-break seed (CaseConfig::random_seed) alone
+// decides convergence. Over seeds 1–9 at 1, 0.5, 0.25 and 14.7 × the
+// automatic area (14.7: about the assembled Delft domain's 82.3 m²) the 60°
+// limit stalls in 4 of the 36 runs with bisect_across (see split; halved
+// seeds 5 and 9, quarter seed 1, 14.7 × seed 5; without it also default
+// seeds 3, 4, 6 and halved seed 6). Halved seed 5: a tent of two 43°
+// triangles across the step over a 0.46 m chord, made by one bisection
+// within 60°, with the wall's vertices behind the chord, so every later
+// bisection there projected next to one of them and was skipped. Measured
+// and not kept: a limit of 30°, 37.5° or 45° (with bisect_across) converges
+// in all 36 runs (on average 21.3 / 21.0 / 21.1 iterations, 15 730 /
+// 14 848 / 14 249 triangles; 60°: 20.5 / 13 578 over the 32 that converge),
+// but at 30° and 45° joint.off's Voronoi mesh gets a face of skewness 4.07
+// (checkMesh's limit is 4, e2e_mesh.plc_joint; 3.60 at 60°, 3.77 at 37.5°),
+// and at 37.5° the assembled Delft LoD1.2 domain stalls on the step again
+// (15 uncovered triangles in 6 regions around (49.74, −57.77, 5.2); at 45°
+// and 60° none).
 bool RefinerState::flip_keeps_surface(std::uint32_t a, std::uint32_t b, std::uint32_t c,
                                       std::uint32_t d, std::uint32_t region,
                                       std::uint32_t patch) const {
