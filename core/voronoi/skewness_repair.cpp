@@ -193,7 +193,12 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
         t = t - dot(t, nh) * nh;  // tangential part, towards the diagonal
         if (!(length(t) > 0)) continue;
         t = normalized(t);
-        for (double deg : {30.0, 50.0, 70.0}) {
+        // Coarse tilts first, then the ones between: a tilted site whose own
+        // faces are skewed is removed again, and the next round tries the
+        // next tilt (Delft canal crop, a Top vertex with 10 m spheres: with
+        // 30/50/70 only the repair ran out of tilts at 4.58; with these it
+        // ends at 3.85).
+        for (double deg : {30.0, 50.0, 70.0, 15.0, 40.0, 60.0, 80.0}) {
           const double phi = deg * M_PI / 180.0;
           tilted.push_back({d.vertex, -std::cos(phi) * nh + std::sin(phi) * t});
         }

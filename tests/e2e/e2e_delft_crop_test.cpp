@@ -99,7 +99,8 @@ class E2eDelftCrop : public ::testing::Test {
 
   /// `urbanvoro mesh` on the crop, then what a user checks: checkMesh's
   /// "Mesh OK", the crop's patch names, and the volume.
-  static void mesh_and_check(const std::string& name, const Box& box) {
+  static void mesh_and_check(const std::string& name, const Box& box,
+                             double crop_volume_tolerance = 1e-6) {
     const fs::path domain = crop(name, box);
     ASSERT_TRUE(fs::exists(domain));
     const fs::path out = scratch_ / (name + "_case");
@@ -130,8 +131,8 @@ class E2eDelftCrop : public ::testing::Test {
     // within the 30 degree sharp angle), and a power flip there (thesis
     // §4.2.3, allowed while the new triangles stay within the sharp angle of
     // the input normals) moves the surface off the input facets. Measured
-    // 2026-12-13: west +3.9e-8, canal +3.4e-7; the disabled canal_north crop
-    // +4.6e-5 (up to 2.9 cm off the input on its banks).
+    // 2026-12-13: west +3.9e-8, canal +3.4e-7, canal_north +4.5e-5 (up to
+    // 2.9 cm off the input on its banks).
     const auto volumes = polymesh_cell_volumes(mesh);
     for (std::size_t i = 0; i < volumes.size(); ++i)
       ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
@@ -146,7 +147,7 @@ class E2eDelftCrop : public ::testing::Test {
         << "mesh " << mesh_volume << " refined surface " << refined_volume;
     const ValidationResult input = validate(soup);
     ASSERT_TRUE(input.valid());
-    EXPECT_NEAR(mesh_volume / input.domain.enclosed_volume, 1.0, 1e-6)
+    EXPECT_NEAR(mesh_volume / input.domain.enclosed_volume, 1.0, crop_volume_tolerance)
         << "mesh " << mesh_volume << " crop " << input.domain.enclosed_volume;
     std::printf(
         "[ %s ] %zu crop triangles, %zu refined, %zu cells, max skewness %.3f, max "
@@ -175,16 +176,17 @@ TEST_F(E2eDelftCrop, CanalMeshPassesCheckMesh) {
   mesh_and_check("canal", {{70, -100, -5}, {100, -70, 30}});
 }
 
-// NOT passing yet (known limitation, measured 2026-12-13): a 30 m x 33 m
-// crop a little further north with its Top at 40 m converges and meshes, but
-// checkMesh fails on 2 faces of skewness 4.58 and 4.003 — cap diagonals
+// 30 m x 33 m a little further north with its Top at 40 m: checkMesh failed
+// on 2 faces of skewness 4.58 and 4.003 — cap diagonals
 // (core/voronoi/skewness_repair.h) at a Top vertex with 10 m spheres and at
-// the Side_1/Side_2 edge. The repair gives the Top vertex its normal vertex
-// site and then tilted ones, but each tilted site makes a skewed face of its
-// own whose centre lies in a sphere, so it is removed again; after 5 rounds
-// every tilt is used. The full Delft domain (Top at 100 m) has such caps too.
-TEST_F(E2eDelftCrop, DISABLED_CanalNorthMeshPassesCheckMesh) {
-  mesh_and_check("canal_north", {{75, -95, -5}, {105, -62, 40}});
+// the Side_1/Side_2 edge. The Top vertex got its normal vertex site, then
+// tilted ones, but each tilted site made a skewed face of its own whose
+// centre lies in a sphere and was removed again; after 5 rounds all three
+// tilts were used. With seven tilts the repair ends at 3.85 (8 rounds).
+// Its volume is the crop's only to 4.5e-5: refinement's flips on the canal
+// banks (see mesh_and_check), so the bound here is 1e-4.
+TEST_F(E2eDelftCrop, CanalNorthMeshPassesCheckMesh) {
+  mesh_and_check("canal_north", {{75, -95, -5}, {105, -62, 40}}, 1e-4);
 }
 
 // The small reproduction of the corner ends (core/voronoi/skewness_repair.h):
