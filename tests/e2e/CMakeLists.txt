@@ -67,7 +67,7 @@ set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
 
 # Real Delft geometry after refinement, at CI size (e2e_delft_crop_test.cpp):
 # crops of the assembled LoD1.2 domain through mesh and checkMesh, and the
-# corner-end skewness repair on a 7 m crop. One process, so the assembly
+# corner-end skewness repair on the west crop. One process, so the assembly
 # (~20 s) runs once; ~2 min on 2 cores.
 add_dependencies(e2e_delft_crop_test urbanvoro-crop)
 add_test(NAME e2e_delft_crop COMMAND e2e_delft_crop_test)

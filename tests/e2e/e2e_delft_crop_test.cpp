@@ -131,8 +131,9 @@ class E2eDelftCrop : public ::testing::Test {
     // within the 30 degree sharp angle), and a power flip there (thesis
     // §4.2.3, allowed while the new triangles stay within the sharp angle of
     // the input normals) moves the surface off the input facets. Measured
-    // 2026-12-13: west +3.9e-8, canal +3.4e-7, canal_north +4.5e-5 (up to
-    // 2.9 cm off the input on its banks).
+    // 2026-12-14 (main's deterministic assembly): west +4.1e-8, canal +3.7e-8,
+    // canal_north +3.7e-5 (+4.5e-5 and up to 2.9 cm off the input on its
+    // banks on the earlier domain variant).
     const auto volumes = polymesh_cell_volumes(mesh);
     for (std::size_t i = 0; i < volumes.size(); ++i)
       ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
@@ -182,22 +183,24 @@ TEST_F(E2eDelftCrop, CanalMeshPassesCheckMesh) {
 // the Side_1/Side_2 edge. The Top vertex got its normal vertex site, then
 // tilted ones, but each tilted site made a skewed face of its own whose
 // centre lies in a sphere and was removed again; after 5 rounds all three
-// tilts were used. With seven tilts the repair ends at 3.85 (8 rounds).
-// Its volume is the crop's only to 4.5e-5: refinement's flips on the canal
+// tilts were used. With seven tilts the repair ends at 3.85 (8 rounds; that
+// was the earlier domain variant, the deterministic assembly's gives 3.60).
+// Its volume is the crop's only to 3.7e-5: refinement's flips on the canal
 // banks (see mesh_and_check), so the bound here is 1e-4.
 TEST_F(E2eDelftCrop, CanalNorthMeshPassesCheckMesh) {
   mesh_and_check("canal_north", {{75, -95, -5}, {105, -62, 40}}, 1e-4);
 }
 
-// The small reproduction of the corner ends (core/voronoi/skewness_repair.h):
-// a 7 m x 7 m crop where two terrain seed cells, whose triangles share no
-// vertex, meet inside the sphere of a third vertex next to the crop's side.
-// Without the corner-end vertex sites the repair stalled above checkMesh's
-// limit (6.655 -> 4.006, measured 2026-12-13); with them every internal face
-// is below the repair target (3.593) and the mesh still fills the refined
-// surface.
+// The corner ends (core/voronoi/skewness_repair.h) on the west crop: two
+// seed cells whose triangles share no vertex meet in a small face inside a
+// sphere, across a wall's foot on the terrain or next to the crop's side.
+// Without the corner-end vertex sites the repair stalls above checkMesh's
+// limit (7.379 -> 4.601, measured 2026-12-14 on the domain of the
+// deterministic assembly; a 7 m crop at (-52..-45, 0..7) showed it on the
+// earlier domain variant, 4.006); with them every internal face is below the
+// repair target (3.599) and the mesh still fills the refined surface.
 TEST_F(E2eDelftCrop, CornerEndsBetweenWallAndTerrainAreRepaired) {
-  const fs::path domain = crop("corner", {{-52, 0, -5}, {-45, 7, 20}});
+  const fs::path domain = crop("corner", {{-85, 0, -5}, {-45, 40, 40}});
   const CaseConfig config = load_case_file(case_file("corner", domain));
   ValidationResult v = validate(load_stage(config));
   ASSERT_TRUE(v.valid());
