@@ -8,9 +8,12 @@
 #   tests/bench/delft_crop/run.sh BUILD_DIR WORK_DIR [XMIN YMIN ZMIN XMAX YMAX ZMAX]
 #
 # Default box: 86 m x 75 m of the west blocks, the largest crop measured that
-# converges (2026-12-13). Its planes cross building walls at more than 35
-# degrees: a plane that grazes a wall leaves a sliver refinement does not
-# cover (crops [-100,-20]x[-20,60] and [-102.3,-21.8]x[-20.9,60.7] stalled).
+# converged (2026-12-14 01:09 UTC, on the domain assembly gave before main's
+# deterministic heap; on today's domain it stalls at 7 uncovered triangles
+# where its sides cut buildings, README "Status"). Its planes cross building
+# walls at more than 35 degrees: a plane that grazes a wall leaves a sliver
+# refinement does not cover (crops [-100,-20]x[-20,60] and
+# [-102.3,-21.8]x[-20.9,60.7] stalled).
 # Everything runs in WORK_DIR on relative paths: assembly's result depends on
 # the length of its input path (CGAL breaks ties by memory address).
 set -euo pipefail
