@@ -53,13 +53,25 @@ foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyO
   add_test(NAME e2e_assemble.${test} COMMAND e2e_assemble_test --gtest_filter=E2eAssemble.${test})
   set_tests_properties(e2e_assemble.${test} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
-# `mesh Delft_lod12.obj` (issue 5's acceptance): assembly succeeds (59 k
-# triangles with the default 0.1 m snap tolerance, which leaves 25 input
-# vertices with a first sphere below 5 cm instead of 948), but refinement
-# does not converge yet: no longer a cascade, it stops at iteration 84 with
-# 9 037 of 556 680 triangles uncovered, mostly C2 pinches between building
-# corners a few cm apart (the largest at (-17.0, 51.0, 3.8); README
-# "Status"), so it is DISABLED until refinement converges on it.
+# Refinement of the assembled Delft LoD1.2 domain converges (issue 3's
+# acceptance; 33 iterations, 456 908 triangles, 351 s on the loaded 2-core
+# machine, 2026-12-14).
+add_test(NAME e2e_assemble.DelftLoD12RefinementConverges COMMAND e2e_assemble_test
+  --gtest_filter=E2eAssemble.DelftLoD12RefinementConverges)
+set_tests_properties(e2e_assemble.DelftLoD12RefinementConverges PROPERTIES LABELS e2e TIMEOUT 900)
+add_test(NAME e2e_assemble.DelftLoD12RefinementConvergesWithHalvedSizing COMMAND e2e_assemble_test
+  --gtest_filter=E2eAssemble.DelftLoD12RefinementConvergesWithHalvedSizing)
+set_tests_properties(e2e_assemble.DelftLoD12RefinementConvergesWithHalvedSizing PROPERTIES
+  LABELS e2e TIMEOUT 900)
+# `mesh Delft_lod12.obj` through checkMesh (issue 5's acceptance): refinement
+# converges now, but the mesh does not pass yet and is far too big for CI.
+# Measured 2026-12-14 (load 2-8, 2 cores): 3 492 621 cells, 22 min, 5.7 GB
+# peak (refine 351 s, seeds 370 s, Voronoi 508 s), volume equal to the
+# refined surface's within 2.8e-12; checkMesh fails on skewness: max 10.4,
+# 598 faces above 4 (the skewness repair left 772 of 7 941 faces above its
+# target). The automatic far spacing follows the refined surface's median
+# spacing (1.13 m here), which gives 2.76 M lattice sites. DISABLED until
+# both are fixed (README "Status").
 add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES

@@ -117,6 +117,70 @@ TEST(E2eAssemble, ValidInputIsNotAssembled) {
   fs::remove_all(scratch);
 }
 
+// Issue 3's acceptance on the assembled Delft domain: City4CFD's raw
+// LoD1.2 output, assembled inside `mesh`, refines to convergence (zero
+// uncovered triangles) with the default sizing. Measured 2026-12-14 on the
+// 2-core machine under load: 33 iterations, 456 908 triangles, 351 s.
+TEST(E2eAssemble, DelftLoD12RefinementConverges) {
+  const fs::path scratch = e2e::fresh_dir("assemble_delft_refine");
+  nlohmann::json c = nlohmann::json::parse(
+      e2e::slurp(fs::path(URBANVORO_SOURCE_DIR) / "tests/e2e/delft_lod12_case.json"));
+  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  c["input"] = input.string();
+  {
+    std::ofstream f(scratch / "case.json");
+    f << c.dump(2);
+  }
+  const fs::path out = scratch / "case";
+  const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--stop-after refine --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  EXPECT_TRUE(report["assembly"]["ran"].get<bool>());
+  const auto& refinement = report["refinement"];
+  EXPECT_TRUE(refinement["converged"].get<bool>()) << refinement["non_converging_regions"].dump(1);
+  EXPECT_EQ(refinement["uncovered_triangles"].get<int>(), 0);
+  EXPECT_GT(refinement["surface_triangles"].get<int>(), 59000);
+  // The refined surface keeps every patch of the input.
+  std::set<std::string> groups;
+  std::ifstream obj(out / "refined_surface.obj");
+  for (std::string line; std::getline(obj, line);)
+    if (line.rfind("g ", 0) == 0) groups.insert(line.substr(2));
+  EXPECT_EQ(groups, (std::set<std::string>{"Terrain", "Buildings", "Side_0", "Side_1", "Side_2",
+                                           "Side_3", "Top", "Vegetation", "Water"}));
+  fs::remove_all(scratch);
+}
+
+// ... and stays converged with the sizing halved (issue 3's acceptance): the
+// domain assembled by `urbanvoro assemble`, then `mesh` with half the
+// automatic max_triangle_area (82.314 for Delft's bounding box, see
+// Refiner::automatic_max_triangle_area). Measured 2026-12-14: 31
+// iterations, 460 768 triangles, 286 s at low priority beside tests.
+TEST(E2eAssemble, DelftLoD12RefinementConvergesWithHalvedSizing) {
+  const fs::path scratch = e2e::fresh_dir("assemble_delft_halved");
+  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path domain = scratch / "d.obj";
+  const auto a = e2e::run(
+      e2e::urbanvoro() + " assemble " + e2e::quote(input) + " -o " + e2e::quote(domain), scratch);
+  ASSERT_EQ(a.exit_code, 0) << a.err << a.out;
+  const nlohmann::json c = {{"input", domain.string()},
+                            {"threads", 2},
+                            {"patch_defaults", {{"max_triangle_area", 0.5 * 82.31404746647156}}}};
+  {
+    std::ofstream f(scratch / "case.json");
+    f << c.dump(2);
+  }
+  const fs::path out = scratch / "case";
+  const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--stop-after refine --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
+  const auto& refinement = report["refinement"];
+  EXPECT_TRUE(refinement["converged"].get<bool>()) << refinement["non_converging_regions"].dump(1);
+  EXPECT_EQ(refinement["uncovered_triangles"].get<int>(), 0);
+  fs::remove_all(scratch);
+}
+
 // Issue 5's acceptance on real data: `urbanvoro mesh` on City4CFD's raw
 // Delft_lod12.obj, with the sizing of tests/e2e/delft_lod12_case.json.
 TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {

@@ -37,6 +37,7 @@
 #include "core/assemble/assemble.h"
 #include "core/domain/domain.h"
 #include "core/io/read.h"
+#include "core/util/deterministic_heap.h"
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
@@ -226,9 +227,14 @@ int main(int argc, char** argv) try {
   // One thread, as assembly (core/assemble/assemble.cpp): the validations
   // inside snapping search on TBB's threads, and CGAL breaks ties by memory
   // address, so with several threads the crop came out differently from
-  // run to run (2 484 or 2 486 triangles for the same box).
+  // run to run (2 484 or 2 486 triangles for the same box); and on a heap of
+  // its own (core/util/deterministic_heap.h), so the crop does not depend on
+  // the paths' lengths either.
   tbb::task_arena one_thread(1);
-  return one_thread.execute([&] { return run(args); });
+  return one_thread.execute([&] {
+    DeterministicHeapScope heap;
+    return run(args);
+  });
 } catch (const std::exception& e) {
   std::fprintf(stderr, "urbanvoro-crop: %s\n", e.what());
   return 1;
