@@ -23,6 +23,19 @@ using namespace urbanvoro;
 
 namespace {
 
+// City4CFD's raw Delft LoD1.2 output (../shared/data, SOURCES.md).
+fs::path delft_lod12() {
+  return fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+}
+
+// tests/e2e/delft_lod12_case.json with the absolute path of the input.
+void write_delft_case(const fs::path& path) {
+  nlohmann::json c = nlohmann::json::parse(
+      e2e::slurp(fs::path(URBANVORO_SOURCE_DIR) / "tests/e2e/delft_lod12_case.json"));
+  c["input"] = delft_lod12().string();
+  std::ofstream(path) << c.dump(2);
+}
+
 /// City4CFD-like raw domain: box [0,4]² × [0,3] (Terrain, Sides, Top) and a
 /// building [1,2]² × [0,1] written with its bottom, which duplicates two
 /// terrain triangles. Fluid volume once assembled: 48 − 1.
@@ -123,15 +136,8 @@ TEST(E2eAssemble, ValidInputIsNotAssembled) {
 // 2-core machine under load: 33 iterations, 456 908 triangles, 351 s.
 TEST(E2eAssemble, DelftLoD12RefinementConverges) {
   const fs::path scratch = e2e::fresh_dir("assemble_delft_refine");
-  nlohmann::json c = nlohmann::json::parse(
-      e2e::slurp(fs::path(URBANVORO_SOURCE_DIR) / "tests/e2e/delft_lod12_case.json"));
-  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
-  ASSERT_TRUE(fs::exists(input)) << input;
-  c["input"] = input.string();
-  {
-    std::ofstream f(scratch / "case.json");
-    f << c.dump(2);
-  }
+  ASSERT_TRUE(fs::exists(delft_lod12())) << delft_lod12();
+  write_delft_case(scratch / "case.json");
   const fs::path out = scratch / "case";
   const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--stop-after refine --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
@@ -158,7 +164,7 @@ TEST(E2eAssemble, DelftLoD12RefinementConverges) {
 // iterations, 460 768 triangles, 286 s at low priority beside tests.
 TEST(E2eAssemble, DelftLoD12RefinementConvergesWithHalvedSizing) {
   const fs::path scratch = e2e::fresh_dir("assemble_delft_halved");
-  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  const fs::path input = delft_lod12();
   ASSERT_TRUE(fs::exists(input)) << input;
   const fs::path domain = scratch / "d.obj";
   const auto a = e2e::run(
@@ -185,15 +191,8 @@ TEST(E2eAssemble, DelftLoD12RefinementConvergesWithHalvedSizing) {
 // Delft_lod12.obj, with the sizing of tests/e2e/delft_lod12_case.json.
 TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
   const fs::path scratch = e2e::fresh_dir("assemble_delft");
-  nlohmann::json c = nlohmann::json::parse(
-      e2e::slurp(fs::path(URBANVORO_SOURCE_DIR) / "tests/e2e/delft_lod12_case.json"));
-  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
-  ASSERT_TRUE(fs::exists(input)) << input;
-  c["input"] = input.string();
-  {
-    std::ofstream f(scratch / "case.json");
-    f << c.dump(2);
-  }
+  ASSERT_TRUE(fs::exists(delft_lod12())) << delft_lod12();
+  write_delft_case(scratch / "case.json");
   const fs::path out = scratch / "case";
   const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
@@ -216,7 +215,7 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
 // process id) could change the result from run to run.
 TEST(E2eAssemble, DelftLoD12DomainDoesNotDependOnTheInputPath) {
   const fs::path scratch = e2e::fresh_dir("assemble_path");
-  const fs::path input = fs::path(URBANVORO_DATA_DIR) / "real/delft_city4cfd/Delft_lod12.obj";
+  const fs::path input = delft_lod12();
   ASSERT_TRUE(fs::exists(input)) << input;
   const fs::path deep = scratch / "a_folder_with_a_much_longer_name/and_one_more_level";
   fs::create_directories(deep);

@@ -131,9 +131,10 @@ class E2eDelftCrop : public ::testing::Test {
     // within the 30 degree sharp angle), and a power flip there (thesis
     // §4.2.3, allowed while the new triangles stay within the sharp angle of
     // the input normals) moves the surface off the input facets. Measured
-    // 2026-12-14 (main's deterministic assembly): west +4.1e-8, canal +3.7e-8,
-    // canal_north +3.7e-5 (+4.5e-5 and up to 2.9 cm off the input on its
-    // banks on the earlier domain variant).
+    // 2026-12-14 (main's deterministic assembly): canal +3.7e-8, canal_north
+    // +3.7e-5 (+4.5e-5 and up to 2.9 cm off the input on its banks on the
+    // earlier domain variant); west +4.1e-8 at (-85, 0)-(-45, 40), -3.6e-5
+    // on its box moved by 1 m with the current snapping.
     const auto volumes = polymesh_cell_volumes(mesh);
     for (std::size_t i = 0; i < volumes.size(); ++i)
       ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
