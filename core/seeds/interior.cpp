@@ -246,11 +246,26 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   st.surface_spacing_min = sorted_h.front();
   if (!(h_median > 0)) throw CaseError("interior", "the refined surface has zero-length edges");
 
+  // The coarsest spacing the surface was refined to: the edge of an
+  // equilateral triangle as large as its largest triangle (refinement stops
+  // at the patches' max_triangle_area, so this follows the domain's sizing).
+  double largest_area = 0;
+  for (const auto& t : surface.triangles)
+    largest_area = std::max(largest_area,
+                            0.5 * length(cross(surface.vertices[t[1]] - surface.vertices[t[0]],
+                                               surface.vertices[t[2]] - surface.vertices[t[0]])));
+  const double h_coarse = std::sqrt(4.0 / std::sqrt(3.0) * largest_area);
   double far = params.spacing;
   if (far == 0) {
-    // Automatic: a few surface cells wide, at most a quarter of the smallest
-    // extent, and no more sites than max_sites/4 in the far field.
-    far = std::min(6.0 * h_median, 0.25 * std::min({ext.x, ext.y, ext.z}));
+    // Automatic: a few surface cells wide, or the coarsest surface spacing
+    // where that is larger, at most a quarter of the smallest extent, and no
+    // more sites than max_sites/4 in the far field. Why the coarsest spacing:
+    // on a city the buildings' fine triangles outnumber the terrain's and
+    // the top's, so 6·median followed the buildings (Delft LoD1.2: 1.13 m,
+    // 2.76 M lattice sites in a 250 × 215 × 100 m box, where its top and
+    // sides were refined to 13.8 m triangles); on every sample 6·median is
+    // the larger (by 2–10×), so their meshes are unchanged.
+    far = std::min(std::max(6.0 * h_median, h_coarse), 0.25 * std::min({ext.x, ext.y, ext.z}));
     far = std::max({far, h_median, std::cbrt(4.0 * volume_bbox / double(tuning.max_sites))});
   } else if (volume_bbox / (far * far * far) > double(tuning.max_sites)) {
     throw CaseError("interior.spacing", "spacing " + std::to_string(far) + " would make about " +
