@@ -429,6 +429,8 @@ MeshOutcome run_mesh_job(const MeshJob& job) {
   data.mesh = &mesh;
   data.voronoi_stats = voronoi_stats_map(voronoi_stats);
   data.voronoi_stats["skewness_repair_rounds"] = repair_stats.rounds;
+  for (const auto& round : repair_stats.history)
+    data.skewness_repair_history.push_back({round.faces_above, round.max_skewness});
   data.voronoi_stats["skewness_repair_added_sites"] = double(repair_stats.added_sites);
   data.voronoi_stats["skewness_repair_removed_sites"] = double(repair_stats.removed_sites);
   data.voronoi_stats["skewness_repair_vertex_sites"] = double(repair_stats.added_vertex_sites);

@@ -83,6 +83,13 @@ json make_report(const ReportData& d) {
       mesh["patch_types"][p.name] = p.type;
     }
     if (!d.voronoi_stats.empty()) mesh["voronoi"] = d.voronoi_stats;
+    if (!d.skewness_repair_history.empty()) {
+      json rounds = json::array();
+      for (const auto& round : d.skewness_repair_history)
+        rounds.push_back({{"faces_above_target", round.faces_above_target},
+                          {"max_skewness", round.max_skewness}});
+      mesh["skewness_repair_history"] = rounds;
+    }
     // The short-edge pass (core/voronoi/short_edges.h) at the top level too.
     for (const auto& [key, from] :
          {std::pair<const char*, const char*>{"short_edges_collapsed", "short_edges_collapsed"},

@@ -52,6 +52,13 @@ struct ReportData {
   const PolyMesh* mesh = nullptr;
   /// Extra figures of the Voronoi stage (VoronoiStats), by name.
   std::map<std::string, double> voronoi_stats;
+  /// The skewness repair per build (SkewnessRepairStats::history): internal
+  /// faces above its target and the largest skewness.
+  struct RepairRound {
+    std::size_t faces_above_target = 0;
+    double max_skewness = 0;
+  };
+  std::vector<RepairRound> skewness_repair_history;
 
   /// The quality and conformity figures (core/quality/quality.h) as
   /// measured; the report writes their scalars (not the per-face arrays).

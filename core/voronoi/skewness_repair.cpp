@@ -87,6 +87,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     }
     rs.final_faces_above = m.faces.size();
     rs.final_max_skewness = m.max_skewness;
+    rs.history.push_back({m.faces.size(), m.max_skewness});
     if (m.faces.empty() || round >= rounds) break;
 
     std::vector<Vec3> centres;
@@ -102,6 +103,7 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
     };
     std::vector<Diagonal> diagonals;
     std::vector<VertexSiteRequest> toward_face;  // corner ends: on a sphere, nearest the face
+    std::vector<Vec3> off_sphere;                // persisting diagonals: beyond the cap
     for (std::size_t i = 0; i < m.faces.size(); ++i) {
       const std::size_t f = m.faces[i];
       const std::int32_t a = mesh.owner[f], b = mesh.neighbour[f];
@@ -119,6 +121,29 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
           if (cap) {
             want_vertex.push_back(v);
             diagonals.push_back({v, mesh.cell_site[a], mesh.cell_site[b]});
+            // A diagonal that stays although v has a vertex site: its face
+            // reaches out of v's sphere to Voronoi vertices of tetrahedra
+            // beyond the cap, and no site on the sphere is admissible
+            // where it would split the diagonal (Delft LoD1.2, a building's
+            // corner edge with 2–5 cm spheres: the whole arc between the two
+            // seeds lies in a neighbour's sphere, and the face stayed at
+            // 4.05 through eight rounds of vertex sites). A site at the
+            // centroid of the face's points off the sphere claims that part
+            // of the face (it is a sampled site, so it is removed again if
+            // its own faces are skewed); 4.05 -> gone, max 3.99.
+            if (vertex_site_count[v] > 0) {
+              Vec3 sum{0, 0, 0};
+              int count = 0;
+              for (std::uint32_t k = mesh.face_offsets[f]; k < mesh.face_offsets[f + 1]; ++k) {
+                const Vec3& q = mesh.points[mesh.face_points[k]];
+                if (distance(q, surface.vertices[v]) >
+                    (1.0 + repair.sphere_margin) * surface.radius[v]) {
+                  sum += q;
+                  ++count;
+                }
+              }
+              if (count > 0) off_sphere.push_back(sum / double(count));
+            }
             break;
           }
         }
@@ -158,6 +183,13 @@ PolyMesh build_voronoi_repaired(const RefinedSurface& surface, Sites& sites,
       if (length(towards) > 0)
         toward_face.push_back({static_cast<std::uint32_t>(v), normalized(towards)});
       diagonals.push_back({static_cast<std::uint32_t>(v), mesh.cell_site[a], mesh.cell_site[b]});
+    }
+    if (!off_sphere.empty()) {
+      const std::vector<std::uint8_t> ok =
+          outside_spheres(surface, off_sphere, repair.sphere_margin);
+      for (std::size_t i = 0; i < off_sphere.size(); ++i) {
+        if (ok[i]) added.push_back(off_sphere[i]);
+      }
     }
     std::sort(want_vertex.begin(), want_vertex.end());
     want_vertex.erase(std::unique(want_vertex.begin(), want_vertex.end()), want_vertex.end());

@@ -13,7 +13,9 @@
 //   Not everywhere: on the icosphere samples vertex sites at every vertex
 //   raised the maximum skewness from 2.0 to 4.9 (voronoi_skewness_test). At
 //   a crease one site does not fan both sides of the cap: a face that stays
-//   above target gets the vertex's next site (below another triangle normal).
+//   above target gets the vertex's next site (below another triangle normal),
+//   and a site at the centroid of its points outside v's sphere where no
+//   site on the sphere is admissible (a building's corner edge, Delft).
 // - Deep ends: surface cells that meet below the surface, where no sampled
 //   site happened to close them off (dart throwing), in small faces.
 //   Fix: a site at the face centre claims the region where the two cells
@@ -39,6 +41,7 @@
 // 1e-2 of the site spacing) and agglomerating the two cells of a skewed face
 // both left faces above 70° (up to 170°) non-orthogonality.
 #include <cstddef>
+#include <vector>
 
 #include "core/seeds/sites.h"
 #include "core/voronoi/build_voronoi.h"
@@ -69,6 +72,14 @@ struct SkewnessRepairStats {
   std::size_t removed_sites = 0;                               // sampled or vertex sites removed
   std::size_t initial_faces_above = 0, final_faces_above = 0;  // internal faces above target
   double initial_max_skewness = 0, final_max_skewness = 0;     // internal faces
+  /// Per build (the first, then one per round): internal faces above
+  /// target and the largest skewness of that build, so a report shows
+  /// whether the repair was still making progress when it stopped.
+  struct Round {
+    std::size_t faces_above = 0;
+    double max_skewness = 0;
+  };
+  std::vector<Round> history;
 };
 
 /// build_voronoi, then up to `max_rounds` repairs of the internal faces

@@ -53,29 +53,21 @@ foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyO
   add_test(NAME e2e_assemble.${test} COMMAND e2e_assemble_test --gtest_filter=E2eAssemble.${test})
   set_tests_properties(e2e_assemble.${test} PROPERTIES LABELS e2e TIMEOUT 300)
 endforeach()
-# Refinement of the assembled Delft LoD1.2 domain converges (issue 3's
-# acceptance; 33 iterations, 456 908 triangles, 351 s on the loaded 2-core
-# machine, 2026-12-14).
-add_test(NAME e2e_assemble.DelftLoD12RefinementConverges COMMAND e2e_assemble_test
-  --gtest_filter=E2eAssemble.DelftLoD12RefinementConverges)
-set_tests_properties(e2e_assemble.DelftLoD12RefinementConverges PROPERTIES LABELS e2e TIMEOUT 900)
+# `mesh Delft_lod12.obj` with the default sizing through checkMesh (issue 5's
+# acceptance; also issue 3's: refinement converges on the assembled domain).
+# Measured 2026-12-14 on the 2-core machine (load ~1): 830 245 cells, 598 s
+# (assembly 31, refine 155, seeds 180, Voronoi 196, quality 35), 2.3 GB peak.
+add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
+  --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
+# The longest test: COST makes ctest start it first on a fresh checkout
+# (no timing data yet), so the rest of the suite runs beside it.
+set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
+  LABELS e2e TIMEOUT 1500 COST 1000)
+# ... and refinement stays converged with the sizing halved (issue 3).
 add_test(NAME e2e_assemble.DelftLoD12RefinementConvergesWithHalvedSizing COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12RefinementConvergesWithHalvedSizing)
 set_tests_properties(e2e_assemble.DelftLoD12RefinementConvergesWithHalvedSizing PROPERTIES
   LABELS e2e TIMEOUT 900)
-# `mesh Delft_lod12.obj` through checkMesh (issue 5's acceptance): refinement
-# converges now, but the mesh does not pass yet and is far too big for CI.
-# Measured 2026-12-14 (load 2-8, 2 cores): 3 492 621 cells, 22 min, 5.7 GB
-# peak (refine 351 s, seeds 370 s, Voronoi 508 s), volume equal to the
-# refined surface's within 2.8e-12; checkMesh fails on skewness: max 10.4,
-# 598 faces above 4 (the skewness repair left 772 of 7 941 faces above its
-# target). The automatic far spacing follows the refined surface's median
-# spacing (1.13 m here), which gives 2.76 M lattice sites. DISABLED until
-# both are fixed (README "Status").
-add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
-  --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
-set_tests_properties(e2e_assemble.DelftLoD12MeshPassesCheckMesh PROPERTIES
-  LABELS e2e TIMEOUT 900 DISABLED TRUE)
 
 # Real Delft geometry after refinement, at CI size (e2e_delft_crop_test.cpp):
 # crops of the assembled LoD1.2 domain through mesh and checkMesh, and the

@@ -16,6 +16,8 @@
 #include "../unit/domain_shapes.h"
 #include "core/assemble/assemble.h"
 #include "core/export/polymesh_writer.h"
+#include "core/export/surface_writers.h"
+#include "core/io/read.h"
 #include "e2e_util.h"
 
 namespace fs = std::filesystem;
@@ -130,33 +132,6 @@ TEST(E2eAssemble, ValidInputIsNotAssembled) {
   fs::remove_all(scratch);
 }
 
-// Issue 3's acceptance on the assembled Delft domain: City4CFD's raw
-// LoD1.2 output, assembled inside `mesh`, refines to convergence (zero
-// uncovered triangles) with the default sizing. Measured 2026-12-14 on the
-// 2-core machine under load: 33 iterations, 456 908 triangles, 351 s.
-TEST(E2eAssemble, DelftLoD12RefinementConverges) {
-  const fs::path scratch = e2e::fresh_dir("assemble_delft_refine");
-  ASSERT_TRUE(fs::exists(delft_lod12())) << delft_lod12();
-  write_delft_case(scratch / "case.json");
-  const fs::path out = scratch / "case";
-  const auto r = e2e::mesh(scratch / "case.json", out, scratch, "--stop-after refine --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
-  EXPECT_TRUE(report["assembly"]["ran"].get<bool>());
-  const auto& refinement = report["refinement"];
-  EXPECT_TRUE(refinement["converged"].get<bool>()) << refinement["non_converging_regions"].dump(1);
-  EXPECT_EQ(refinement["uncovered_triangles"].get<int>(), 0);
-  EXPECT_GT(refinement["surface_triangles"].get<int>(), 59000);
-  // The refined surface keeps every patch of the input.
-  std::set<std::string> groups;
-  std::ifstream obj(out / "refined_surface.obj");
-  for (std::string line; std::getline(obj, line);)
-    if (line.rfind("g ", 0) == 0) groups.insert(line.substr(2));
-  EXPECT_EQ(groups, (std::set<std::string>{"Terrain", "Buildings", "Side_0", "Side_1", "Side_2",
-                                           "Side_3", "Top", "Vegetation", "Water"}));
-  fs::remove_all(scratch);
-}
-
 // ... and stays converged with the sizing halved (issue 3's acceptance): the
 // domain assembled by `urbanvoro assemble`, then `mesh` with half the
 // automatic max_triangle_area (82.314 for Delft's bounding box, see
@@ -187,8 +162,13 @@ TEST(E2eAssemble, DelftLoD12RefinementConvergesWithHalvedSizing) {
   fs::remove_all(scratch);
 }
 
-// Issue 5's acceptance on real data: `urbanvoro mesh` on City4CFD's raw
-// Delft_lod12.obj, with the sizing of tests/e2e/delft_lod12_case.json.
+// Issue 5's acceptance on real data, and issue 3's on the assembled Delft
+// domain: `urbanvoro mesh` on City4CFD's raw Delft_lod12.obj with the
+// default sizing (tests/e2e/delft_lod12_case.json) assembles it, refines it
+// to convergence (zero uncovered triangles) and writes a mesh that
+// checkMesh passes, with the input's nine patches, whose cells fill exactly
+// what the refined surface encloses. Measured 2026-12-14 on the 2-core
+// machine: 33 iterations, 456 908 triangles, 830 245 cells, 10 min, 2.3 GB.
 TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
   const fs::path scratch = e2e::fresh_dir("assemble_delft");
   ASSERT_TRUE(fs::exists(delft_lod12())) << delft_lod12();
@@ -198,11 +178,44 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto report = nlohmann::json::parse(e2e::slurp(out / "report.json"));
   EXPECT_TRUE(report["assembly"]["ran"].get<bool>());
-  EXPECT_TRUE(report["refinement"]["converged"].get<bool>()) << report["refinement"].dump(1);
+  const auto& refinement = report["refinement"];
+  EXPECT_TRUE(refinement["converged"].get<bool>()) << refinement["non_converging_regions"].dump(1);
+  EXPECT_EQ(refinement["uncovered_triangles"].get<int>(), 0);
+  EXPECT_GT(refinement["surface_triangles"].get<int>(), 59000);
+  const std::set<std::string> patches{"Terrain", "Buildings", "Side_0",     "Side_1", "Side_2",
+                                      "Side_3",  "Top",       "Vegetation", "Water"};
+  // The refined surface keeps every patch of the input ...
+  std::set<std::string> groups;
+  std::ifstream obj(out / "refined_surface.obj");
+  for (std::string line; std::getline(obj, line);)
+    if (line.rfind("g ", 0) == 0) groups.insert(line.substr(2));
+  EXPECT_EQ(groups, patches);
+  // ... and so does the mesh, which OpenFOAM accepts.
   expect_check_mesh_passes(out, scratch);
-  EXPECT_EQ(written_patches(out),
-            (std::set<std::string>{"Terrain", "Buildings", "Side_0", "Side_1", "Side_2", "Side_3",
-                                   "Top", "Vegetation", "Water"}));
+  const PolyMesh mesh = read_polymesh(out);
+  std::set<std::string> written;
+  for (const auto& p : mesh.patches) written.insert(p.name);
+  EXPECT_EQ(written, patches);
+  // The cells fill exactly what the refined surface encloses (as in
+  // e2e_mesh_test); against the assembled domain the refinement's edge
+  // flips on the non-flat terrain leave a small deviation (2.1e-5 measured).
+  const auto volumes = polymesh_cell_volumes(mesh);
+  double mesh_volume = 0;
+  for (std::size_t i = 0; i < volumes.size(); ++i) {
+    ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
+    mesh_volume += volumes[i];
+  }
+  ReadOptions raw;
+  raw.local_origin = false;
+  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
+  const std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
+                                                       refined.triangles.end());
+  const double refined_volume = enclosed_volume(refined.points, tris);
+  EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9);
+  const double domain_volume = report["assembly"]["volume_after"].get<double>();
+  EXPECT_NEAR(mesh_volume / domain_volume, 1.0, 1e-4);
+  std::printf("[ Delft LoD1.2 ] cells %zu, volume deviation from the assembled domain %.3g\n",
+              mesh.cell_count, std::abs(mesh_volume - domain_volume) / domain_volume);
   fs::remove_all(scratch);
 }
 

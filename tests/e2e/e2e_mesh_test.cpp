@@ -81,6 +81,16 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   EXPECT_NEAR(report["quality"]["max_skewness"].get<double>(), foam_skewness, 1e-4 * foam_skewness);
   EXPECT_NEAR(report["quality"]["max_non_orthogonality_deg"].get<double>(), foam_non_orthogonality,
               1e-4 * foam_non_orthogonality);
+  // The skewness repair's history: one entry per build, the last one the
+  // mesh that was written (internal faces only, so at most the maximum).
+  const auto& history = report["mesh"]["skewness_repair_history"];
+  ASSERT_TRUE(history.is_array()) << report["mesh"].dump(1);
+  EXPECT_EQ(history.size(),
+            report["mesh"]["voronoi"]["skewness_repair_rounds"].get<std::size_t>() + 1);
+  EXPECT_LE(history.back()["max_skewness"].get<double>(),
+            report["quality"]["max_skewness"].get<double>() * (1 + 1e-12));
+  EXPECT_EQ(history.back()["faces_above_target"].get<double>(),
+            report["mesh"]["voronoi"]["faces_above_repair_target_after"].get<double>());
   // No near-zero-area face (issue 4; core/voronoi/short_edges.h): none below
   // 1e-12 of the local cell size squared.
   EXPECT_EQ(report["quality"]["tiny_faces"].get<std::size_t>(), 0u);
