@@ -10,6 +10,7 @@
 #include <CGAL/property_map.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -75,12 +76,14 @@ Point to_point(const Vec3& v) {
   return {v.x, v.y, v.z};
 }
 
-/// Points with an influence radius, bucketed per power-of-two radius level
-/// so a query touches 27 cells per level whatever the spread of radii (the
-/// spacing varies by orders of magnitude between surface and far field).
-class RadiusGrid {
+/// The straightforward form of RadiusGrid below (std::unordered_map per
+/// level, all 27 cells per level), kept for InteriorTuning::
+/// reference_evaluation: it answers every query the same as RadiusGrid (a
+/// boolean of exact distance comparisons over the same items), which
+/// seeds_interior_exact_test checks site for site.
+class ReferenceRadiusGrid {
  public:
-  explicit RadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
+  explicit ReferenceRadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
 
   void add(const Vec3& p, double radius) {
     int l = 0;
@@ -130,6 +133,170 @@ class RadiusGrid {
     return static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ull ^
            static_cast<std::uint64_t>(iy) * 0xC2B2AE3D27D4EB4Full ^
            static_cast<std::uint64_t>(iz) * 0x165667B19E3779F9ull;
+  }
+  double base_;
+  std::vector<Level> levels_;
+  std::vector<Vec3> points_;
+  std::vector<double> radius_;
+  std::vector<std::uint32_t> next_;
+};
+
+/// Points with an influence radius, bucketed per power-of-two radius level
+/// so a query touches at most 27 cells per level whatever the spread of radii
+/// (the spacing varies by orders of magnitude between surface and far field).
+/// The hot path of interior sampling (every dart asks it twice), so: per
+/// level only the cells that an item of that level can reach from the query
+/// (its largest radius, capped by `limit`) are visited, and the cells are
+/// stored in bricks of 4×4×4 found by one flat open-addressing table, so a
+/// query's cells cost one or a few probes per level, not one hash lookup
+/// each (the std::unordered_map of ReferenceRadiusGrid: 150 lookups per
+/// query over 9 levels on a Delft crop, most of the seeds stage). The items
+/// compared are a superset of those that can conflict, so every answer is
+/// the reference's.
+class RadiusGrid {
+ public:
+  explicit RadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
+
+  void add(const Vec3& p, double radius) {
+    int l = 0;
+    while (base_ * std::ldexp(1.0, l) < radius && l < 62) ++l;
+    if (static_cast<int>(levels_.size()) <= l) levels_.resize(l + 1);
+    Level& lv = levels_[l];
+    lv.cell = base_ * std::ldexp(1.0, l);
+    // NaN radii never conflict (d² < NaN is false) and are ignored by max; a
+    // negative one conflicts within its absolute value (r·r below): such a
+    // level is searched in all 27 cells, as the reference does.
+    if (radius > lv.max_radius) lv.max_radius = radius;
+    if (radius < 0) lv.negative = true;
+    const std::uint32_t id = static_cast<std::uint32_t>(points_.size());
+    points_.push_back(p);
+    radius_.push_back(radius);
+    const std::int64_t c[3] = {cell_of(p.x, lv.cell), cell_of(p.y, lv.cell), cell_of(p.z, lv.cell)};
+    std::uint32_t& head = lv.brick_for(c[0] >> 2, c[1] >> 2, c[2] >> 2)[in_brick(c[0], c[1], c[2])];
+    next_.push_back(head);
+    head = id;
+  }
+
+  /// Is some item other than `skip` (its index in insertion order) within
+  /// min(its radius, limit) of x?
+  bool conflicts(const Vec3& x, double limit, std::uint32_t skip = kEnd) const {
+    for (const Level& lv : levels_) {
+      if (lv.bricks.empty()) continue;
+      // No item of this level counts farther than `reach` (std::min as in
+      // the item test below, so a NaN limit means the radii, as there).
+      const bool all = lv.negative || limit < 0;
+      const double reach = std::min(lv.max_radius, limit);
+      if (!all && !(reach > 0)) continue;
+      const double reach2 = all ? std::numeric_limits<double>::infinity() : reach * reach;
+      // Per axis the neighbour cells within reach, with the squared gap from
+      // x to each. The gaps are shrunk by far more than the rounding of
+      // p / cell can move a point across a cell side, so no cell holding a
+      // conflicting item is skipped.
+      std::int64_t cell[3][3];
+      double gap2[3][3];
+      int n[3];
+      const double xs[3] = {x.x, x.y, x.z};
+      for (int a = 0; a < 3; ++a) {
+        const double u = xs[a] / lv.cell, f = std::floor(u);
+        const double slack = 1e-9 * (std::abs(u) + 1.0);
+        const std::int64_t c = static_cast<std::int64_t>(f);
+        const double lo = std::max(0.0, u - f - slack) * lv.cell,
+                     hi = std::max(0.0, f + 1.0 - u - slack) * lv.cell;
+        n[a] = 0;
+        if (lo * lo < reach2) cell[a][n[a]] = c - 1, gap2[a][n[a]++] = lo * lo;
+        cell[a][n[a]] = c, gap2[a][n[a]++] = 0.0;
+        if (hi * hi < reach2) cell[a][n[a]] = c + 1, gap2[a][n[a]++] = hi * hi;
+      }
+      // The cells' bricks: at most two per axis (three consecutive cells).
+      for (int bi = 0; bi < n[0];) {
+        const std::int64_t bx = cell[0][bi] >> 2;
+        int bi_end = bi;
+        while (bi_end < n[0] && (cell[0][bi_end] >> 2) == bx) ++bi_end;
+        for (int bj = 0; bj < n[1];) {
+          const std::int64_t by = cell[1][bj] >> 2;
+          int bj_end = bj;
+          while (bj_end < n[1] && (cell[1][bj_end] >> 2) == by) ++bj_end;
+          for (int bk = 0; bk < n[2];) {
+            const std::int64_t bz = cell[2][bk] >> 2;
+            int bk_end = bk;
+            while (bk_end < n[2] && (cell[2][bk_end] >> 2) == bz) ++bk_end;
+            if (const std::uint32_t* brick = lv.find_brick(bx, by, bz))
+              for (int i = bi; i < bi_end; ++i)
+                for (int j = bj; j < bj_end; ++j) {
+                  const double gxy = gap2[0][i] + gap2[1][j];
+                  if (!(gxy < reach2)) continue;
+                  for (int k = bk; k < bk_end; ++k) {
+                    if (!(gxy + gap2[2][k] < reach2)) continue;
+                    for (std::uint32_t it = brick[in_brick(cell[0][i], cell[1][j], cell[2][k])];
+                         it != kEnd; it = next_[it]) {
+                      const double r = std::min(radius_[it], limit);
+                      if (it != skip && squared_distance(x, points_[it]) < r * r) return true;
+                    }
+                  }
+                }
+            bk = bk_end;
+          }
+          bj = bj_end;
+        }
+        bi = bi_end;
+      }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint32_t kEnd = 0xffffffffu;
+  using Brick = std::array<std::uint32_t, 64>;  // first item per cell, kEnd = none
+  struct Level {
+    double cell = 1;
+    double max_radius = 0;
+    bool negative = false;
+    struct Slot {
+      std::int64_t b[3] = {0, 0, 0};  // brick coordinates
+      std::uint32_t brick = kEnd;     // index in `bricks`, kEnd = empty slot
+    };
+    std::vector<Slot> slots;  // open addressing, linear probing, load ≤ 1/2
+    std::vector<Brick> bricks;
+    std::size_t mask = 0;
+
+    std::size_t slot(std::int64_t bx, std::int64_t by, std::int64_t bz) const {
+      std::uint64_t h = static_cast<std::uint64_t>(bx) * 0x9E3779B97F4A7C15ull ^
+                        static_cast<std::uint64_t>(by) * 0xC2B2AE3D27D4EB4Full ^
+                        static_cast<std::uint64_t>(bz) * 0x165667B19E3779F9ull;
+      h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+      std::size_t s = static_cast<std::size_t>(h ^ (h >> 31)) & mask;
+      while (slots[s].brick != kEnd &&
+             (slots[s].b[0] != bx || slots[s].b[1] != by || slots[s].b[2] != bz))
+        s = (s + 1) & mask;
+      return s;
+    }
+    const std::uint32_t* find_brick(std::int64_t bx, std::int64_t by, std::int64_t bz) const {
+      const std::uint32_t b = slots[slot(bx, by, bz)].brick;
+      return b == kEnd ? nullptr : bricks[b].data();
+    }
+    Brick& brick_for(std::int64_t bx, std::int64_t by, std::int64_t bz) {
+      if (2 * (bricks.size() + 1) > slots.size()) {
+        std::vector<Slot> old(slots.empty() ? 64 : 2 * slots.size());
+        old.swap(slots);
+        mask = slots.size() - 1;
+        for (const Slot& o : old)
+          if (o.brick != kEnd) slots[slot(o.b[0], o.b[1], o.b[2])] = o;
+      }
+      Slot& s = slots[slot(bx, by, bz)];
+      if (s.brick == kEnd) {
+        s = Slot{{bx, by, bz}, static_cast<std::uint32_t>(bricks.size())};
+        bricks.emplace_back();
+        bricks.back().fill(kEnd);
+      }
+      return bricks[s.brick];
+    }
+  };
+  static std::int64_t cell_of(double v, double cell) {
+    return static_cast<std::int64_t>(std::floor(v / cell));
+  }
+  static int in_brick(std::int64_t cx, std::int64_t cy, std::int64_t cz) {
+    return static_cast<int>((cx & 3) | ((cy & 3) << 2) | ((cz & 3) << 4));
   }
   double base_;
   std::vector<Level> levels_;
@@ -196,9 +363,9 @@ Mesh domain_mesh(const RefinedSurface& surface) {
 /// v's vertex site p_v − r_v·n_v (see interior.h), if it lies in the domain
 /// and outside every other sphere (`spheres` holds them, margin included,
 /// in vertex order).
-template <class Side>
+template <class Grid, class Side>
 bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& normal,
-                    const RadiusGrid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
+                    const Grid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
   const double len = length(normal);
   if (!(len > 0) || !(surface.radius[v] > 0)) return false;
   x = surface.vertices[v] - normal * (surface.radius[v] / len);
@@ -209,13 +376,16 @@ bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& no
          side(to_point(x)) == CGAL::ON_BOUNDED_SIDE;
 }
 
-}  // namespace
-
-std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
-                                  const InteriorParams& params, std::uint64_t random_seed,
-                                  const InteriorTuning& tuning, InteriorStats* stats_out,
-                                  const std::function<void(double)>& progress,
-                                  std::vector<std::int32_t>* site_vertex) {
+/// sample_interior with the exclusion grids of type Grid (RadiusGrid, or
+/// ReferenceRadiusGrid for the reference evaluation).
+template <class Grid>
+std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
+                                       const std::vector<SeedPair>& seeds,
+                                       const InteriorParams& params, std::uint64_t random_seed,
+                                       const InteriorTuning& tuning, InteriorStats* stats_out,
+                                       const std::function<void(double)>& progress,
+                                       std::vector<std::int32_t>* site_vertex) {
+  const bool reference = tuning.reference_evaluation;
   InteriorStats st;
   if (site_vertex) site_vertex->clear();
   if (surface.triangles.empty() || surface.vertices.empty())
@@ -308,11 +478,11 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
 
   // Exclusion: spheres (with margin) and sites placed so far (seeds first).
-  RadiusGrid spheres(st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median);
+  Grid spheres(st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median);
   for (std::size_t v = 0; v < nv; ++v)
     spheres.add(surface.vertices[v], (1.0 + tuning.sphere_margin) * surface.radius[v]);
-  RadiusGrid placed(tuning.min_spacing_fraction *
-                    (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
+  Grid placed(tuning.min_spacing_fraction *
+              (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
   for (const SeedPair& s : seeds) {
     placed.add(s.inside, tuning.surface_spacing_fraction * h_at(s.inside));
     placed.add(s.outside, tuning.surface_spacing_fraction * h_at(s.outside));
@@ -337,15 +507,21 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   }
   std::mt19937_64 rng(random_seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  auto try_add = [&](const Vec3& x, double spacing) {
+  // `spacing_at()` is the candidate's local spacing; it is a pure function
+  // of the candidate, so evaluating it only once the box test has passed (a
+  // k-nearest-neighbour search, thesis §4.3.2's sizing field) changes no
+  // outcome. The reference evaluation computes it first, as before.
+  auto try_add = [&](const Vec3& x, auto&& spacing_at) {
     ++st.candidates;
+    double spacing = reference ? spacing_at() : 0.0;
     // Cheapest test first: the exact side-of-mesh query is the costly one.
-    const double r = tuning.min_spacing_fraction * spacing;
     if (x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z || x.x >= box.max.x ||
         x.y >= box.max.y || x.z >= box.max.z) {
       ++st.rejected_outside_domain;
       return false;
     }
+    if (!reference) spacing = spacing_at();
+    const double r = tuning.min_spacing_fraction * spacing;
     if (placed.conflicts(x, r)) {
       ++st.rejected_too_close;
       return false;
@@ -374,7 +550,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 x{box.min.x + unit(rng) * ext.x, box.min.y + unit(rng) * ext.y,
                    box.min.z + unit(rng) * ext.z};
-      if (try_add(x, std::min(random_spacing, h_at(x)))) ++st.transition_sites;
+      if (try_add(x, [&] { return std::min(random_spacing, h_at(x)); })) ++st.transition_sites;
       if (progress && (i & 0xffff) == 0) progress(double(i) / double(n));
     }
     if (stats_out) *stats_out = st;
@@ -430,7 +606,7 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
     const int tries = std::max(1, static_cast<int>(std::ceil(6.0 * ratio * ratio * ratio)));
     for (int t = 0; t < tries; ++t) {
       const Vec3 x = c.lo + Vec3{unit(rng), unit(rng), unit(rng)} * c.size;
-      if (try_add(x, std::max(h_at(x), h_floor))) ++st.transition_sites;
+      if (try_add(x, [&] { return std::max(h_at(x), h_floor); })) ++st.transition_sites;
     }
   }
   if (lattice) {
@@ -454,13 +630,28 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
       if (progress) progress(0.8 + 0.2 * double(i) / double(nx));
       for (long j = 0; j < ny; ++j)
         for (long k = 0; k < nz; ++k)
-          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step}, far))
+          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step},
+                      [&] { return far; }))
             ++st.lattice_sites;
     }
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
   return out;
+}
+
+}  // namespace
+
+std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
+                                  const InteriorParams& params, std::uint64_t random_seed,
+                                  const InteriorTuning& tuning, InteriorStats* stats_out,
+                                  const std::function<void(double)>& progress,
+                                  std::vector<std::int32_t>* site_vertex) {
+  return tuning.reference_evaluation
+             ? sample_interior_with<ReferenceRadiusGrid>(surface, seeds, params, random_seed,
+                                                         tuning, stats_out, progress, site_vertex)
+             : sample_interior_with<RadiusGrid>(surface, seeds, params, random_seed, tuning,
+                                                stats_out, progress, site_vertex);
 }
 
 std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,

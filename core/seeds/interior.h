@@ -51,6 +51,12 @@ struct InteriorTuning {
   /// matched_seed_spacing in core/voronoi/interior_grading.h); ignored
   /// unless it has one value per seed pair.
   std::vector<double> seed_spacing;
+  /// The straightforward evaluation: every candidate's sizing field, then
+  /// each test in full (all 27 cells per exclusion-grid level, the exact
+  /// side-of-mesh query). The fast path orders and bounds these so that no
+  /// outcome changes; this one is kept to prove it, site for site
+  /// (seeds_interior_exact_test). Same result, several times slower.
+  bool reference_evaluation = false;
 };
 
 /// Interior sites for `surface` (closed, outward normals; `radius` per
