@@ -180,7 +180,17 @@ class RadiusGrid {
   /// Is some item other than `skip` (its index in insertion order) within
   /// min(its radius, limit) of x?
   bool conflicts(const Vec3& x, double limit, std::uint32_t skip = kEnd) const {
-    for (const Level& lv : levels_) {
+    // Levels from the one a site of radius `limit` joins outwards: a dart
+    // too close to a site is mostly too close to one of its own spacing, so
+    // the search usually ends at the first level (any order gives the same
+    // answer).
+    const int nl = static_cast<int>(levels_.size());
+    int first = 0;
+    while (first + 1 < nl && base_ * std::ldexp(1.0, first) < limit) ++first;
+    for (int step = 0; step < 2 * nl; ++step) {
+      const int l = step % 2 == 0 ? first + step / 2 : first - (step + 1) / 2;
+      if (l < 0 || l >= nl) continue;
+      const Level& lv = levels_[l];
       if (lv.bricks.empty()) continue;
       // No item of this level counts farther than `reach` (std::min as in
       // the item test below, so a NaN limit means the radii, as there).
