@@ -8,6 +8,8 @@
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/property_map.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -328,6 +330,18 @@ class SizingField {
     pts.reserve(sources.size());
     for (std::size_t i = 0; i < sources.size(); ++i) pts.emplace_back(to_point(sources[i]), hs[i]);
     tree_.insert(pts.begin(), pts.end());
+    tree_.build();  // now, not at the first query: evaluate() queries from several threads
+  }
+  /// h at each of `xs` (where `wanted`, when given, is nonzero), in
+  /// parallel: h is a pure function of the point, and CGAL's built kd-tree
+  /// answers concurrent queries (the config's thread count applies).
+  void evaluate(const std::vector<Vec3>& xs, std::vector<double>& out,
+                const std::vector<std::uint8_t>* wanted = nullptr) const {
+    out.resize(xs.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xs.size(), 1024), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        out[i] = !wanted || (*wanted)[i] ? (*this)(xs[i]) : 0.0;
+    });
   }
   double operator()(const Vec3& x) const {
     Search search(tree_, to_point(x), 8, 0, true, Distance(), true);
@@ -493,9 +507,21 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
     spheres.add(surface.vertices[v], (1.0 + tuning.sphere_margin) * surface.radius[v]);
   Grid placed(tuning.min_spacing_fraction *
               (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
-  for (const SeedPair& s : seeds) {
-    placed.add(s.inside, tuning.surface_spacing_fraction * h_at(s.inside));
-    placed.add(s.outside, tuning.surface_spacing_fraction * h_at(s.outside));
+  {
+    std::vector<double> seed_h;
+    if (!reference) {
+      std::vector<Vec3> xs;
+      xs.reserve(2 * seeds.size());
+      for (const SeedPair& s : seeds) xs.push_back(s.inside), xs.push_back(s.outside);
+      h_at.evaluate(xs, seed_h);
+    }
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      const SeedPair& s = seeds[i];
+      placed.add(s.inside,
+                 tuning.surface_spacing_fraction * (reference ? h_at(s.inside) : seed_h[2 * i]));
+      placed.add(s.outside, tuning.surface_spacing_fraction *
+                                (reference ? h_at(s.outside) : seed_h[2 * i + 1]));
+    }
   }
 
   std::vector<Vec3> out;
@@ -567,10 +593,11 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
     return out;
   }
 
-  // Octree leaves whose size matches the sizing field (size ≤ h(centre)).
-  std::vector<Leaf> leaves;
-  {
-    const double side_len = std::max({ext.x, ext.y, ext.z});
+  // Octree leaves whose size matches the sizing field (size ≤ h(centre)),
+  // in depth-first order (children 0..7).
+  const double side_len = std::max({ext.x, ext.y, ext.z});
+  auto octree_depth_first = [&] {
+    std::vector<Leaf> leaves;
     std::vector<Leaf> stack{{box.min, side_len, 0.0}};
     while (!stack.empty()) {
       Leaf c = stack.back();
@@ -591,7 +618,63 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
         throw CaseError("interior",
                         "the sizing field needs too many cells; use a larger interior.spacing");
     }
-  }
+    return leaves;
+  };
+  // The same octree level by level, each level's sizing field evaluated in
+  // parallel, then read out depth-first: the same cells, h values and order.
+  // The depth-first walk holds leaves and pending cells, never more than the
+  // whole tree, so it cannot have refused a tree of at most 8·max_sites
+  // cells; a larger one is left to it, to refuse or not exactly as it does.
+  auto octree_by_levels = [&](std::vector<Leaf>& leaves) {
+    struct Cell {
+      Leaf c;
+      std::uint32_t first_child = 0;  // 0 = leaf (the root is no one's child)
+      bool inside = true;             // lo within the box (else dropped)
+    };
+    std::vector<Cell> cells{{{box.min, side_len, 0.0}}};
+    std::vector<Vec3> centres;
+    std::vector<double> h;
+    std::vector<std::uint8_t> wanted;
+    for (std::size_t begin = 0, end = 1; begin < end; begin = end, end = cells.size()) {
+      centres.resize(end - begin);
+      wanted.assign(end - begin, 0);
+      for (std::size_t i = begin; i < end; ++i) {
+        Leaf& c = cells[i].c;
+        cells[i].inside = !(c.lo.x >= box.max.x || c.lo.y >= box.max.y || c.lo.z >= box.max.z);
+        centres[i - begin] = c.lo + Vec3{0.5, 0.5, 0.5} * c.size;
+        wanted[i - begin] = cells[i].inside;
+      }
+      h_at.evaluate(centres, h, &wanted);
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!cells[i].inside) continue;
+        Leaf c = cells[i].c;
+        c.h = h[i - begin];
+        cells[i].c.h = c.h;
+        if (c.size <= c.h || c.size < 0.5 * st.surface_spacing_min) continue;
+        if (cells.size() + 8 > 8 * tuning.max_sites) return false;
+        cells[i].first_child = static_cast<std::uint32_t>(cells.size());
+        const double half = 0.5 * c.size;
+        for (int k = 0; k < 8; ++k)
+          cells.push_back(
+              {{c.lo + Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)} * half, half,
+                0.0}});
+      }
+    }
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty()) {
+      const Cell& c = cells[stack.back()];
+      stack.pop_back();
+      if (!c.inside) continue;
+      if (c.first_child == 0) {
+        leaves.push_back(c.c);
+        continue;
+      }
+      for (int k = 7; k >= 0; --k) stack.push_back(c.first_child + k);
+    }
+    return true;
+  };
+  std::vector<Leaf> leaves;
+  if (reference || !octree_by_levels(leaves)) leaves = octree_depth_first();
   // §4.3.2: iterations from coarse to fine — a shrinking distance band, so
   // each band's sites are placed before the denser ones nearer the surface.
   const int bands = params.method == InteriorMethod::graded ? params.graded_iterations : 64;
@@ -604,6 +687,27 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
   std::stable_sort(leaves.begin(), leaves.end(),
                    [&](const Leaf& a, const Leaf& b) { return band_of(a.h) < band_of(b.h); });
   const bool lattice = params.method == InteriorMethod::lattice;
+  // The darts do not depend on what became of earlier ones (the generator
+  // is drawn from the same way whatever the outcome), so the fast path
+  // draws a batch of them, evaluates their sizing field in parallel (those
+  // inside the box, which are the ones try_add asks), then places them in
+  // order; the reference evaluates each when try_add asks.
+  std::vector<Vec3> darts;
+  std::vector<double> dart_h;
+  std::vector<std::uint8_t> in_box;
+  auto place_darts = [&] {
+    in_box.resize(darts.size());
+    for (std::size_t i = 0; i < darts.size(); ++i) {
+      const Vec3& x = darts[i];
+      // try_add's box test, negated as written there.
+      in_box[i] = !(x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z || x.x >= box.max.x ||
+                    x.y >= box.max.y || x.z >= box.max.z);
+    }
+    h_at.evaluate(darts, dart_h, &in_box);
+    for (std::size_t i = 0; i < darts.size(); ++i)
+      if (try_add(darts[i], [&] { return std::max(dart_h[i], h_floor); })) ++st.transition_sites;
+    darts.clear();
+  };
   for (std::size_t li = 0; li < leaves.size(); ++li) {
     const Leaf& c = leaves[li];
     if (progress && (li & 0xfff) == 0) progress(0.8 * double(li) / double(leaves.size()));
@@ -616,9 +720,15 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
     const int tries = std::max(1, static_cast<int>(std::ceil(6.0 * ratio * ratio * ratio)));
     for (int t = 0; t < tries; ++t) {
       const Vec3 x = c.lo + Vec3{unit(rng), unit(rng), unit(rng)} * c.size;
-      if (try_add(x, [&] { return std::max(h_at(x), h_floor); })) ++st.transition_sites;
+      if (reference) {
+        if (try_add(x, [&] { return std::max(h_at(x), h_floor); })) ++st.transition_sites;
+      } else {
+        darts.push_back(x);
+        if (darts.size() >= (1u << 16)) place_darts();
+      }
     }
   }
+  if (!darts.empty()) place_darts();
   if (lattice) {
     const auto nx = static_cast<long>(std::floor(ext.x / far)),
                ny = static_cast<long>(std::floor(ext.y / far)),
