@@ -80,10 +80,15 @@ Refined refine(const std::string& path) {
   return r;
 }
 
-class SeedsInteriorExact : public ::testing::TestWithParam<const char*> {};
+struct Sample {
+  const char* path;
+  bool every_method;  // also each interior method at automatic spacing
+};
+
+class SeedsInteriorExact : public ::testing::TestWithParam<Sample> {};
 
 TEST_P(SeedsInteriorExact, FastEvaluationPlacesTheReferenceSites) {
-  const std::string path = GetParam();
+  const std::string path = GetParam().path;
   const Refined r = refine((path.rfind("assets/", 0) == 0 ? std::string(URBANVORO_SOURCE_DIR)
                                                           : std::string(URBANVORO_DATA_DIR)) +
                            "/" + path);
@@ -92,6 +97,7 @@ TEST_P(SeedsInteriorExact, FastEvaluationPlacesTheReferenceSites) {
   // The case's own settings (what `mesh` samples), then each method.
   expect_same(surface, r.snapshot->seed_pairs, r.config.interior, r.config.random_seed, {},
               path + " as the case says");
+  if (!GetParam().every_method) return;
   for (const InteriorMethod m :
        {InteriorMethod::lattice, InteriorMethod::graded, InteriorMethod::random}) {
     InteriorParams p = r.config.interior;
@@ -103,8 +109,17 @@ TEST_P(SeedsInteriorExact, FastEvaluationPlacesTheReferenceSites) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, SeedsInteriorExact,
-                         ::testing::Values("city4cfd/single_building.obj", "plc/oblong.off",
-                                           "assets/samples/two_buildings/case.json"));
+                         ::testing::Values(Sample{"city4cfd/single_building.obj", true},
+                                           // the largest (35 000 sites): its own settings only
+                                           Sample{"plc/oblong.off", false},
+                                           Sample{"city4cfd/block_3x3_water.obj", false},
+                                           Sample{"assets/samples/two_buildings/case.json", true}),
+                         [](const ::testing::TestParamInfo<Sample>& info) {
+                           std::string name = info.param.path;
+                           name = name.substr(name.find_last_of('/') + 1);
+                           name = name.substr(0, name.find('.'));
+                           return name == "case" ? std::string("two_buildings") : name;
+                         });
 
 // Vertex sites, matched seed spacing (the grading pass's resampling) and a
 // coarse far field on the conforming icosphere: each is another path through
