@@ -151,8 +151,8 @@ class ReferenceRadiusGrid {
 /// (its largest radius, capped by `limit`) are visited, and the cells are
 /// stored in bricks of 4×4×4 found by one flat open-addressing table, so a
 /// query's cells cost one or a few probes per level, not one hash lookup
-/// each (the std::unordered_map of ReferenceRadiusGrid: 150 lookups per
-/// query over 9 levels on a Delft crop, most of the seeds stage). The items
+/// each (ReferenceRadiusGrid's std::unordered_map: 27 lookups on each of 9
+/// levels per query on a Delft crop, most of the seeds stage). The items
 /// compared are a superset of those that can conflict, so every answer is
 /// the reference's.
 class RadiusGrid {
