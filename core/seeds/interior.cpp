@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -620,61 +621,93 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
     }
     return leaves;
   };
-  // The same octree level by level, each level's sizing field evaluated in
-  // parallel, then read out depth-first: the same cells, h values and order.
-  // The depth-first walk holds leaves and pending cells, never more than the
-  // whole tree, so it cannot have refused a tree of at most 8·max_sites
-  // cells; a larger one is left to it, to refuse or not exactly as it does.
-  auto octree_by_levels = [&](std::vector<Leaf>& leaves) {
-    struct Cell {
-      Leaf c;
-      std::uint32_t first_child = 0;  // 0 = leaf (the root is no one's child)
-      bool inside = true;             // lo within the box (else dropped)
+  // The same octree, its top levels first (breadth-first, a few hundred
+  // cells), then the subtrees below them depth-first in parallel, each into
+  // its own list, read out in depth-first order: the same cells, h values
+  // and order, with no more memory than the leaves. The depth-first walk
+  // holds leaves and pending cells, never more than the whole tree, so it
+  // cannot have refused a tree of at most 8·max_sites cells; a larger one is
+  // left to it, to refuse or not exactly as it does.
+  auto octree_parallel = [&](std::vector<Leaf>& leaves) {
+    const std::size_t cap = 8 * tuning.max_sites;
+    auto outside = [&](const Leaf& c) {
+      return c.lo.x >= box.max.x || c.lo.y >= box.max.y || c.lo.z >= box.max.z;
     };
-    std::vector<Cell> cells{{{box.min, side_len, 0.0}}};
-    std::vector<Vec3> centres;
-    std::vector<double> h;
-    std::vector<std::uint8_t> wanted;
-    for (std::size_t begin = 0, end = 1; begin < end; begin = end, end = cells.size()) {
-      centres.resize(end - begin);
-      wanted.assign(end - begin, 0);
-      for (std::size_t i = begin; i < end; ++i) {
-        Leaf& c = cells[i].c;
-        cells[i].inside = !(c.lo.x >= box.max.x || c.lo.y >= box.max.y || c.lo.z >= box.max.z);
-        centres[i - begin] = c.lo + Vec3{0.5, 0.5, 0.5} * c.size;
-        wanted[i - begin] = cells[i].inside;
+    auto evaluate = [&](Leaf& c) {  // true: c is a leaf
+      c.h = h_at(c.lo + Vec3{0.5, 0.5, 0.5} * c.size);
+      return c.size <= c.h || c.size < 0.5 * st.surface_spacing_min;
+    };
+    auto child = [](const Leaf& c, int k) {
+      const double half = 0.5 * c.size;
+      return Leaf{c.lo + Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)} * half,
+                  half, 0.0};
+    };
+    struct Top {
+      Leaf c;
+      std::uint32_t first_child = 0;  // 0: a leaf, or (subtree >= 0) a subtree's root
+      std::int32_t subtree = -1;
+    };
+    std::vector<Top> top{{{box.min, side_len, 0.0}}};
+    std::vector<std::uint32_t> frontier{0}, roots;
+    std::size_t cells = 1;
+    while (!frontier.empty()) {
+      if (frontier.size() >= 512) {
+        roots = frontier;
+        break;
       }
-      h_at.evaluate(centres, h, &wanted);
-      for (std::size_t i = begin; i < end; ++i) {
-        if (!cells[i].inside) continue;
-        Leaf c = cells[i].c;
-        c.h = h[i - begin];
-        cells[i].c.h = c.h;
-        if (c.size <= c.h || c.size < 0.5 * st.surface_spacing_min) continue;
-        if (cells.size() + 8 > 8 * tuning.max_sites) return false;
-        cells[i].first_child = static_cast<std::uint32_t>(cells.size());
-        const double half = 0.5 * c.size;
-        for (int k = 0; k < 8; ++k)
-          cells.push_back(
-              {{c.lo + Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)} * half, half,
-                0.0}});
+      std::vector<std::uint32_t> next;
+      for (const std::uint32_t i : frontier) {
+        if (outside(top[i].c) || evaluate(top[i].c)) continue;
+        top[i].first_child = static_cast<std::uint32_t>(top.size());
+        for (int k = 0; k < 8; ++k) {
+          next.push_back(static_cast<std::uint32_t>(top.size()));
+          top.push_back({child(top[i].c, k)});
+        }
+        cells += 8;
       }
+      frontier.swap(next);
     }
+    std::vector<std::vector<Leaf>> below(roots.size());
+    std::vector<std::size_t> below_cells(roots.size(), 0);
+    std::atomic<bool> too_many{false};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, roots.size(), 1), [&](const auto& r) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) {
+        top[roots[j]].subtree = static_cast<std::int32_t>(j);
+        std::vector<Leaf> stack{top[roots[j]].c};
+        while (!stack.empty() && !too_many) {
+          Leaf c = stack.back();
+          stack.pop_back();
+          if (outside(c)) continue;
+          if (evaluate(c)) {
+            below[j].push_back(c);
+            continue;
+          }
+          for (int k = 7; k >= 0; --k) stack.push_back(child(c, k));
+          if ((below_cells[j] += 8) > cap) too_many = true;
+        }
+      }
+    });
+    for (const std::size_t n : below_cells) cells += n;
+    if (too_many || cells > cap) return false;
     std::vector<std::uint32_t> stack{0};
     while (!stack.empty()) {
-      const Cell& c = cells[stack.back()];
+      const Top& t = top[stack.back()];
       stack.pop_back();
-      if (!c.inside) continue;
-      if (c.first_child == 0) {
-        leaves.push_back(c.c);
-        continue;
+      if (t.subtree >= 0) {
+        leaves.insert(leaves.end(), below[t.subtree].begin(), below[t.subtree].end());
+      } else if (t.first_child != 0) {
+        for (int k = 7; k >= 0; --k) stack.push_back(t.first_child + k);
+      } else if (!outside(t.c)) {
+        leaves.push_back(t.c);
       }
-      for (int k = 7; k >= 0; --k) stack.push_back(c.first_child + k);
     }
     return true;
   };
   std::vector<Leaf> leaves;
-  if (reference || !octree_by_levels(leaves)) leaves = octree_depth_first();
+  if (reference || !octree_parallel(leaves)) {
+    leaves.clear();
+    leaves = octree_depth_first();
+  }
   // §4.3.2: iterations from coarse to fine — a shrinking distance band, so
   // each band's sites are placed before the denser ones nearer the surface.
   const int bands = params.method == InteriorMethod::graded ? params.graded_iterations : 64;
