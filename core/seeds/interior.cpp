@@ -8,8 +8,12 @@
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/property_map.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -75,12 +79,14 @@ Point to_point(const Vec3& v) {
   return {v.x, v.y, v.z};
 }
 
-/// Points with an influence radius, bucketed per power-of-two radius level
-/// so a query touches 27 cells per level whatever the spread of radii (the
-/// spacing varies by orders of magnitude between surface and far field).
-class RadiusGrid {
+/// The straightforward form of RadiusGrid below (std::unordered_map per
+/// level, all 27 cells per level), kept for InteriorTuning::
+/// reference_evaluation: it answers every query the same as RadiusGrid (a
+/// boolean of exact distance comparisons over the same items), which
+/// seeds_interior_exact_test checks site for site.
+class ReferenceRadiusGrid {
  public:
-  explicit RadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
+  explicit ReferenceRadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
 
   void add(const Vec3& p, double radius) {
     int l = 0;
@@ -138,6 +144,180 @@ class RadiusGrid {
   std::vector<std::uint32_t> next_;
 };
 
+/// Points with an influence radius, bucketed per power-of-two radius level
+/// so a query touches at most 27 cells per level whatever the spread of radii
+/// (the spacing varies by orders of magnitude between surface and far field).
+/// The hot path of interior sampling (every dart asks it twice), so: per
+/// level only the cells that an item of that level can reach from the query
+/// (its largest radius, capped by `limit`) are visited, and the cells are
+/// stored in bricks of 4×4×4 found by one flat open-addressing table, so a
+/// query's cells cost one or a few probes per level, not one hash lookup
+/// each (ReferenceRadiusGrid's std::unordered_map: 27 lookups on each of 9
+/// levels per query on a Delft crop, most of the seeds stage). The items
+/// compared are a superset of those that can conflict, so every answer is
+/// the reference's.
+class RadiusGrid {
+ public:
+  explicit RadiusGrid(double base) : base_(base > 0 ? base : 1.0) {}
+
+  void add(const Vec3& p, double radius) {
+    int l = 0;
+    while (base_ * std::ldexp(1.0, l) < radius && l < 62) ++l;
+    if (static_cast<int>(levels_.size()) <= l) levels_.resize(l + 1);
+    Level& lv = levels_[l];
+    lv.cell = base_ * std::ldexp(1.0, l);
+    // NaN radii never conflict (d² < NaN is false) and are ignored by max; a
+    // negative one conflicts within its absolute value (r·r below): such a
+    // level is searched in all 27 cells, as the reference does.
+    if (radius > lv.max_radius) lv.max_radius = radius;
+    if (radius < 0) lv.negative = true;
+    const std::uint32_t id = static_cast<std::uint32_t>(points_.size());
+    points_.push_back(p);
+    radius_.push_back(radius);
+    const std::int64_t c[3] = {cell_of(p.x, lv.cell), cell_of(p.y, lv.cell), cell_of(p.z, lv.cell)};
+    std::uint32_t& head = lv.brick_for(c[0] >> 2, c[1] >> 2, c[2] >> 2)[in_brick(c[0], c[1], c[2])];
+    next_.push_back(head);
+    head = id;
+  }
+
+  /// Is some item other than `skip` (its index in insertion order) within
+  /// min(its radius, limit) of x?
+  bool conflicts(const Vec3& x, double limit, std::uint32_t skip = kEnd) const {
+    // Levels from the one a site of radius `limit` joins outwards: a dart
+    // too close to a site is mostly too close to one of its own spacing, so
+    // the search usually ends at the first level (any order gives the same
+    // answer).
+    const int nl = static_cast<int>(levels_.size());
+    int first = 0;
+    while (first + 1 < nl && base_ * std::ldexp(1.0, first) < limit) ++first;
+    for (int step = 0; step < 2 * nl; ++step) {
+      const int l = step % 2 == 0 ? first + step / 2 : first - (step + 1) / 2;
+      if (l < 0 || l >= nl) continue;
+      const Level& lv = levels_[l];
+      if (lv.bricks.empty()) continue;
+      // No item of this level counts farther than `reach` (std::min as in
+      // the item test below, so a NaN limit means the radii, as there).
+      const bool all = lv.negative || limit < 0;
+      const double reach = std::min(lv.max_radius, limit);
+      if (!all && !(reach > 0)) continue;
+      const double reach2 = all ? std::numeric_limits<double>::infinity() : reach * reach;
+      // Per axis the neighbour cells within reach, with the squared gap from
+      // x to each. The gaps are shrunk by far more than the rounding of
+      // p / cell can move a point across a cell side, so no cell holding a
+      // conflicting item is skipped.
+      std::int64_t cell[3][3];
+      double gap2[3][3];
+      int n[3];
+      const double xs[3] = {x.x, x.y, x.z};
+      for (int a = 0; a < 3; ++a) {
+        const double u = xs[a] / lv.cell, f = std::floor(u);
+        const double slack = 1e-9 * (std::abs(u) + 1.0);
+        const std::int64_t c = static_cast<std::int64_t>(f);
+        const double lo = std::max(0.0, u - f - slack) * lv.cell,
+                     hi = std::max(0.0, f + 1.0 - u - slack) * lv.cell;
+        n[a] = 0;
+        if (lo * lo < reach2) cell[a][n[a]] = c - 1, gap2[a][n[a]++] = lo * lo;
+        cell[a][n[a]] = c, gap2[a][n[a]++] = 0.0;
+        if (hi * hi < reach2) cell[a][n[a]] = c + 1, gap2[a][n[a]++] = hi * hi;
+      }
+      // The cells' bricks: at most two per axis (three consecutive cells).
+      for (int bi = 0; bi < n[0];) {
+        const std::int64_t bx = cell[0][bi] >> 2;
+        int bi_end = bi;
+        while (bi_end < n[0] && (cell[0][bi_end] >> 2) == bx) ++bi_end;
+        for (int bj = 0; bj < n[1];) {
+          const std::int64_t by = cell[1][bj] >> 2;
+          int bj_end = bj;
+          while (bj_end < n[1] && (cell[1][bj_end] >> 2) == by) ++bj_end;
+          for (int bk = 0; bk < n[2];) {
+            const std::int64_t bz = cell[2][bk] >> 2;
+            int bk_end = bk;
+            while (bk_end < n[2] && (cell[2][bk_end] >> 2) == bz) ++bk_end;
+            if (const std::uint32_t* brick = lv.find_brick(bx, by, bz))
+              for (int i = bi; i < bi_end; ++i)
+                for (int j = bj; j < bj_end; ++j) {
+                  const double gxy = gap2[0][i] + gap2[1][j];
+                  if (!(gxy < reach2)) continue;
+                  for (int k = bk; k < bk_end; ++k) {
+                    if (!(gxy + gap2[2][k] < reach2)) continue;
+                    for (std::uint32_t it = brick[in_brick(cell[0][i], cell[1][j], cell[2][k])];
+                         it != kEnd; it = next_[it]) {
+                      const double r = std::min(radius_[it], limit);
+                      if (it != skip && squared_distance(x, points_[it]) < r * r) return true;
+                    }
+                  }
+                }
+            bk = bk_end;
+          }
+          bj = bj_end;
+        }
+        bi = bi_end;
+      }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint32_t kEnd = 0xffffffffu;
+  using Brick = std::array<std::uint32_t, 64>;  // first item per cell, kEnd = none
+  struct Level {
+    double cell = 1;
+    double max_radius = 0;
+    bool negative = false;
+    struct Slot {
+      std::int64_t b[3] = {0, 0, 0};  // brick coordinates
+      std::uint32_t brick = kEnd;     // index in `bricks`, kEnd = empty slot
+    };
+    std::vector<Slot> slots;  // open addressing, linear probing, load ≤ 1/2
+    std::vector<Brick> bricks;
+    std::size_t mask = 0;
+
+    std::size_t slot(std::int64_t bx, std::int64_t by, std::int64_t bz) const {
+      std::uint64_t h = static_cast<std::uint64_t>(bx) * 0x9E3779B97F4A7C15ull ^
+                        static_cast<std::uint64_t>(by) * 0xC2B2AE3D27D4EB4Full ^
+                        static_cast<std::uint64_t>(bz) * 0x165667B19E3779F9ull;
+      h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+      std::size_t s = static_cast<std::size_t>(h ^ (h >> 31)) & mask;
+      while (slots[s].brick != kEnd &&
+             (slots[s].b[0] != bx || slots[s].b[1] != by || slots[s].b[2] != bz))
+        s = (s + 1) & mask;
+      return s;
+    }
+    const std::uint32_t* find_brick(std::int64_t bx, std::int64_t by, std::int64_t bz) const {
+      const std::uint32_t b = slots[slot(bx, by, bz)].brick;
+      return b == kEnd ? nullptr : bricks[b].data();
+    }
+    Brick& brick_for(std::int64_t bx, std::int64_t by, std::int64_t bz) {
+      if (2 * (bricks.size() + 1) > slots.size()) {
+        std::vector<Slot> old(slots.empty() ? 64 : 2 * slots.size());
+        old.swap(slots);
+        mask = slots.size() - 1;
+        for (const Slot& o : old)
+          if (o.brick != kEnd) slots[slot(o.b[0], o.b[1], o.b[2])] = o;
+      }
+      Slot& s = slots[slot(bx, by, bz)];
+      if (s.brick == kEnd) {
+        s = Slot{{bx, by, bz}, static_cast<std::uint32_t>(bricks.size())};
+        bricks.emplace_back();
+        bricks.back().fill(kEnd);
+      }
+      return bricks[s.brick];
+    }
+  };
+  static std::int64_t cell_of(double v, double cell) {
+    return static_cast<std::int64_t>(std::floor(v / cell));
+  }
+  static int in_brick(std::int64_t cx, std::int64_t cy, std::int64_t cz) {
+    return static_cast<int>((cx & 3) | ((cy & 3) << 2) | ((cz & 3) << 4));
+  }
+  double base_;
+  std::vector<Level> levels_;
+  std::vector<Vec3> points_;
+  std::vector<double> radius_;
+  std::vector<std::uint32_t> next_;
+};
+
 /// h(x) = min(H, min_s h_s + g·|x − s|): a Lipschitz sizing field grown
 /// from the spacing of the surface cells (the lower envelope over the k
 /// nearest sources). The sources are the inside seeds — the first interior
@@ -151,6 +331,18 @@ class SizingField {
     pts.reserve(sources.size());
     for (std::size_t i = 0; i < sources.size(); ++i) pts.emplace_back(to_point(sources[i]), hs[i]);
     tree_.insert(pts.begin(), pts.end());
+    tree_.build();  // now, not at the first query: evaluate() queries from several threads
+  }
+  /// h at each of `xs` (where `wanted`, when given, is nonzero), in
+  /// parallel: h is a pure function of the point, and CGAL's built kd-tree
+  /// answers concurrent queries (the config's thread count applies).
+  void evaluate(const std::vector<Vec3>& xs, std::vector<double>& out,
+                const std::vector<std::uint8_t>* wanted = nullptr) const {
+    out.resize(xs.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xs.size(), 1024), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        out[i] = !wanted || (*wanted)[i] ? (*this)(xs[i]) : 0.0;
+    });
   }
   double operator()(const Vec3& x) const {
     Search search(tree_, to_point(x), 8, 0, true, Distance(), true);
@@ -196,9 +388,9 @@ Mesh domain_mesh(const RefinedSurface& surface) {
 /// v's vertex site p_v − r_v·n_v (see interior.h), if it lies in the domain
 /// and outside every other sphere (`spheres` holds them, margin included,
 /// in vertex order).
-template <class Side>
+template <class Grid, class Side>
 bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& normal,
-                    const RadiusGrid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
+                    const Grid& spheres, const Side& side, const BoundingBox& box, Vec3& x) {
   const double len = length(normal);
   if (!(len > 0) || !(surface.radius[v] > 0)) return false;
   x = surface.vertices[v] - normal * (surface.radius[v] / len);
@@ -209,13 +401,16 @@ bool vertex_site_of(const RefinedSurface& surface, std::size_t v, const Vec3& no
          side(to_point(x)) == CGAL::ON_BOUNDED_SIDE;
 }
 
-}  // namespace
-
-std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
-                                  const InteriorParams& params, std::uint64_t random_seed,
-                                  const InteriorTuning& tuning, InteriorStats* stats_out,
-                                  const std::function<void(double)>& progress,
-                                  std::vector<std::int32_t>* site_vertex) {
+/// sample_interior with the exclusion grids of type Grid (RadiusGrid, or
+/// ReferenceRadiusGrid for the reference evaluation).
+template <class Grid>
+std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
+                                       const std::vector<SeedPair>& seeds,
+                                       const InteriorParams& params, std::uint64_t random_seed,
+                                       const InteriorTuning& tuning, InteriorStats* stats_out,
+                                       const std::function<void(double)>& progress,
+                                       std::vector<std::int32_t>* site_vertex) {
+  const bool reference = tuning.reference_evaluation;
   InteriorStats st;
   if (site_vertex) site_vertex->clear();
   if (surface.triangles.empty() || surface.vertices.empty())
@@ -308,14 +503,26 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   const CGAL::Side_of_triangle_mesh<Mesh, K> side(mesh);
 
   // Exclusion: spheres (with margin) and sites placed so far (seeds first).
-  RadiusGrid spheres(st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median);
+  Grid spheres(st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median);
   for (std::size_t v = 0; v < nv; ++v)
     spheres.add(surface.vertices[v], (1.0 + tuning.sphere_margin) * surface.radius[v]);
-  RadiusGrid placed(tuning.min_spacing_fraction *
-                    (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
-  for (const SeedPair& s : seeds) {
-    placed.add(s.inside, tuning.surface_spacing_fraction * h_at(s.inside));
-    placed.add(s.outside, tuning.surface_spacing_fraction * h_at(s.outside));
+  Grid placed(tuning.min_spacing_fraction *
+              (st.surface_spacing_min > 0 ? st.surface_spacing_min : h_median));
+  {
+    std::vector<double> seed_h;
+    if (!reference) {
+      std::vector<Vec3> xs;
+      xs.reserve(2 * seeds.size());
+      for (const SeedPair& s : seeds) xs.push_back(s.inside), xs.push_back(s.outside);
+      h_at.evaluate(xs, seed_h);
+    }
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      const SeedPair& s = seeds[i];
+      placed.add(s.inside,
+                 tuning.surface_spacing_fraction * (reference ? h_at(s.inside) : seed_h[2 * i]));
+      placed.add(s.outside, tuning.surface_spacing_fraction *
+                                (reference ? h_at(s.outside) : seed_h[2 * i + 1]));
+    }
   }
 
   std::vector<Vec3> out;
@@ -337,15 +544,21 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   }
   std::mt19937_64 rng(random_seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  auto try_add = [&](const Vec3& x, double spacing) {
+  // `spacing_at()` is the candidate's local spacing; it is a pure function
+  // of the candidate, so evaluating it only once the box test has passed (a
+  // k-nearest-neighbour search, thesis §4.3.2's sizing field) changes no
+  // outcome. The reference evaluation computes it first, as before.
+  auto try_add = [&](const Vec3& x, auto&& spacing_at) {
     ++st.candidates;
+    double spacing = reference ? spacing_at() : 0.0;
     // Cheapest test first: the exact side-of-mesh query is the costly one.
-    const double r = tuning.min_spacing_fraction * spacing;
     if (x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z || x.x >= box.max.x ||
         x.y >= box.max.y || x.z >= box.max.z) {
       ++st.rejected_outside_domain;
       return false;
     }
+    if (!reference) spacing = spacing_at();
+    const double r = tuning.min_spacing_fraction * spacing;
     if (placed.conflicts(x, r)) {
       ++st.rejected_too_close;
       return false;
@@ -374,17 +587,18 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 x{box.min.x + unit(rng) * ext.x, box.min.y + unit(rng) * ext.y,
                    box.min.z + unit(rng) * ext.z};
-      if (try_add(x, std::min(random_spacing, h_at(x)))) ++st.transition_sites;
+      if (try_add(x, [&] { return std::min(random_spacing, h_at(x)); })) ++st.transition_sites;
       if (progress && (i & 0xffff) == 0) progress(double(i) / double(n));
     }
     if (stats_out) *stats_out = st;
     return out;
   }
 
-  // Octree leaves whose size matches the sizing field (size ≤ h(centre)).
-  std::vector<Leaf> leaves;
-  {
-    const double side_len = std::max({ext.x, ext.y, ext.z});
+  // Octree leaves whose size matches the sizing field (size ≤ h(centre)),
+  // in depth-first order (children 0..7).
+  const double side_len = std::max({ext.x, ext.y, ext.z});
+  auto octree_depth_first = [&] {
+    std::vector<Leaf> leaves;
     std::vector<Leaf> stack{{box.min, side_len, 0.0}};
     while (!stack.empty()) {
       Leaf c = stack.back();
@@ -405,6 +619,94 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
         throw CaseError("interior",
                         "the sizing field needs too many cells; use a larger interior.spacing");
     }
+    return leaves;
+  };
+  // The same octree, its top levels first (breadth-first, a few hundred
+  // cells), then the subtrees below them depth-first in parallel, each into
+  // its own list, read out in depth-first order: the same cells, h values
+  // and order, with no more memory than the leaves. The depth-first walk
+  // holds leaves and pending cells, never more than the whole tree, so it
+  // cannot have refused a tree of at most 8·max_sites cells; a larger one is
+  // left to it, to refuse or not exactly as it does.
+  auto octree_parallel = [&](std::vector<Leaf>& leaves) {
+    const std::size_t cap = 8 * tuning.max_sites;
+    auto outside = [&](const Leaf& c) {
+      return c.lo.x >= box.max.x || c.lo.y >= box.max.y || c.lo.z >= box.max.z;
+    };
+    auto evaluate = [&](Leaf& c) {  // true: c is a leaf
+      c.h = h_at(c.lo + Vec3{0.5, 0.5, 0.5} * c.size);
+      return c.size <= c.h || c.size < 0.5 * st.surface_spacing_min;
+    };
+    auto child = [](const Leaf& c, int k) {
+      const double half = 0.5 * c.size;
+      return Leaf{c.lo + Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)} * half,
+                  half, 0.0};
+    };
+    struct Top {
+      Leaf c;
+      std::uint32_t first_child = 0;  // 0: a leaf, or (subtree >= 0) a subtree's root
+      std::int32_t subtree = -1;
+    };
+    std::vector<Top> top{{{box.min, side_len, 0.0}}};
+    std::vector<std::uint32_t> frontier{0}, roots;
+    std::size_t cells = 1;
+    while (!frontier.empty()) {
+      if (frontier.size() >= 512) {
+        roots = frontier;
+        break;
+      }
+      std::vector<std::uint32_t> next;
+      for (const std::uint32_t i : frontier) {
+        if (outside(top[i].c) || evaluate(top[i].c)) continue;
+        top[i].first_child = static_cast<std::uint32_t>(top.size());
+        for (int k = 0; k < 8; ++k) {
+          next.push_back(static_cast<std::uint32_t>(top.size()));
+          top.push_back({child(top[i].c, k)});
+        }
+        cells += 8;
+      }
+      frontier.swap(next);
+    }
+    std::vector<std::vector<Leaf>> below(roots.size());
+    std::vector<std::size_t> below_cells(roots.size(), 0);
+    std::atomic<bool> too_many{false};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, roots.size(), 1), [&](const auto& r) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) {
+        top[roots[j]].subtree = static_cast<std::int32_t>(j);
+        std::vector<Leaf> stack{top[roots[j]].c};
+        while (!stack.empty() && !too_many) {
+          Leaf c = stack.back();
+          stack.pop_back();
+          if (outside(c)) continue;
+          if (evaluate(c)) {
+            below[j].push_back(c);
+            continue;
+          }
+          for (int k = 7; k >= 0; --k) stack.push_back(child(c, k));
+          if ((below_cells[j] += 8) > cap) too_many = true;
+        }
+      }
+    });
+    for (const std::size_t n : below_cells) cells += n;
+    if (too_many || cells > cap) return false;
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty()) {
+      const Top& t = top[stack.back()];
+      stack.pop_back();
+      if (t.subtree >= 0) {
+        leaves.insert(leaves.end(), below[t.subtree].begin(), below[t.subtree].end());
+      } else if (t.first_child != 0) {
+        for (int k = 7; k >= 0; --k) stack.push_back(t.first_child + k);
+      } else if (!outside(t.c)) {
+        leaves.push_back(t.c);
+      }
+    }
+    return true;
+  };
+  std::vector<Leaf> leaves;
+  if (reference || !octree_parallel(leaves)) {
+    leaves.clear();
+    leaves = octree_depth_first();
   }
   // §4.3.2: iterations from coarse to fine — a shrinking distance band, so
   // each band's sites are placed before the denser ones nearer the surface.
@@ -418,6 +720,27 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
   std::stable_sort(leaves.begin(), leaves.end(),
                    [&](const Leaf& a, const Leaf& b) { return band_of(a.h) < band_of(b.h); });
   const bool lattice = params.method == InteriorMethod::lattice;
+  // The darts do not depend on what became of earlier ones (the generator
+  // is drawn from the same way whatever the outcome), so the fast path
+  // draws a batch of them, evaluates their sizing field in parallel (those
+  // inside the box, which are the ones try_add asks), then places them in
+  // order; the reference evaluates each when try_add asks.
+  std::vector<Vec3> darts;
+  std::vector<double> dart_h;
+  std::vector<std::uint8_t> in_box;
+  auto place_darts = [&] {
+    in_box.resize(darts.size());
+    for (std::size_t i = 0; i < darts.size(); ++i) {
+      const Vec3& x = darts[i];
+      // try_add's box test, negated as written there.
+      in_box[i] = !(x.x <= box.min.x || x.y <= box.min.y || x.z <= box.min.z || x.x >= box.max.x ||
+                    x.y >= box.max.y || x.z >= box.max.z);
+    }
+    h_at.evaluate(darts, dart_h, &in_box);
+    for (std::size_t i = 0; i < darts.size(); ++i)
+      if (try_add(darts[i], [&] { return std::max(dart_h[i], h_floor); })) ++st.transition_sites;
+    darts.clear();
+  };
   for (std::size_t li = 0; li < leaves.size(); ++li) {
     const Leaf& c = leaves[li];
     if (progress && (li & 0xfff) == 0) progress(0.8 * double(li) / double(leaves.size()));
@@ -430,9 +753,15 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
     const int tries = std::max(1, static_cast<int>(std::ceil(6.0 * ratio * ratio * ratio)));
     for (int t = 0; t < tries; ++t) {
       const Vec3 x = c.lo + Vec3{unit(rng), unit(rng), unit(rng)} * c.size;
-      if (try_add(x, std::max(h_at(x), h_floor))) ++st.transition_sites;
+      if (reference) {
+        if (try_add(x, [&] { return std::max(h_at(x), h_floor); })) ++st.transition_sites;
+      } else {
+        darts.push_back(x);
+        if (darts.size() >= (1u << 16)) place_darts();
+      }
     }
   }
+  if (!darts.empty()) place_darts();
   if (lattice) {
     const auto nx = static_cast<long>(std::floor(ext.x / far)),
                ny = static_cast<long>(std::floor(ext.y / far)),
@@ -454,13 +783,28 @@ std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vect
       if (progress) progress(0.8 + 0.2 * double(i) / double(nx));
       for (long j = 0; j < ny; ++j)
         for (long k = 0; k < nz; ++k)
-          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step}, far))
+          if (try_add(o + Vec3{double(i) * step, double(j) * step, double(k) * step},
+                      [&] { return far; }))
             ++st.lattice_sites;
     }
   }
   if (progress) progress(1.0);
   if (stats_out) *stats_out = st;
   return out;
+}
+
+}  // namespace
+
+std::vector<Vec3> sample_interior(const RefinedSurface& surface, const std::vector<SeedPair>& seeds,
+                                  const InteriorParams& params, std::uint64_t random_seed,
+                                  const InteriorTuning& tuning, InteriorStats* stats_out,
+                                  const std::function<void(double)>& progress,
+                                  std::vector<std::int32_t>* site_vertex) {
+  return tuning.reference_evaluation
+             ? sample_interior_with<ReferenceRadiusGrid>(surface, seeds, params, random_seed,
+                                                         tuning, stats_out, progress, site_vertex)
+             : sample_interior_with<RadiusGrid>(surface, seeds, params, random_seed, tuning,
+                                                stats_out, progress, site_vertex);
 }
 
 std::vector<std::uint8_t> outside_spheres(const RefinedSurface& surface,
