@@ -16,9 +16,8 @@
 #include "../unit/domain_shapes.h"
 #include "core/assemble/assemble.h"
 #include "core/export/polymesh_writer.h"
-#include "core/export/surface_writers.h"
-#include "core/io/read.h"
 #include "e2e_util.h"
+#include "e2e_volume.h"
 
 namespace fs = std::filesystem;
 using namespace urbanvoro;
@@ -205,12 +204,7 @@ TEST(E2eAssemble, DelftLoD12MeshPassesCheckMesh) {
     ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
     mesh_volume += volumes[i];
   }
-  ReadOptions raw;
-  raw.local_origin = false;
-  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
-  const std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
-                                                       refined.triangles.end());
-  const double refined_volume = enclosed_volume(refined.points, tris);
+  const double refined_volume = e2e::refined_surface_volume(out);
   EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9);
   const double domain_volume = report["assembly"]["volume_after"].get<double>();
   EXPECT_NEAR(mesh_volume / domain_volume, 1.0, 1e-4);

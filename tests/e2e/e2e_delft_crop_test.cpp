@@ -23,6 +23,7 @@
 #include "core/quality/quality.h"
 #include "core/refine/refiner.h"
 #include "e2e_util.h"
+#include "e2e_volume.h"
 #include "tests/unit/voronoi_mesh_checks.h"
 
 namespace fs = std::filesystem;
@@ -139,12 +140,7 @@ class E2eDelftCrop : public ::testing::Test {
     for (std::size_t i = 0; i < volumes.size(); ++i)
       ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
     const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
-    ReadOptions raw;
-    raw.local_origin = false;
-    const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
-    const std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
-                                                         refined.triangles.end());
-    const double refined_volume = enclosed_volume(refined.points, tris);
+    const double refined_volume = e2e::refined_surface_volume(out);
     EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9)
         << "mesh " << mesh_volume << " refined surface " << refined_volume;
     const ValidationResult input = validate(soup);
@@ -154,7 +150,8 @@ class E2eDelftCrop : public ::testing::Test {
     std::printf(
         "[ %s ] %zu crop triangles, %zu refined, %zu cells, max skewness %.3f, max "
         "non-orthogonality %.1f deg, volume vs crop %+.2g, mesh %.1f s\n",
-        name.c_str(), soup.triangles.size(), refined.triangles.size(), mesh.cell_count,
+        name.c_str(), soup.triangles.size(),
+        report["refinement"]["surface_triangles"].get<std::size_t>(), mesh.cell_count,
         report["quality"]["max_skewness"].get<double>(),
         report["quality"]["max_non_orthogonality_deg"].get<double>(),
         mesh_volume / input.domain.enclosed_volume - 1, report["timings_s"]["total"].get<double>());

@@ -18,6 +18,7 @@
 #include "core/io/read.h"
 #include "core/pipeline/pipeline.h"
 #include "e2e_util.h"
+#include "e2e_volume.h"
 
 namespace fs = std::filesystem;
 using namespace urbanvoro;
@@ -33,17 +34,6 @@ struct MeshCase {
 fs::path resolve(const std::string& input) {
   if (input.rfind("assets/", 0) == 0) return fs::path(URBANVORO_SOURCE_DIR) / input;
   return fs::path(URBANVORO_DATA_DIR) / input;
-}
-
-// The volume that OUT/refined_surface.obj encloses, in the user's coordinates
-// (as the polyMesh points are).
-double refined_surface_volume(const fs::path& out) {
-  ReadOptions raw;
-  raw.local_origin = false;
-  const TriangleSoup refined = read_surface({out / "refined_surface.obj"}, raw);
-  std::vector<std::array<std::uint32_t, 3>> tris(refined.triangles.begin(),
-                                                 refined.triangles.end());
-  return enclosed_volume(refined.points, tris);
 }
 
 class E2eMesh : public ::testing::TestWithParam<MeshCase> {};
@@ -116,7 +106,7 @@ TEST_P(E2eMesh, MeshPassesCheckMeshAndFillsTheSurface) {
   for (std::size_t i = 0; i < volumes.size(); ++i)
     ASSERT_GT(volumes[i], 0) << "cell " << i << " is inverted";
   const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
-  const double refined_volume = refined_surface_volume(out);
+  const double refined_volume = e2e::refined_surface_volume(out);
   EXPECT_NEAR(mesh_volume / refined_volume, 1.0, 1e-9)
       << "mesh " << mesh_volume << " refined surface " << refined_volume;
 
@@ -193,7 +183,7 @@ TEST(E2eMeshShortEdges, GradedSingleBuildingHasNoNearZeroFaces) {
   const PolyMesh mesh = read_polymesh(out);
   const auto volumes = polymesh_cell_volumes(mesh);
   const double mesh_volume = std::accumulate(volumes.begin(), volumes.end(), 0.0);
-  EXPECT_NEAR(mesh_volume / refined_surface_volume(out), 1.0, 1e-9);
+  EXPECT_NEAR(mesh_volume / e2e::refined_surface_volume(out), 1.0, 1e-9);
   std::printf(
       "[ graded single_building ] short edges collapsed %zu, faces removed %zu, max "
       "non-orthogonality %.2f deg (checkMesh)\n",
