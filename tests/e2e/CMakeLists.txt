@@ -55,8 +55,9 @@ foreach(test RawCity4cfdOutputIsAssembledInsideMesh CaseFileSwitchTurnsAssemblyO
 endforeach()
 # `mesh Delft_lod12.obj` with the default sizing through checkMesh (issue 5's
 # acceptance; also issue 3's: refinement converges on the assembled domain).
-# Measured 2026-12-14 on the 2-core machine (load ~1): 830 245 cells, 598 s
-# (assembly 31, refine 155, seeds 180, Voronoi 196, quality 35), 2.3 GB peak.
+# Measured 2026-12-14 on the idle 2-core machine: 830 242 cells, 272 s
+# (assembly 20, refine 87, seeds 31, Voronoi 100, quality 32), 2.3 GB peak;
+# 387 s in the clean-clone CI run beside the other tests.
 add_test(NAME e2e_assemble.DelftLoD12MeshPassesCheckMesh COMMAND e2e_assemble_test
   --gtest_filter=E2eAssemble.DelftLoD12MeshPassesCheckMesh)
 # The longest test: COST makes ctest start it first on a fresh checkout
