@@ -458,8 +458,9 @@ std::vector<Vec3> sample_interior_with(const RefinedSurface& surface,
     // on a city the buildings' fine triangles outnumber the terrain's and
     // the top's, so 6·median followed the buildings (Delft LoD1.2: 1.13 m,
     // 2.76 M lattice sites in a 250 × 215 × 100 m box, where its top and
-    // sides were refined to 13.8 m triangles); on every sample 6·median is
-    // the larger (by 2–10×), so their meshes are unchanged.
+    // sides were refined to 13.8 m triangles); on all 14 e2e_mesh surfaces
+    // 6·median is the larger (by 1.8× on two_buildings to 5.4× on
+    // cube-meshed), so their meshes are unchanged.
     far = std::min(std::max(6.0 * h_median, h_coarse), 0.25 * std::min({ext.x, ext.y, ext.z}));
     far = std::max({far, h_median, std::cbrt(4.0 * volume_bbox / double(tuning.max_sites))});
   } else if (volume_bbox / (far * far * far) > double(tuning.max_sites)) {
